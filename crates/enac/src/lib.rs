@@ -1,0 +1,1 @@
+//! Placeholder: the episodic Natural Actor-Critic learner arrives with issue 4.

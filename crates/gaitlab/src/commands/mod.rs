@@ -1,0 +1,4 @@
+//! The subcommands of the `gaitlab` binary.
+
+pub mod gait;
+pub mod maxplus;

@@ -1,0 +1,1 @@
+//! Placeholder: the sagittal-plane hexapod simulator arrives with issue 3.

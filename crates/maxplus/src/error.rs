@@ -1,0 +1,41 @@
+use thiserror::Error;
+
+/// Errors of the max-plus operations. None of them returns a partial result.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MaxPlusError {
+    /// Operand shapes do not fit the operation.
+    #[error(
+        "dimension mismatch in {op}: left is {left_rows}x{left_cols}, right is {right_rows}x{right_cols}"
+    )]
+    DimensionMismatch {
+        op: &'static str,
+        left_rows: usize,
+        left_cols: usize,
+        right_rows: usize,
+        right_cols: usize,
+    },
+    /// The operation needs a square matrix.
+    #[error("{op} needs a square matrix, got {rows}x{cols}")]
+    NotSquare {
+        op: &'static str,
+        rows: usize,
+        cols: usize,
+    },
+    /// Rows of a matrix literal have different lengths.
+    #[error("row {row} has {len} entries, expected {expected}")]
+    RaggedRows {
+        row: usize,
+        len: usize,
+        expected: usize,
+    },
+    /// An entry is NaN or +∞, which is not an element of R_max.
+    #[error("entry ({row}, {col}) is {value}, which is not in R_max (a finite number or -inf)")]
+    NotInRmax { row: usize, col: usize, value: f64 },
+    /// The precedence graph has a cycle of positive weight through `node`: `A*` (Eq. 2-46)
+    /// does not converge.
+    #[error("A* does not exist: the graph has a cycle of positive weight through node {node}")]
+    PositiveCycle { node: usize },
+    /// Howard's policy iteration did not converge within its iteration limit.
+    #[error("Howard's policy iteration did not converge in {iterations} iterations")]
+    NoConvergence { iterations: usize },
+}
