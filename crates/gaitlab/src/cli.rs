@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{gait, maxplus};
+use crate::commands::{bench, gait, maxplus, simulate};
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
 #[derive(Debug, Parser)]
@@ -20,6 +20,12 @@ pub enum Command {
     Gait(gait::GaitArgs),
     /// Max-plus matrix operations on JSON matrices (rows of numbers, `null` for ε).
     Maxplus(maxplus::MaxplusArgs),
+    /// Simulate one episode of the hexapod with a constant policy (thesis Sections 4-3, 5-1)
+    /// and print its measures; `--out DIR` also writes the trajectory and the configuration.
+    Simulate(simulate::SimulateArgs),
+    /// Benchmark the simulator on the thesis's walk: real-time factor, steps, and accuracy
+    /// against an RK4 reference at a 10 us step.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs a parsed command line and returns what it prints.
@@ -27,5 +33,7 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
     match cli.command {
         Command::Gait(args) => gait::run(&args),
         Command::Maxplus(args) => maxplus::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Bench(args) => bench::run(&args),
     }
 }

@@ -5,3 +5,7 @@
 
 pub mod cli;
 pub mod commands;
+pub mod config;
+pub mod controller;
+pub mod episode;
+pub mod output;

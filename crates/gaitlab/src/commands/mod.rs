@@ -1,4 +1,6 @@
 //! The subcommands of the `gaitlab` binary.
 
+pub mod bench;
 pub mod gait;
 pub mod maxplus;
+pub mod simulate;

@@ -1,0 +1,262 @@
+//! `gaitlab simulate`: one episode with a constant policy (Sections 4-3, 5-1).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use hexsim::state::NQ;
+use hexsim::{Measures, N_LEGS, SimState, Simulator, StepReport};
+use serde::Serialize;
+
+use crate::config::{SimulateConfig, TerrainConfig};
+use crate::controller::Controller;
+use crate::episode;
+use crate::output::{Meta, RunFolder, code_version};
+
+/// Arguments of `gaitlab simulate`; flags override the configuration file's fields.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Configuration file (TOML); defaults are the thesis's values.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Lift-off angle phi_l (rad) [policy.phi_l].
+    #[arg(long, allow_negative_numbers = true)]
+    pub phi_l: Option<f64>,
+    /// Touchdown angle phi_t (rad) [policy.phi_t].
+    #[arg(long, allow_negative_numbers = true)]
+    pub phi_t: Option<f64>,
+    /// Gait name or leg sets [gait.gait].
+    #[arg(long)]
+    pub gait: Option<String>,
+    /// Flight time tau_f (s) [gait.flight_time_s].
+    #[arg(long)]
+    pub flight_time: Option<f64>,
+    /// Double stance time tau_Delta (s) [gait.double_stance_s].
+    #[arg(long, allow_negative_numbers = true)]
+    pub double_stance: Option<f64>,
+    /// `flat`, or a CSV file of x,z ground points (m) [terrain].
+    #[arg(long)]
+    pub terrain: Option<String>,
+    /// Simulated time (s) [episode.duration_s].
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Seed: randomises the start velocities as in Section 5-1 [episode.seed].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Folder for the trajectory, the resolved configuration and the summary.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl SimulateArgs {
+    /// The configuration with the flags applied.
+    pub fn resolve(&self) -> anyhow::Result<SimulateConfig> {
+        let mut c = match &self.config {
+            Some(path) => SimulateConfig::load(path)?,
+            None => SimulateConfig::default(),
+        };
+        if let Some(v) = self.phi_l {
+            c.policy.phi_l = v;
+        }
+        if let Some(v) = self.phi_t {
+            c.policy.phi_t = v;
+        }
+        if let Some(v) = &self.gait {
+            c.gait.gait = v.clone();
+        }
+        if let Some(v) = self.flight_time {
+            c.gait.flight_time_s = v;
+        }
+        if let Some(v) = self.double_stance {
+            c.gait.double_stance_s = v;
+        }
+        if let Some(t) = &self.terrain {
+            c.terrain = if t == "flat" {
+                TerrainConfig::Flat { height_m: 0.0 }
+            } else {
+                TerrainConfig::Profile {
+                    file: PathBuf::from(t),
+                }
+            };
+        }
+        if let Some(v) = self.duration {
+            c.episode.duration_s = v;
+        }
+        if self.seed.is_some() {
+            c.episode.seed = self.seed;
+        }
+        c.validate()?;
+        Ok(c)
+    }
+}
+
+/// What `gaitlab simulate --json` prints.
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    #[serde(flatten)]
+    pub measures: Measures,
+    /// Cycle time of the gait (s); the first cycle is skipped by the steady-state measures.
+    pub cycle_time: f64,
+    /// Wall-clock time of the simulation (s).
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    pub seed: Option<u64>,
+}
+
+/// The columns of `trajectory.csv`.
+fn csv_header() -> String {
+    let mut cols = vec!["t".to_string(), "x".into(), "z".into(), "beta".into()];
+    cols.extend((1..=N_LEGS).map(|i| format!("phi{i}")));
+    cols.extend(["x_dot".to_string(), "z_dot".into(), "beta_dot".into()]);
+    cols.extend((1..=N_LEGS).map(|i| format!("phi_dot{i}")));
+    cols.extend((1..=N_LEGS).map(|i| format!("phi_ref{i}")));
+    cols.extend((1..=N_LEGS).map(|i| format!("u{i}")));
+    cols.push("power".into());
+    cols.extend((1..=N_LEGS).map(|i| format!("contact{i}")));
+    cols.push("body_clearance".into());
+    cols.join(",") + "\n"
+}
+
+fn csv_row(out: &mut String, s: &SimState, r: &StepReport) {
+    write!(out, "{:.6}", s.t).expect("write to String");
+    for k in 0..NQ {
+        write!(out, ",{:.9}", s.q[k]).expect("write to String");
+    }
+    for k in 0..NQ {
+        write!(out, ",{:.9}", s.v[k]).expect("write to String");
+    }
+    for x in r.references {
+        write!(out, ",{x:.9}").expect("write to String");
+    }
+    for d in &r.drives {
+        write!(out, ",{:.6}", d.voltage_v).expect("write to String");
+    }
+    write!(out, ",{:.6}", r.power_w).expect("write to String");
+    for c in r.in_contact {
+        write!(out, ",{}", u8::from(c)).expect("write to String");
+    }
+    writeln!(out, ",{:.9}", r.body_clearance_m).expect("write to String");
+}
+
+/// Runs the episode of a resolved configuration; returns the summary and, when `record`,
+/// the trajectory CSV.
+pub fn simulate(
+    config: &SimulateConfig,
+    record: bool,
+) -> anyhow::Result<(Summary, Option<String>)> {
+    let model = config.model()?;
+    let terrain = config.terrain.build()?;
+    let gait = config.gait.model()?;
+    let cycle_time = gait.cycle_time_s();
+    let mut controller = Controller::new(gait, config.policy.reference()?);
+    let sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
+    let e = &config.episode;
+    let mut state = episode::start_state(e.start_height_m, e.start_sigma, e.seed);
+    let every = ((e.record_interval_s / config.integrator.dt_s()).round() as u64).max(1);
+    let mut csv = record.then(csv_header);
+    let mut n = 0u64;
+    let started = Instant::now();
+    let measures = episode::run(
+        &sim,
+        &mut controller,
+        &mut state,
+        e.duration_s,
+        cycle_time,
+        |before, report, _| {
+            if let Some(csv) = csv.as_mut()
+                && n.is_multiple_of(every)
+            {
+                csv_row(csv, before, report);
+            }
+            n += 1;
+        },
+    )?;
+    let wall = started.elapsed().as_secs_f64();
+    let summary = Summary {
+        real_time_factor: measures.duration_s / wall,
+        measures,
+        cycle_time,
+        wall_time_s: wall,
+        seed: e.seed,
+    };
+    Ok((summary, csv))
+}
+
+/// Runs `gaitlab simulate`.
+pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
+    let config = args.resolve()?;
+    let (summary, csv) = simulate(&config, args.out.is_some())?;
+    if let Some(dir) = &args.out {
+        let folder = RunFolder::create(dir)?;
+        folder.write("trajectory.csv", csv.expect("recorded").as_bytes())?;
+        folder.write_toml("config.toml", &config)?;
+        folder.write_json("summary.json", &summary)?;
+        folder.write_json(
+            "meta.json",
+            &Meta {
+                command: "simulate",
+                seed: config.episode.seed,
+                code_version: code_version(),
+            },
+        )?;
+    }
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&summary)? + "\n");
+    }
+    let m = &summary.measures;
+    let opt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.3}"));
+    let mut out = String::new();
+    writeln!(
+        out,
+        "episode            {:.1} s, {} steps ({} sub-steps)",
+        m.duration_s, m.steps, m.substeps
+    )?;
+    writeln!(
+        out,
+        "mean velocity      {:.4} m/s   (thesis Exp. 1: 0.11 m/s)",
+        m.mean_velocity
+    )?;
+    writeln!(out, "mean power         {:.1} W", m.mean_power)?;
+    writeln!(
+        out,
+        "cost of transport  {}   (after the first cycle)",
+        opt(m.cost_of_transport)
+    )?;
+    writeln!(
+        out,
+        "specific resist.   {}   (thesis's time average, first cycle skipped; thesis: 3.63)",
+        opt(m.specific_resistance)
+    )?;
+    writeln!(
+        out,
+        "tracking error     max {:.3} rad, rms {:.3} rad",
+        m.max_tracking_error, m.rms_tracking_error
+    )?;
+    writeln!(
+        out,
+        "voltage            max commanded {:.1} V, {:.1}% of leg-time at the limit",
+        m.max_commanded_voltage,
+        100.0 * m.saturated_fraction
+    )?;
+    writeln!(
+        out,
+        "body touched       {} ({} times, least clearance {:.4} m)",
+        m.body_touched, m.body_contacts, m.min_body_clearance
+    )?;
+    writeln!(
+        out,
+        "wall time          {:.2} ms ({:.0}x real time)",
+        1e3 * summary.wall_time_s,
+        summary.real_time_factor
+    )?;
+    if let Some(dir) = &args.out {
+        writeln!(out, "written to         {}", dir.display())?;
+    }
+    Ok(out)
+}

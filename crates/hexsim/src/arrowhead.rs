@@ -1,0 +1,150 @@
+//! Symmetric arrowhead matrices `[A B; Bᵀ diag(d)]` and their solution by a Schur complement.
+//!
+//! The mass matrix of the robot has this shape: the body block `A` (x, z, β; 3 × 3), one
+//! coupling column `b_i ∈ R³` per leg, and a diagonal `d` for the legs (each leg couples to the
+//! body but not to another leg). So do the contact and drive stiffness and damping added by
+//! the linearly-implicit integrator. A solve costs a 3 × 3 factorization plus O(6) work
+//! instead of a 9 × 9 one.
+
+use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
+
+use crate::N_LEGS;
+use crate::state::{NQ, Vec9};
+
+/// `[A B; Bᵀ diag(d)]` with `A` symmetric 3 × 3, `B = [b_1 … b_6]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arrowhead {
+    /// The body block (x, z, β).
+    pub a: Matrix3<f64>,
+    /// The coupling of each leg's φ with x, z, β.
+    pub b: [Vector3<f64>; N_LEGS],
+    /// The leg diagonal.
+    pub d: [f64; N_LEGS],
+}
+
+impl Arrowhead {
+    /// The zero matrix.
+    pub fn zeros() -> Self {
+        Self {
+            a: Matrix3::zeros(),
+            b: [Vector3::zeros(); N_LEGS],
+            d: [0.0; N_LEGS],
+        }
+    }
+
+    /// Adds `Jᵀ diag(w) J` for a point of leg `i` whose Jacobian is `J = [e_x, e_z, jb, jl]`
+    /// in the columns x, z, β, φ_i (every point of a leg has this shape, see
+    /// [`crate::kinematics`]).
+    pub fn add_point(&mut self, i: usize, jb: Vector2<f64>, jl: Vector2<f64>, w: Vector2<f64>) {
+        let (wbx, wby) = (w.x * jb.x, w.y * jb.y);
+        self.a[(0, 0)] += w.x;
+        self.a[(1, 1)] += w.y;
+        self.a[(0, 2)] += wbx;
+        self.a[(2, 0)] += wbx;
+        self.a[(1, 2)] += wby;
+        self.a[(2, 1)] += wby;
+        self.a[(2, 2)] += wbx * jb.x + wby * jb.y;
+        self.b[i] += Vector3::new(w.x * jl.x, w.y * jl.y, wbx * jl.x + wby * jl.y);
+        self.d[i] += w.x * jl.x * jl.x + w.y * jl.y * jl.y;
+    }
+
+    /// The dense 9 × 9 matrix (for tests and checks).
+    pub fn to_dense(&self) -> SMatrix<f64, NQ, NQ> {
+        let mut m = SMatrix::<f64, NQ, NQ>::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.a);
+        for i in 0..N_LEGS {
+            m.fixed_view_mut::<3, 1>(0, 3 + i).copy_from(&self.b[i]);
+            m.fixed_view_mut::<1, 3>(3 + i, 0)
+                .copy_from(&self.b[i].transpose());
+            m[(3 + i, 3 + i)] = self.d[i];
+        }
+        m
+    }
+
+    /// The product with a vector.
+    pub fn mul(&self, x: &Vec9) -> Vec9 {
+        let xb = x.fixed_rows::<3>(0).into_owned();
+        let mut top = self.a * xb;
+        let mut out = Vec9::zeros();
+        for i in 0..N_LEGS {
+            top += self.b[i] * x[3 + i];
+            out[3 + i] = self.b[i].dot(&xb) + self.d[i] * x[3 + i];
+        }
+        out.fixed_rows_mut::<3>(0).copy_from(&top);
+        out
+    }
+
+    /// Solves `self · x = rhs` by the Schur complement of the leg diagonal:
+    /// `(A − Σ b_i b_iᵀ / d_i) u = r_b − Σ b_i r_i / d_i`, then `x_i = (r_i − b_i·u) / d_i`.
+    /// `None` if a leg diagonal is not positive or the complement is singular.
+    pub fn solve(&self, rhs: &Vec9) -> Option<Vec9> {
+        let mut s = self.a;
+        let mut r = rhs.fixed_rows::<3>(0).into_owned();
+        for i in 0..N_LEGS {
+            if self.d[i] <= 0.0 || !self.d[i].is_finite() {
+                return None;
+            }
+            let inv = 1.0 / self.d[i];
+            s -= self.b[i] * self.b[i].transpose() * inv;
+            r -= self.b[i] * (rhs[3 + i] * inv);
+        }
+        let u = s.cholesky()?.solve(&r);
+        let mut x = Vec9::zeros();
+        x.fixed_rows_mut::<3>(0).copy_from(&u);
+        for i in 0..N_LEGS {
+            x[3 + i] = (rhs[3 + i] - self.b[i].dot(&u)) / self.d[i];
+        }
+        Some(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn example() -> Arrowhead {
+        let mut m = Arrowhead::zeros();
+        m.a = Matrix3::new(10.6, 0.0, 0.3, 0.0, 10.6, -0.2, 0.3, -0.2, 0.5);
+        for i in 0..N_LEGS {
+            m.b[i] = Vector3::new(0.01 * i as f64, -0.02, 0.005 * (i as f64 - 2.0));
+            m.d[i] = 0.002 + 0.0001 * i as f64;
+        }
+        m
+    }
+
+    #[test]
+    fn solve_matches_dense_solve() {
+        let m = example();
+        let rhs = Vec9::from_fn(|i, _| (i as f64 * 0.7).sin());
+        let x = m.solve(&rhs).unwrap();
+        let dense = m.to_dense().lu().solve(&rhs).unwrap();
+        assert!((x - dense).norm() < 1e-9 * dense.norm());
+        assert!((m.mul(&x) - rhs).norm() < 1e-10);
+        assert!((m.to_dense() * x - m.mul(&x)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn point_term_matches_dense_product() {
+        let mut m = Arrowhead::zeros();
+        let jb = Vector2::new(0.3, -0.1);
+        let jl = Vector2::new(0.05, -0.12);
+        m.add_point(4, jb, jl, Vector2::new(2.0, 3.0));
+        let mut j = SMatrix::<f64, 2, NQ>::zeros();
+        j[(0, 0)] = 1.0;
+        j[(1, 1)] = 1.0;
+        j[(0, 2)] = jb.x;
+        j[(1, 2)] = jb.y;
+        j[(0, 7)] = jl.x;
+        j[(1, 7)] = jl.y;
+        let w = nalgebra::Matrix2::new(2.0, 0.0, 0.0, 3.0);
+        let dense = j.transpose() * w * j;
+        assert!((m.to_dense() - dense).norm() < 1e-14);
+    }
+
+    #[test]
+    fn singular_is_none() {
+        let mut m = example();
+        m.d[3] = 0.0;
+        assert!(m.solve(&Vec9::zeros()).is_none());
+    }
+}

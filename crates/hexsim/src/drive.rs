@@ -1,0 +1,112 @@
+//! The PD leg tracker (Eq. 4-44) and the DC drives (Section 2-1-2): reference angles to
+//! voltages to torques, currents and electrical power.
+
+use crate::Model;
+
+/// A leg's reference: angle (rad) and its rate (rad/s), from the continuous-time scheduler.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LegRef {
+    pub angle_rad: f64,
+    pub rate_rad_s: f64,
+}
+
+/// What one drive does at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveOutput {
+    /// The PD's voltage before the limit (V), Eq. 4-44.
+    pub commanded_v: f64,
+    /// The voltage applied, clipped to ±`voltage_limit_v` (V).
+    pub voltage_v: f64,
+    /// Load-side torque on φ (N m), Eq. 2-33.
+    pub torque_nm: f64,
+    /// `∂τ/∂φ̇` (N m s/rad, ≤ 0): the drive's damping as the integrator sees it.
+    pub damping: f64,
+    /// `∂τ/∂φ` (N m/rad, ≤ 0): the PD's stiffness, floored at zero.
+    pub stiffness: f64,
+}
+
+impl DriveOutput {
+    /// The drive of a leg at angle `phi` (rad), speed `phi_dot` (rad/s), tracking `r`.
+    /// `U = −K_d φ̇ − K_p sin(φ − φ_ref)` (Eq. 4-44), clipped; `τ = n K_t/R U − c φ̇`.
+    pub fn new(model: &Model, phi: f64, phi_dot: f64, r: LegRef) -> Self {
+        let p = model.params();
+        if !p.motor.enabled {
+            return Self {
+                commanded_v: 0.0,
+                voltage_v: 0.0,
+                torque_nm: 0.0,
+                damping: 0.0,
+                stiffness: 0.0,
+            };
+        }
+        let (se, ce) = (phi - r.angle_rad).sin_cos();
+        let commanded = -p.pd.kd_v_s_per_rad * phi_dot - p.pd.kp_v_per_rad * se;
+        let limit = p.motor.voltage_limit_v;
+        let voltage = commanded.clamp(-limit, limit);
+        let a = model.torque_per_volt;
+        let (du_dphidot, du_dphi) = if commanded.abs() > limit {
+            (0.0, 0.0)
+        } else {
+            (-p.pd.kd_v_s_per_rad, -p.pd.kp_v_per_rad * ce.max(0.0))
+        };
+        Self {
+            commanded_v: commanded,
+            voltage_v: voltage,
+            torque_nm: model.drive_torque(voltage, phi_dot),
+            damping: a * du_dphidot - model.drive_damping,
+            stiffness: a * du_dphi,
+        }
+    }
+
+    /// Electrical power drawn by the motor, `U I` (W); negative when it regenerates.
+    pub fn power_w(&self, model: &Model, phi_dot: f64) -> f64 {
+        self.voltage_v * model.motor_current(self.voltage_v, phi_dot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pd_law_and_clipping() {
+        let m = Model::zebro();
+        let r = LegRef {
+            angle_rad: 0.1,
+            rate_rad_s: 0.0,
+        };
+        let d = DriveOutput::new(&m, 0.0, 1.0, r);
+        let expected = -10.0 * 1.0 - 300.0 * (-0.1f64).sin();
+        assert!((d.commanded_v - expected).abs() < 1e-12);
+        assert_eq!(d.voltage_v, d.commanded_v);
+        assert!(d.damping < 0.0 && d.stiffness < 0.0);
+        let far = DriveOutput::new(
+            &m,
+            0.0,
+            0.0,
+            LegRef {
+                angle_rad: 1.0,
+                rate_rad_s: 0.0,
+            },
+        );
+        assert_eq!(far.voltage_v, 24.0);
+        assert_eq!(far.stiffness, 0.0);
+        // saturated: only the back-EMF damps
+        assert!((far.damping + 324.0 * 0.0259 * 0.0259 / 0.611).abs() < 1e-12);
+    }
+
+    #[test]
+    fn power_is_voltage_times_current() {
+        let m = Model::zebro();
+        let d = DriveOutput::new(
+            &m,
+            0.0,
+            0.0,
+            LegRef {
+                angle_rad: 1.0,
+                rate_rad_s: 0.0,
+            },
+        );
+        assert!((d.power_w(&m, 0.0) - 24.0 * 24.0 / 0.611).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,186 @@
+//! Episode measures: forward velocity, electrical power, cost of transport, the thesis's
+//! specific resistance (Eq. 1-1 as evaluated in Section 5-2-1), tracking error, voltages and
+//! body contacts, accumulated step by step from [`StepReport`]s.
+
+use std::f64::consts::{PI, TAU};
+
+use serde::{Deserialize, Serialize};
+
+use crate::state::{SimState, X, phi};
+use crate::{Model, N_LEGS, StepReport};
+
+/// Running sums over an episode.
+#[derive(Debug, Clone)]
+pub struct Accumulator {
+    mass_kg: f64,
+    gravity: f64,
+    /// Steady-state measures start at this time (s): the thesis skips the first cycle.
+    settle_s: f64,
+    start_t: f64,
+    start_x: f64,
+    end_t: f64,
+    end_x: f64,
+    energy_j: f64,
+    settled_s: f64,
+    settled_energy_j: f64,
+    settled_distance_m: f64,
+    sr_integral_s: f64,
+    max_tracking_error_rad: f64,
+    sum_sq_tracking: f64,
+    tracking_samples: f64,
+    max_commanded_v: f64,
+    saturated_s: f64,
+    body_touched: bool,
+    last_touching: bool,
+    body_contacts: u32,
+    min_body_clearance_m: f64,
+    steps: u64,
+    substeps: u64,
+}
+
+/// The measures of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Measures {
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Distance over duration (m/s).
+    pub mean_velocity: f64,
+    /// Time-averaged electrical power, electronics plus motors (W).
+    pub mean_power: f64,
+    /// `P_mean / (m g v_mean)` after the first cycle (dimensionless); `null` when the robot
+    /// did not advance.
+    pub cost_of_transport: Option<f64>,
+    /// The thesis's specific resistance: the time average of `P(t) / (m g ẋ(t))` after the
+    /// first cycle (Section 5-2-1, footnote 8). Spikes where ẋ nears zero make it larger than
+    /// the cost of transport; `null` if not finite (ẋ exactly zero at a sample).
+    pub specific_resistance: Option<f64>,
+    /// Largest |φ_i − φ_ref,i| over the legs and the episode (rad), the difference taken on
+    /// the circle (in (−π, π]).
+    pub max_tracking_error: f64,
+    /// Root mean square of φ_i − φ_ref,i (rad).
+    pub rms_tracking_error: f64,
+    /// Largest |U| the PD asked for, before the limit (V).
+    pub max_commanded_voltage: f64,
+    /// Share of leg-time spent at the voltage limit.
+    pub saturated_fraction: f64,
+    /// Whether the body box touched the ground.
+    pub body_touched: bool,
+    /// How many times the body came down onto the ground.
+    pub body_contacts: u32,
+    /// Least clearance between body and ground (m).
+    pub min_body_clearance: f64,
+    /// Integrator steps.
+    pub steps: u64,
+    /// Sub-steps, touchdown splits included.
+    pub substeps: u64,
+}
+
+impl Accumulator {
+    /// Starts measuring at `state`; steady-state averages begin `settle_s` seconds later.
+    pub fn new(model: &Model, state: &SimState, settle_s: f64) -> Self {
+        Self {
+            mass_kg: model.total_mass_kg(),
+            gravity: model.params().gravity_m_s2,
+            settle_s: state.t + settle_s,
+            start_t: state.t,
+            start_x: state.q[X],
+            end_t: state.t,
+            end_x: state.q[X],
+            energy_j: 0.0,
+            settled_s: 0.0,
+            settled_energy_j: 0.0,
+            settled_distance_m: 0.0,
+            sr_integral_s: 0.0,
+            max_tracking_error_rad: 0.0,
+            sum_sq_tracking: 0.0,
+            tracking_samples: 0.0,
+            max_commanded_v: 0.0,
+            saturated_s: 0.0,
+            body_touched: false,
+            last_touching: false,
+            body_contacts: 0,
+            min_body_clearance_m: f64::INFINITY,
+            steps: 0,
+            substeps: 0,
+        }
+    }
+
+    /// Adds one step: `before` is the state the step started from, `report` what it did,
+    /// `after` the state it reached.
+    pub fn record(
+        &mut self,
+        model: &Model,
+        before: &SimState,
+        report: &StepReport,
+        after: &SimState,
+    ) {
+        let dt = report.dt_s;
+        self.steps += 1;
+        self.substeps += u64::from(report.substeps);
+        self.energy_j += report.power_w * dt;
+        if report.t_s >= self.settle_s {
+            self.settled_s += dt;
+            self.settled_energy_j += report.power_w * dt;
+            self.settled_distance_m += after.q[X] - before.q[X];
+            let v = before.v[X];
+            self.sr_integral_s += report.power_w / (self.mass_kg * self.gravity * v) * dt;
+        }
+        let limit = model.params().motor.voltage_limit_v;
+        for i in 0..N_LEGS {
+            // on the circle, as the PD sees it (Eq. 4-44's sin): a leg that slipped a whole
+            // turn tracks again
+            let e = (before.q[phi(i)] - report.references[i] + PI).rem_euclid(TAU) - PI;
+            self.max_tracking_error_rad = self.max_tracking_error_rad.max(e.abs());
+            self.sum_sq_tracking += e * e;
+            self.tracking_samples += 1.0;
+            let u = report.drives[i].commanded_v.abs();
+            self.max_commanded_v = self.max_commanded_v.max(u);
+            if u > limit {
+                self.saturated_s += dt / N_LEGS as f64;
+            }
+        }
+        let touching = report.body_clearance_m <= 0.0;
+        if touching && !self.last_touching {
+            self.body_contacts += 1;
+        }
+        self.body_touched |= touching;
+        self.min_body_clearance_m = self.min_body_clearance_m.min(report.body_clearance_m);
+        self.last_touching = touching;
+        self.end_t = after.t;
+        self.end_x = after.q[X];
+    }
+
+    /// The measures so far.
+    pub fn finish(&self) -> Measures {
+        let duration = self.end_t - self.start_t;
+        let mean_velocity = (self.end_x - self.start_x) / duration;
+        let weight = self.mass_kg * self.gravity;
+        let (cot, sr) = if self.settled_s > 0.0 {
+            let v = self.settled_distance_m / self.settled_s;
+            let p = self.settled_energy_j / self.settled_s;
+            let sr = self.sr_integral_s / self.settled_s;
+            (
+                (v > 0.0).then(|| p / (weight * v)),
+                sr.is_finite().then_some(sr),
+            )
+        } else {
+            (None, None)
+        };
+        Measures {
+            duration_s: duration,
+            mean_velocity,
+            mean_power: self.energy_j / duration,
+            cost_of_transport: cot,
+            specific_resistance: sr,
+            max_tracking_error: self.max_tracking_error_rad,
+            rms_tracking_error: (self.sum_sq_tracking / self.tracking_samples.max(1.0)).sqrt(),
+            max_commanded_voltage: self.max_commanded_v,
+            saturated_fraction: self.saturated_s / duration,
+            body_touched: self.body_touched,
+            body_contacts: self.body_contacts,
+            min_body_clearance: self.min_body_clearance_m,
+            steps: self.steps,
+            substeps: self.substeps,
+        }
+    }
+}
