@@ -29,7 +29,7 @@ pub fn start_state(z0: f64, sigma: f64, seed: Option<u64>) -> SimState {
 /// Runs `steps` integrator steps, calling `observe(before, report, after)` after each, and
 /// returns the measures (steady-state ones from `settle_s` on).
 pub fn run(
-    sim: &Simulator,
+    sim: &mut Simulator,
     controller: &mut Controller,
     state: &mut SimState,
     duration_s: f64,

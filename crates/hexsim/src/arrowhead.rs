@@ -22,6 +22,12 @@ pub struct Arrowhead {
     pub d: [f64; N_LEGS],
 }
 
+impl Default for Arrowhead {
+    fn default() -> Self {
+        Self::zeros()
+    }
+}
+
 impl Arrowhead {
     /// The zero matrix.
     pub fn zeros() -> Self {
@@ -79,23 +85,63 @@ impl Arrowhead {
     /// `None` if a leg diagonal is not positive or the complement is singular.
     pub fn solve(&self, rhs: &Vec9) -> Option<Vec9> {
         let mut s = self.a;
-        let mut r = rhs.fixed_rows::<3>(0).into_owned();
+        let mut r = Vector3::new(rhs[0], rhs[1], rhs[2]);
+        let mut inv = [0.0; N_LEGS];
         for i in 0..N_LEGS {
             if self.d[i] <= 0.0 || !self.d[i].is_finite() {
                 return None;
             }
-            let inv = 1.0 / self.d[i];
-            s -= self.b[i] * self.b[i].transpose() * inv;
-            r -= self.b[i] * (rhs[3 + i] * inv);
+            inv[i] = 1.0 / self.d[i];
+            let b = self.b[i];
+            let w = b * inv[i];
+            // the symmetric rank-one update s -= b bᵀ / d, lower triangle (solve_spd3 reads it)
+            s[(0, 0)] -= w.x * b.x;
+            s[(1, 0)] -= w.y * b.x;
+            s[(2, 0)] -= w.z * b.x;
+            s[(1, 1)] -= w.y * b.y;
+            s[(2, 1)] -= w.z * b.y;
+            s[(2, 2)] -= w.z * b.z;
+            r -= w * rhs[3 + i];
         }
-        let u = s.cholesky()?.solve(&r);
+        let u = solve_spd3(&s, &r)?;
         let mut x = Vec9::zeros();
-        x.fixed_rows_mut::<3>(0).copy_from(&u);
+        x[0] = u.x;
+        x[1] = u.y;
+        x[2] = u.z;
         for i in 0..N_LEGS {
-            x[3 + i] = (rhs[3 + i] - self.b[i].dot(&u)) / self.d[i];
+            x[3 + i] = (rhs[3 + i] - self.b[i].dot(&u)) * inv[i];
         }
         Some(x)
     }
+}
+
+/// Solves `s u = r` for a symmetric positive definite 3 × 3 `s`, of which only the lower
+/// triangle is read, by an unrolled LDLᵀ factorization; `None` when a pivot is not positive
+/// (not positive definite).
+fn solve_spd3(s: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let d0 = s[(0, 0)];
+    if d0 <= 0.0 {
+        return None;
+    }
+    let l10 = s[(1, 0)] / d0;
+    let l20 = s[(2, 0)] / d0;
+    let d1 = s[(1, 1)] - l10 * l10 * d0;
+    if d1 <= 0.0 {
+        return None;
+    }
+    let l21 = (s[(2, 1)] - l20 * l10 * d0) / d1;
+    let d2 = s[(2, 2)] - l20 * l20 * d0 - l21 * l21 * d1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    // L y = r, D z = y, Lᵀ u = z
+    let y0 = r.x;
+    let y1 = r.y - l10 * y0;
+    let y2 = r.z - l20 * y0 - l21 * y1;
+    let u2 = y2 / d2;
+    let u1 = y1 / d1 - l21 * u2;
+    let u0 = y0 / d0 - l10 * u1 - l20 * u2;
+    Some(Vector3::new(u0, u1, u2))
 }
 
 #[cfg(test)]
@@ -139,6 +185,21 @@ mod tests {
         let w = nalgebra::Matrix2::new(2.0, 0.0, 0.0, 3.0);
         let dense = j.transpose() * w * j;
         assert!((m.to_dense() - dense).norm() < 1e-14);
+    }
+
+    #[test]
+    fn spd3_solve_matches_nalgebra() {
+        let s = Matrix3::new(4.0, 1.0, -0.5, 1.0, 3.0, 0.25, -0.5, 0.25, 2.0);
+        let r = Vector3::new(1.0, -2.0, 0.5);
+        let u = solve_spd3(&s, &r).unwrap();
+        assert!((s * u - r).norm() < 1e-14);
+        assert!(
+            solve_spd3(
+                &Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+                &r
+            )
+            .is_none()
+        );
     }
 
     #[test]

@@ -11,7 +11,7 @@ pub struct LegRef {
 }
 
 /// What one drive does at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DriveOutput {
     /// The PD's voltage before the limit (V), Eq. 4-44.
     pub commanded_v: f64,
@@ -31,15 +31,9 @@ impl DriveOutput {
     pub fn new(model: &Model, phi: f64, phi_dot: f64, r: LegRef) -> Self {
         let p = model.params();
         if !p.motor.enabled {
-            return Self {
-                commanded_v: 0.0,
-                voltage_v: 0.0,
-                torque_nm: 0.0,
-                damping: 0.0,
-                stiffness: 0.0,
-            };
+            return Self::default();
         }
-        let (se, ce) = (phi - r.angle_rad).sin_cos();
+        let (se, ce) = libm::sincos(phi - r.angle_rad);
         let commanded = -p.pd.kd_v_s_per_rad * phi_dot - p.pd.kp_v_per_rad * se;
         let limit = p.motor.voltage_limit_v;
         let voltage = commanded.clamp(-limit, limit);

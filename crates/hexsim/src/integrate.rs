@@ -27,7 +27,7 @@ use thiserror::Error;
 use crate::arrowhead::Arrowhead;
 use crate::drive::{DriveOutput, LegRef};
 use crate::dynamics::{add_point_force, mass_matrix_from, passive_forces};
-use crate::kinematics::{LegKinematics, body_corners, legs_at};
+use crate::kinematics::{LegKinematics, body_corners, legs_into};
 use crate::state::{BETA, NQ, SimState, Vec9, X, Z, phi};
 use crate::{Model, N_LEGS, Terrain};
 
@@ -37,8 +37,8 @@ const MIN_SUBSTEP_S: f64 = 1e-7;
 
 /// A tip in contact moving faster than this (m/s) is an impact: the step is split into
 /// [`IMPACT_REFINEMENT`] sub-steps while it lasts.
-const IMPACT_SPEED_M_S: f64 = 0.02;
-const IMPACT_REFINEMENT: u32 = 10;
+const IMPACT_SPEED_M_S: f64 = 0.01;
+const IMPACT_REFINEMENT: u32 = 3;
 
 /// Whether a tip in contact moves fast enough to call for shorter sub-steps.
 fn impacting(e: &Evaluation, anchors: &[Option<f64>; N_LEGS]) -> bool {
@@ -102,8 +102,10 @@ pub struct StepReport {
     pub dt_s: f64,
     /// The references tracked (rad).
     pub references: [f64; N_LEGS],
-    /// The drives (voltages, torques).
-    pub drives: [DriveOutput; N_LEGS],
+    /// The voltage each PD asked for, before the limit (V).
+    pub commanded_v: [f64; N_LEGS],
+    /// The voltage applied to each motor (V).
+    pub voltages_v: [f64; N_LEGS],
     /// Electrical power of each motor, `U I` (W).
     pub motor_power_w: [f64; N_LEGS],
     /// Total power: electronics plus the six motors (W).
@@ -118,7 +120,9 @@ pub struct StepReport {
     pub substeps: u32,
 }
 
-/// Forces, mass matrix and outputs at one `(t, q, q̇)`.
+/// Forces, mass matrix and outputs at one `(t, q, q̇)`: the simulator's scratch space,
+/// filled in place at every (sub-)step.
+#[derive(Debug, Clone, Default)]
 struct Evaluation {
     kin: [LegKinematics; N_LEGS],
     mass: Arrowhead,
@@ -132,40 +136,31 @@ struct Evaluation {
     contact_d: [Vector2<f64>; N_LEGS],
 }
 
-fn evaluate(
+/// Fills `e` with the forces at `(q, q̇)`, its `kin` already holding the legs' kinematics
+/// there and `anchors` the contacts.
+fn evaluate_into(
     model: &Model,
     terrain: &Terrain,
+    e: &mut Evaluation,
     q: &Vec9,
     v: &Vec9,
     anchors: &[Option<f64>; N_LEGS],
     refs: [LegRef; N_LEGS],
-) -> Evaluation {
-    evaluate_with(model, terrain, legs_at(model, q, v), q, v, anchors, refs)
-}
-
-fn evaluate_with(
-    model: &Model,
-    terrain: &Terrain,
-    kin: [LegKinematics; N_LEGS],
-    q: &Vec9,
-    v: &Vec9,
-    anchors: &[Option<f64>; N_LEGS],
-    refs: [LegRef; N_LEGS],
-) -> Evaluation {
+) {
     let p = model.params();
     let l = p.legs.length_m;
-    let mass = mass_matrix_from(model, &kin);
-    let mut force = passive_forces(model, &kin, v[BETA]);
-    let drives: [DriveOutput; N_LEGS] =
-        std::array::from_fn(|i| DriveOutput::new(model, q[phi(i)], v[phi(i)], refs[i]));
+    e.mass = mass_matrix_from(model, &e.kin);
+    e.force = passive_forces(model, &e.kin, v[BETA]);
+    e.refs = refs;
     let c = p.contact;
-    let mut contact_forces = [Vector2::zeros(); N_LEGS];
-    let mut contact_k = [Vector2::zeros(); N_LEGS];
-    let mut contact_d = [Vector2::zeros(); N_LEGS];
     for i in 0..N_LEGS {
-        force[phi(i)] += drives[i].torque_nm;
+        let k = &e.kin[i];
+        e.drives[i] = DriveOutput::new(model, q[phi(i)], v[phi(i)], refs[i]);
+        e.force[phi(i)] += e.drives[i].torque_nm;
+        e.contact_forces[i] = Vector2::zeros();
+        e.contact_k[i] = Vector2::zeros();
+        e.contact_d[i] = Vector2::zeros();
         let Some(x0) = anchors[i] else { continue };
-        let k = &kin[i];
         let gap = k.tip.y - terrain.height(k.tip.x);
         let fx = -c.damping_x_n_s_per_m * k.tip_vel.x - c.stiffness_x_n_per_m * (k.tip.x - x0);
         let fz = -c.damping_z_n_s_per_m * k.tip_vel.y - c.stiffness_z_n_per_m * gap;
@@ -176,30 +171,21 @@ fn evaluate_with(
             (0.0, 0.0, 0.0)
         };
         let f = Vector2::new(fx, fz);
-        add_point_force(&mut force, i, k, l, f);
-        contact_forces[i] = f;
-        contact_k[i] = Vector2::new(c.stiffness_x_n_per_m, kz);
-        contact_d[i] = Vector2::new(c.damping_x_n_s_per_m, dz);
-    }
-    Evaluation {
-        kin,
-        mass,
-        force,
-        refs,
-        drives,
-        contact_forces,
-        contact_k,
-        contact_d,
+        add_point_force(&mut e.force, i, k, l, f);
+        e.contact_forces[i] = f;
+        e.contact_k[i] = Vector2::new(c.stiffness_x_n_per_m, kz);
+        e.contact_d[i] = Vector2::new(c.damping_x_n_s_per_m, dz);
     }
 }
 
-/// One linearly-implicit Euler step of length `h` from `state` (module docs).
+/// One linearly-implicit Euler step of length `h` from `state` (module docs): the new
+/// coordinates and velocities.
 fn implicit_step(
     model: &Model,
     state: &SimState,
     e: &Evaluation,
     h: f64,
-) -> Result<SimState, SimError> {
+) -> Result<(Vec9, Vec9), SimError> {
     let l = model.params().legs.length_m;
     let mut lhs = e.mass;
     let mut stiff = Vec9::zeros(); // K v + ∂f/∂t
@@ -218,12 +204,7 @@ fn implicit_step(
     let rhs = h * e.force + h * h * stiff;
     let dv = lhs.solve(&rhs).ok_or(SimError::Singular { t_s: state.t })?;
     let v = state.v + dv;
-    Ok(SimState {
-        t: state.t + h,
-        q: state.q + h * v,
-        v,
-        anchors: state.anchors,
-    })
+    Ok((state.q + h * v, v))
 }
 
 /// One classical RK4 step of `ẋ = f(t, x)` for any dimension.
@@ -240,12 +221,15 @@ pub fn rk4_step<const N: usize>(
     x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 }
 
-/// The robot on its terrain with an integrator: the facade that steps a [`SimState`].
-#[derive(Debug, Clone, Copy)]
+/// The robot on its terrain with an integrator: the facade that steps a [`SimState`]. It
+/// holds only references to the immutable model and terrain, the integrator's settings and
+/// its scratch space; everything a restart needs is in the state.
+#[derive(Debug, Clone)]
 pub struct Simulator<'a> {
     pub model: &'a Model,
     pub terrain: &'a Terrain,
     pub integrator: Integrator,
+    scratch: Evaluation,
 }
 
 impl<'a> Simulator<'a> {
@@ -263,9 +247,42 @@ impl<'a> Simulator<'a> {
             model,
             terrain,
             integrator,
+            scratch: Evaluation::default(),
         })
     }
 
+    /// Advances `state` by one step of the integrator; `refs(t)` gives the legs' references
+    /// at time `t` (the continuous-time scheduler). Returns what happened in the step, or an
+    /// error if the simulation blew up.
+    pub fn step(
+        &mut self,
+        state: &mut SimState,
+        mut refs: impl FnMut(f64) -> [LegRef; N_LEGS],
+    ) -> Result<StepReport, SimError> {
+        let env = Env {
+            model: self.model,
+            terrain: self.terrain,
+        };
+        let e = &mut self.scratch;
+        let report = match self.integrator {
+            Integrator::LinearlyImplicit { dt_s } => {
+                env.implicit_with_events(state, dt_s, &mut refs, e)?
+            }
+            Integrator::Rk4 { dt_s } => env.rk4(state, dt_s, &mut refs, e)?,
+        };
+        check(self.model, state)?;
+        Ok(report)
+    }
+}
+
+/// The immutable parts a step works with.
+#[derive(Clone, Copy)]
+struct Env<'a> {
+    model: &'a Model,
+    terrain: &'a Terrain,
+}
+
+impl Env<'_> {
     fn gap(&self, k: &LegKinematics) -> f64 {
         k.tip.y - self.terrain.height(k.tip.x)
     }
@@ -287,32 +304,16 @@ impl<'a> Simulator<'a> {
         }
     }
 
-    /// Advances `state` by one step of the integrator; `refs(t)` gives the legs' references
-    /// at time `t` (the continuous-time scheduler). Returns what happened in the step, or an
-    /// error if the simulation blew up.
-    pub fn step(
-        &self,
-        state: &mut SimState,
-        mut refs: impl FnMut(f64) -> [LegRef; N_LEGS],
-    ) -> Result<StepReport, SimError> {
-        let report = match self.integrator {
-            Integrator::LinearlyImplicit { dt_s } => {
-                self.implicit_with_events(state, dt_s, &mut refs)?
-            }
-            Integrator::Rk4 { dt_s } => self.rk4(state, dt_s, &mut refs)?,
-        };
-        check(self.model, state)?;
-        Ok(report)
-    }
-
-    fn report(&self, state: &SimState, e: &Evaluation, dt: f64, substeps: u32) -> StepReport {
+    /// The report of a step from its start; `substeps` is counted by the caller.
+    fn report(&self, state: &SimState, e: &Evaluation, dt: f64) -> StepReport {
         let motor_power_w: [f64; N_LEGS] =
             std::array::from_fn(|i| e.drives[i].power_w(self.model, state.v[phi(i)]));
         StepReport {
             t_s: state.t,
             dt_s: dt,
             references: e.refs.map(|r| r.angle_rad),
-            drives: e.drives,
+            commanded_v: e.drives.map(|d| d.commanded_v),
+            voltages_v: e.drives.map(|d| d.voltage_v),
             motor_power_w,
             power_w: self.model.params().electronics_power_w + motor_power_w.iter().sum::<f64>(),
             contact_forces: e.contact_forces,
@@ -320,27 +321,34 @@ impl<'a> Simulator<'a> {
             body_clearance_m: self
                 .terrain
                 .body_clearance(&body_corners(self.model, &state.q)),
-            substeps,
+            substeps: 0,
         }
     }
 
-    /// Updates the contacts of `state` from its kinematics and evaluates the forces there.
+    /// Updates the contacts of `state` from its kinematics and evaluates the forces there
+    /// into `e`; `touchdown` is a leg to anchor where it is (a located touchdown).
     fn eval(
         &self,
         state: &mut SimState,
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
-    ) -> Evaluation {
-        let kin = legs_at(self.model, &state.q, &state.v);
-        self.update_contacts(state, &kin);
-        evaluate_with(
+        e: &mut Evaluation,
+        touchdown: Option<usize>,
+    ) {
+        legs_into(self.model, &state.q, &state.v, &mut e.kin);
+        self.update_contacts(state, &e.kin);
+        if let Some(leg) = touchdown {
+            state.anchors[leg].get_or_insert(e.kin[leg].tip.x);
+        }
+        let refs = refs(state.t);
+        evaluate_into(
             self.model,
             self.terrain,
-            kin,
+            e,
             &state.q,
             &state.v,
             &state.anchors,
-            refs(state.t),
-        )
+            refs,
+        );
     }
 
     fn implicit_with_events(
@@ -348,22 +356,22 @@ impl<'a> Simulator<'a> {
         state: &mut SimState,
         dt: f64,
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
+        e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
-        let first = self.eval(state, refs);
-        let report = self.report(state, &first, dt, 1);
-        let mut e = first;
+        self.eval(state, refs, e, None);
+        let mut report = self.report(state, e, dt);
+        let end = state.t + dt;
         let mut remaining = dt;
-        let mut substeps = 0;
         let enabled = self.model.params().contact.enabled;
         let l = self.model.params().legs.length_m;
         loop {
-            substeps += 1;
-            let h = if impacting(&e, &state.anchors) {
+            report.substeps += 1;
+            let h = if impacting(e, &state.anchors) {
                 remaining.min(dt / IMPACT_REFINEMENT as f64)
             } else {
                 remaining
             };
-            let trial = implicit_step(self.model, state, &e, h)?;
+            let (q1, v1) = implicit_step(self.model, state, e, h)?;
             // The earliest new touchdown within the step, as a fraction of it.
             let mut earliest: Option<(usize, f64)> = None;
             if enabled {
@@ -372,9 +380,9 @@ impl<'a> Simulator<'a> {
                     let g0 = self.gap(k);
                     // The tip at the end of the step, to first order in h: exact enough to
                     // find the crossing, which is then located by interpolation.
-                    let vel = Vector2::new(trial.v[X], trial.v[Z])
-                        + k.beta_jacobian(l) * trial.v[BETA]
-                        + k.leg_jacobian(l) * trial.v[phi(i)];
+                    let vel = Vector2::new(v1[X], v1[Z])
+                        + k.beta_jacobian(l) * v1[BETA]
+                        + k.leg_jacobian(l) * v1[phi(i)];
                     let tip = k.tip + h * vel;
                     let g1 = tip.y - self.terrain.height(tip.x);
                     if g0 > 0.0 && g1 <= 0.0 {
@@ -385,40 +393,29 @@ impl<'a> Simulator<'a> {
                     }
                 }
             }
-            let Some((leg, s)) = earliest else {
-                *state = trial;
-                remaining -= h;
-                if remaining <= MIN_SUBSTEP_S {
-                    state.t = report.t_s + dt;
-                    break;
+            let touchdown = match earliest {
+                None => {
+                    (state.q, state.v) = (q1, v1);
+                    state.t += h;
+                    remaining -= h;
+                    None
                 }
-                e = self.eval(state, refs);
-                continue;
+                Some((leg, s)) => {
+                    let sub = s * h;
+                    if sub >= MIN_SUBSTEP_S {
+                        (state.q, state.v) = implicit_step(self.model, state, e, sub)?;
+                        state.t += sub;
+                        remaining -= sub;
+                    }
+                    Some(leg)
+                }
             };
-            let sub = s * h;
-            if sub >= MIN_SUBSTEP_S {
-                *state = implicit_step(self.model, state, &e, sub)?;
-                remaining -= sub;
-            }
             if remaining <= MIN_SUBSTEP_S {
-                state.t = report.t_s + dt;
-                break;
+                state.t = end;
+                return Ok(report);
             }
-            // Touchdown of `leg` now, anchored where its tip is.
-            let kin = legs_at(self.model, &state.q, &state.v);
-            self.update_contacts(state, &kin);
-            state.anchors[leg].get_or_insert(kin[leg].tip.x);
-            e = evaluate_with(
-                self.model,
-                self.terrain,
-                kin,
-                &state.q,
-                &state.v,
-                &state.anchors,
-                refs(state.t),
-            );
+            self.eval(state, refs, e, touchdown);
         }
-        Ok(StepReport { substeps, ..report })
     }
 
     fn rk4(
@@ -426,9 +423,11 @@ impl<'a> Simulator<'a> {
         state: &mut SimState,
         dt: f64,
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
+        e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
-        let first = self.eval(state, refs);
-        let report = self.report(state, &first, dt, 1);
+        self.eval(state, refs, e, None);
+        let mut report = self.report(state, e, dt);
+        report.substeps = 1;
         let mut x = SVector::<f64, { 2 * NQ }>::zeros();
         x.fixed_rows_mut::<NQ>(0).copy_from(&state.q);
         x.fixed_rows_mut::<NQ>(NQ).copy_from(&state.v);
@@ -438,7 +437,8 @@ impl<'a> Simulator<'a> {
             |t, x| {
                 let q: Vec9 = x.fixed_rows::<NQ>(0).into_owned();
                 let v: Vec9 = x.fixed_rows::<NQ>(NQ).into_owned();
-                let e = evaluate(self.model, self.terrain, &q, &v, &anchors, refs(t));
+                legs_into(self.model, &q, &v, &mut e.kin);
+                evaluate_into(self.model, self.terrain, e, &q, &v, &anchors, refs(t));
                 let a = e.mass.solve(&e.force).unwrap_or_else(|| {
                     singular = true;
                     Vec9::zeros()

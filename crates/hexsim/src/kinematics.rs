@@ -12,7 +12,7 @@ use crate::state::{BETA, SimState, X, Z, phi};
 use crate::{Model, N_LEGS};
 
 /// Positions, directions and velocities of one leg.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LegKinematics {
     /// Absolute leg angle θ = β − φ (rad).
     pub theta: f64,
@@ -37,7 +37,7 @@ pub struct LegKinematics {
 impl LegKinematics {
     /// Leg `i`'s kinematics at `(q, q̇)`.
     pub fn new(model: &Model, q: &crate::Vec9, v: &crate::Vec9, i: usize) -> Self {
-        Self::with_pitch(model, q, v, i, q[BETA].sin_cos())
+        Self::with_pitch(model, q, v, i, libm::sincos(q[BETA]))
     }
 
     /// As [`LegKinematics::new`], with `(sin β, cos β)` given (shared by the six legs).
@@ -52,7 +52,7 @@ impl LegKinematics {
         let l = model.params().legs.length_m;
         let theta = q[BETA] - q[phi(i)];
         let theta_dot = v[BETA] - v[phi(i)];
-        let (st, ct) = theta.sin_cos();
+        let (st, ct) = libm::sincos(theta);
         let dir = Vector2::new(st, -ct);
         let dir_perp = Vector2::new(ct, st);
         let hinge_offset = Vector2::new(p * cb, p * sb);
@@ -92,21 +92,30 @@ impl LegKinematics {
     }
 }
 
-/// The kinematics of all six legs at `(q, q̇)`.
-pub fn legs_at(model: &Model, q: &crate::Vec9, v: &crate::Vec9) -> [LegKinematics; N_LEGS] {
-    let pitch = q[BETA].sin_cos();
-    std::array::from_fn(|i| LegKinematics::with_pitch(model, q, v, i, pitch))
+/// Fills `out` with the kinematics of the six legs at `(q, q̇)`.
+pub fn legs_into(
+    model: &Model,
+    q: &crate::Vec9,
+    v: &crate::Vec9,
+    out: &mut [LegKinematics; N_LEGS],
+) {
+    let pitch = libm::sincos(q[BETA]);
+    for (i, k) in out.iter_mut().enumerate() {
+        *k = LegKinematics::with_pitch(model, q, v, i, pitch);
+    }
 }
 
 /// The kinematics of all six legs of a state.
 pub fn legs(model: &Model, state: &SimState) -> [LegKinematics; N_LEGS] {
-    legs_at(model, &state.q, &state.v)
+    let mut out = [LegKinematics::default(); N_LEGS];
+    legs_into(model, &state.q, &state.v, &mut out);
+    out
 }
 
 /// The four corners of the body box in the world (m), counter-clockwise from rear-bottom.
 pub fn body_corners(model: &Model, q: &crate::Vec9) -> [Vector2<f64>; 4] {
     let b = model.params().body;
-    let (sb, cb) = q[BETA].sin_cos();
+    let (sb, cb) = libm::sincos(q[BETA]);
     let (hl, hh) = (b.length_m / 2.0, b.height_m / 2.0);
     [(-hl, -hh), (hl, -hh), (hl, hh), (-hl, hh)]
         .map(|(bx, bz)| Vector2::new(q[X] + cb * bx - sb * bz, q[Z] + sb * bx + cb * bz))

@@ -2,7 +2,7 @@
 //! specific resistance (Eq. 1-1 as evaluated in Section 5-2-1), tracking error, voltages and
 //! body contacts, accumulated step by step from [`StepReport`]s.
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 use serde::{Deserialize, Serialize};
 
@@ -26,6 +26,7 @@ pub struct Accumulator {
     settled_distance_m: f64,
     sr_integral_s: f64,
     max_tracking_error_rad: f64,
+    settled_max_tracking_error_rad: f64,
     sum_sq_tracking: f64,
     tracking_samples: f64,
     max_commanded_v: f64,
@@ -59,6 +60,8 @@ pub struct Measures {
     pub max_tracking_error: f64,
     /// Root mean square of φ_i − φ_ref,i (rad).
     pub rms_tracking_error: f64,
+    /// Largest tracking error after the first cycle (rad): the start transient excluded.
+    pub settled_max_tracking_error: f64,
     /// Largest |U| the PD asked for, before the limit (V).
     pub max_commanded_voltage: f64,
     /// Share of leg-time spent at the voltage limit.
@@ -92,6 +95,7 @@ impl Accumulator {
             settled_distance_m: 0.0,
             sr_integral_s: 0.0,
             max_tracking_error_rad: 0.0,
+            settled_max_tracking_error_rad: 0.0,
             sum_sq_tracking: 0.0,
             tracking_samples: 0.0,
             max_commanded_v: 0.0,
@@ -126,14 +130,20 @@ impl Accumulator {
             self.sr_integral_s += report.power_w / (self.mass_kg * self.gravity * v) * dt;
         }
         let limit = model.params().motor.voltage_limit_v;
+        let settled = report.t_s >= self.settle_s;
         for i in 0..N_LEGS {
             // on the circle, as the PD sees it (Eq. 4-44's sin): a leg that slipped a whole
             // turn tracks again
-            let e = (before.q[phi(i)] - report.references[i] + PI).rem_euclid(TAU) - PI;
+            let d = before.q[phi(i)] - report.references[i];
+            let e = d - TAU * (d / TAU).round();
             self.max_tracking_error_rad = self.max_tracking_error_rad.max(e.abs());
+            if settled {
+                self.settled_max_tracking_error_rad =
+                    self.settled_max_tracking_error_rad.max(e.abs());
+            }
             self.sum_sq_tracking += e * e;
             self.tracking_samples += 1.0;
-            let u = report.drives[i].commanded_v.abs();
+            let u = report.commanded_v[i].abs();
             self.max_commanded_v = self.max_commanded_v.max(u);
             if u > limit {
                 self.saturated_s += dt / N_LEGS as f64;
@@ -174,6 +184,7 @@ impl Accumulator {
             specific_resistance: sr,
             max_tracking_error: self.max_tracking_error_rad,
             rms_tracking_error: (self.sum_sq_tracking / self.tracking_samples.max(1.0)).sqrt(),
+            settled_max_tracking_error: self.settled_max_tracking_error_rad,
             max_commanded_voltage: self.max_commanded_v,
             saturated_fraction: self.saturated_s / duration,
             body_touched: self.body_touched,

@@ -88,7 +88,7 @@ fn energy_is_conserved_with_drives_damping_and_contact_off() {
     // gravity are right if the total energy stays put while the legs whirl).
     let model = free_model();
     let terrain = Terrain::flat();
-    let sim = Simulator::new(&model, &terrain, Integrator::Rk4 { dt_s: 1e-4 }).unwrap();
+    let mut sim = Simulator::new(&model, &terrain, Integrator::Rk4 { dt_s: 1e-4 }).unwrap();
     let mut s = tumbling_state();
     let e0 = kinetic_energy(&model, &s) + potential_energy(&model, &s);
     let ke0 = kinetic_energy(&model, &s);
@@ -113,7 +113,7 @@ fn horizontal_momentum_is_conserved_in_flight() {
         (Integrator::Rk4 { dt_s: 1e-4 }, 1e-9),
         (Integrator::LinearlyImplicit { dt_s: 1e-3 }, 2e-4),
     ] {
-        let sim = Simulator::new(&model, &terrain, integrator).unwrap();
+        let mut sim = Simulator::new(&model, &terrain, integrator).unwrap();
         let mut s = tumbling_state();
         let px = |s: &SimState| mass_matrix(&model, s).mul(&s.v)[X];
         let p0 = px(&s);
@@ -137,7 +137,7 @@ fn standing_robot_settles_at_the_static_sink() {
     // one-leg analysis, with six legs).
     let model = Model::zebro();
     let terrain = Terrain::flat();
-    let sim = Simulator::new(&model, &terrain, Integrator::default()).unwrap();
+    let mut sim = Simulator::new(&model, &terrain, Integrator::default()).unwrap();
     let mut s = SimState::at_rest(0.15);
     for _ in 0..2000 {
         sim.step(&mut s, no_refs).unwrap();

@@ -10,11 +10,15 @@ use serde::Serialize;
 use crate::commands::simulate::simulate;
 use crate::config::SimulateConfig;
 
+/// Untimed episodes before the timed ones (caches, page faults, frequency scaling).
+const WARM_UP: usize = 3;
+
 /// Arguments of `gaitlab bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Timed repetitions of the episode (the median is reported).
-    #[arg(long, default_value_t = 7)]
+    /// Timed repetitions of the episode (the median and the best are reported), after three
+    /// untimed warm-up runs.
+    #[arg(long, default_value_t = 21)]
     pub repeats: usize,
     /// Step of the RK4 reference solution (s).
     #[arg(long, default_value_t = 1e-5)]
@@ -47,6 +51,8 @@ pub struct BenchReport {
     pub simulated_s: f64,
     /// Median wall-clock time of one episode, one thread (s).
     pub wall_time_s: f64,
+    /// Best wall-clock time of one episode (s).
+    pub best_wall_time_s: f64,
     /// Simulated seconds per wall-clock second (median).
     pub real_time_factor: f64,
     pub steps: u64,
@@ -62,6 +68,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     let config = SimulateConfig::default();
     let mut walls = Vec::with_capacity(args.repeats);
     let mut last = None;
+    for _ in 0..WARM_UP {
+        simulate(&config, false)?;
+    }
     for _ in 0..args.repeats {
         let (summary, _) = simulate(&config, false)?;
         walls.push(summary.wall_time_s);
@@ -69,6 +78,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     }
     walls.sort_by(f64::total_cmp);
     let wall = walls[walls.len() / 2];
+    let best = walls[0];
     let s = last.expect("repeats > 0");
     let accuracy = if args.no_reference {
         None
@@ -97,6 +107,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
         integrator: config.integrator,
         simulated_s: s.measures.duration_s,
         wall_time_s: wall,
+        best_wall_time_s: best,
         real_time_factor: s.measures.duration_s / wall,
         steps: s.measures.steps,
         substeps: s.measures.substeps,
@@ -115,8 +126,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "wall time        {:.2} ms (median of {}, one thread)",
+        "wall time        {:.2} ms median, {:.2} ms best of {} (one thread, after {WARM_UP} warm-up runs)",
         1e3 * report.wall_time_s,
+        1e3 * report.best_wall_time_s,
         args.repeats
     )?;
     writeln!(

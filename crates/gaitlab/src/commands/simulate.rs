@@ -134,8 +134,8 @@ fn csv_row(out: &mut String, s: &SimState, r: &StepReport) {
     for x in r.references {
         write!(out, ",{x:.9}").expect("write to String");
     }
-    for d in &r.drives {
-        write!(out, ",{:.6}", d.voltage_v).expect("write to String");
+    for u in r.voltages_v {
+        write!(out, ",{u:.6}").expect("write to String");
     }
     write!(out, ",{:.6}", r.power_w).expect("write to String");
     for c in r.in_contact {
@@ -155,7 +155,7 @@ pub fn simulate(
     let gait = config.gait.model()?;
     let cycle_time = gait.cycle_time_s();
     let mut controller = Controller::new(gait, config.policy.reference()?);
-    let sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
+    let mut sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
     let e = &config.episode;
     let mut state = episode::start_state(e.start_height_m, e.start_sigma, e.seed);
     let every = ((e.record_interval_s / config.integrator.dt_s()).round() as u64).max(1);
@@ -163,7 +163,7 @@ pub fn simulate(
     let mut n = 0u64;
     let started = Instant::now();
     let measures = episode::run(
-        &sim,
+        &mut sim,
         &mut controller,
         &mut state,
         e.duration_s,
@@ -235,8 +235,8 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "tracking error     max {:.3} rad, rms {:.3} rad",
-        m.max_tracking_error, m.rms_tracking_error
+        "tracking error     max {:.3} rad after the first cycle ({:.3} rad with the start), rms {:.3} rad",
+        m.settled_max_tracking_error, m.max_tracking_error, m.rms_tracking_error
     )?;
     writeln!(
         out,
