@@ -42,7 +42,7 @@ pub fn run(
     for _ in 0..steps {
         let before = state.clone();
         let report = sim.step(state, |t| controller.references(t))?;
-        acc.record(model, &before, &report, state);
+        acc.record(model, &before, &report, state)?;
         observe(&before, &report, state);
     }
     Ok(acc.finish())

@@ -118,6 +118,11 @@ pub struct StepReport {
     pub body_clearance_m: f64,
     /// Sub-steps taken (more than one when a touchdown split the step).
     pub substeps: u32,
+    /// Mechanical energy at the start, kinetic plus potential (J).
+    pub energy_j: f64,
+    /// Power of the drives and the ground on the robot at the start, `Σ τ φ̇ + Σ F·v_tip` (W):
+    /// with it, `energy_j` must follow `dE/dt = external_power_w` up to the integration error.
+    pub external_power_w: f64,
 }
 
 /// Forces, mass matrix and outputs at one `(t, q, q̇)`: the simulator's scratch space,
@@ -308,6 +313,20 @@ impl Env<'_> {
     fn report(&self, state: &SimState, e: &Evaluation, dt: f64) -> StepReport {
         let motor_power_w: [f64; N_LEGS] =
             std::array::from_fn(|i| e.drives[i].power_w(self.model, state.v[phi(i)]));
+        let p = self.model.params();
+        let half = p.legs.length_m / 2.0;
+        let potential: f64 = p.gravity_m_s2
+            * (p.body.mass_kg * state.q[Z]
+                + e.kin
+                    .iter()
+                    .map(|k| p.legs.mass_kg * (k.hinge.y + half * k.dir.y))
+                    .sum::<f64>());
+        let kinetic = 0.5 * state.v.dot(&e.mass.mul(&state.v));
+        let external: f64 = (0..N_LEGS)
+            .map(|i| {
+                e.drives[i].torque_nm * state.v[phi(i)] + e.contact_forces[i].dot(&e.kin[i].tip_vel)
+            })
+            .sum();
         StepReport {
             t_s: state.t,
             dt_s: dt,
@@ -322,6 +341,8 @@ impl Env<'_> {
                 .terrain
                 .body_clearance(&body_corners(self.model, &state.q)),
             substeps: 0,
+            energy_j: kinetic + potential,
+            external_power_w: external,
         }
     }
 

@@ -7,7 +7,13 @@ use std::f64::consts::TAU;
 use serde::{Deserialize, Serialize};
 
 use crate::state::{SimState, X, phi};
-use crate::{Model, N_LEGS, StepReport};
+use crate::{Model, N_LEGS, SimError, StepReport};
+
+/// Energy the integrator may create before a run counts as blown up: the larger of this
+/// (J, about the work of lifting Zebro by half its leg length) …
+const CREATED_ENERGY_FLOOR_J: f64 = 10.0;
+/// … and this share of the work done by the drives and the ground.
+const CREATED_ENERGY_SHARE: f64 = 0.1;
 
 /// Running sums over an episode.
 #[derive(Debug, Clone)]
@@ -37,6 +43,10 @@ pub struct Accumulator {
     min_body_clearance_m: f64,
     steps: u64,
     substeps: u64,
+    /// Energy audit: the previous step's energy, external power and length.
+    last_energy: Option<(f64, f64, f64)>,
+    created_j: f64,
+    work_j: f64,
 }
 
 /// The measures of one episode.
@@ -76,6 +86,10 @@ pub struct Measures {
     pub steps: u64,
     /// Sub-steps, touchdown splits included.
     pub substeps: u64,
+    /// Mechanical energy the integrator created beyond the work of the drives and the ground
+    /// (J): `Σ max(0, ΔE − P_ext h)` over the steps. A measure of the integration error; a
+    /// run whose value passes max(10 J, 10% of that work) is stopped as a blow-up.
+    pub energy_created_j: f64,
 }
 
 impl Accumulator {
@@ -106,18 +120,24 @@ impl Accumulator {
             min_body_clearance_m: f64::INFINITY,
             steps: 0,
             substeps: 0,
+            last_energy: None,
+            created_j: 0.0,
+            work_j: 0.0,
         }
     }
 
     /// Adds one step: `before` is the state the step started from, `report` what it did,
-    /// `after` the state it reached.
+    /// `after` the state it reached. Fails when the energy balance shows the integrator
+    /// creating energy (runaway energy: an unstable step that the voltage limit keeps
+    /// bounded, say), so that such a run is never taken as a result.
     pub fn record(
         &mut self,
         model: &Model,
         before: &SimState,
         report: &StepReport,
         after: &SimState,
-    ) {
+    ) -> Result<(), SimError> {
+        self.audit_energy(report, before)?;
         let dt = report.dt_s;
         self.steps += 1;
         self.substeps += u64::from(report.substeps);
@@ -158,6 +178,29 @@ impl Accumulator {
         self.last_touching = touching;
         self.end_t = after.t;
         self.end_x = after.q[X];
+        Ok(())
+    }
+
+    /// Checks `dE = P_ext dt` between the previous step's start and this one's.
+    fn audit_energy(&mut self, report: &StepReport, state: &SimState) -> Result<(), SimError> {
+        if let Some((e0, p0, h)) = self.last_energy {
+            let residual = report.energy_j - e0 - h * p0;
+            self.created_j += residual.max(0.0);
+            self.work_j += (h * p0).abs();
+            let limit = CREATED_ENERGY_FLOOR_J.max(CREATED_ENERGY_SHARE * self.work_j);
+            if self.created_j > limit {
+                return Err(SimError::BlowUp {
+                    t_s: report.t_s,
+                    reason: format!(
+                        "runaway energy: the integrator created {:.1} J beyond the {:.1} J of work done by the drives and the ground (limit {:.1} J); the step is too long for this scheme",
+                        self.created_j, self.work_j, limit
+                    ),
+                    state: Box::new(state.clone()),
+                });
+            }
+        }
+        self.last_energy = Some((report.energy_j, report.external_power_w, report.dt_s));
+        Ok(())
     }
 
     /// The measures so far.
@@ -192,6 +235,7 @@ impl Accumulator {
             min_body_clearance: self.min_body_clearance_m,
             steps: self.steps,
             substeps: self.substeps,
+            energy_created_j: self.created_j,
         }
     }
 }

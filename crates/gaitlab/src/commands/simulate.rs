@@ -219,7 +219,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "mean velocity      {:.4} m/s   (thesis Exp. 1: 0.11 m/s)",
+        "mean velocity      {:.4} m/s   (thesis: 0.11 m/s on flat ground, 0.12 m/s in Exp. 2)",
         m.mean_velocity
     )?;
     writeln!(out, "mean power         {:.1} W", m.mean_power)?;

@@ -1,0 +1,157 @@
+//! `gaitlab simulate` and `gaitlab bench` as a user runs them.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn gaitlab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .args(args)
+        .output()
+        .expect("gaitlab starts")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn stderr_of_failure(args: &[&str]) -> String {
+    let out = gaitlab(args);
+    assert!(!out.status.success(), "expected failure: {args:?}");
+    assert!(out.stdout.is_empty());
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn simulate_json_has_the_documented_keys() {
+    let out = gaitlab(&["simulate", "--duration", "3.2", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "mean_velocity",
+        "mean_power",
+        "cost_of_transport",
+        "specific_resistance",
+        "body_touched",
+        "max_tracking_error",
+        "steps",
+        "wall_time_s",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["steps"], 3200);
+    assert_eq!(v["body_touched"], false);
+}
+
+#[test]
+fn simulate_out_writes_trajectory_config_and_summary() {
+    let dir = temp_dir("out");
+    let out = gaitlab(&[
+        "simulate",
+        "--duration",
+        "1.6",
+        "--seed",
+        "3",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in [
+        "t", "x", "phi1", "x_dot", "phi_ref6", "u1", "power", "contact6",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == col),
+            "column {col} in {header}"
+        );
+    }
+    let columns = header.split(',').count();
+    assert!(csv.lines().skip(1).all(|l| l.split(',').count() == columns));
+    assert_eq!(csv.lines().count(), 1 + 320, "one row per 5 ms");
+    // The resolved configuration reproduces the run.
+    let config = dir.join("config.toml");
+    let again = gaitlab(&["simulate", "--config", config.to_str().unwrap(), "--json"]);
+    let first: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let second: Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(first["mean_velocity"], second["mean_velocity"]);
+    assert_eq!(first["seed"], 3);
+    let meta: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("meta.json")).unwrap()).unwrap();
+    assert_eq!(meta["seed"], 3);
+    assert!(
+        meta["code_version"]
+            .as_str()
+            .unwrap()
+            .starts_with(env!("CARGO_PKG_VERSION"))
+    );
+    assert!(
+        std::fs::read_dir(&dir).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".tmp"))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_input_is_a_clear_error_and_writes_nothing() {
+    let dir = temp_dir("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("bad.toml");
+    std::fs::write(&config, "[robot.legs]\nlenght_m = 0.2\n").unwrap();
+    let msg = stderr_of_failure(&["simulate", "--config", config.to_str().unwrap()]);
+    assert!(msg.contains("lenght_m"), "names the unknown key: {msg}");
+    std::fs::write(&config, "[robot.legs]\nlength_m = -0.2\n").unwrap();
+    let out = dir.join("run");
+    let msg = stderr_of_failure(&[
+        "simulate",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(msg.contains("legs.length_m"), "{msg}");
+    assert!(!out.exists(), "nothing written for a failed run");
+    let msg = stderr_of_failure(&["simulate", "--phi-l", "-0.5", "--phi-t", "0.5"]);
+    assert!(msg.contains("phi_t"), "{msg}");
+    let msg = stderr_of_failure(&["simulate", "--terrain", "/nonexistent/ground.csv"]);
+    assert!(msg.contains("/nonexistent/ground.csv"), "{msg}");
+    std::fs::write(dir.join("ground.csv"), "0,0\n1,oops\n").unwrap();
+    let msg = stderr_of_failure(&[
+        "simulate",
+        "--terrain",
+        dir.join("ground.csv").to_str().unwrap(),
+    ]);
+    assert!(msg.contains("line 2") && msg.contains("oops"), "{msg}");
+    let msg = stderr_of_failure(&["simulate", "--duration", "0"]);
+    assert!(msg.contains("episode.duration_s"), "{msg}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_reports_speed() {
+    let out = gaitlab(&["bench", "--no-reference", "--repeats", "1", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["real_time_factor"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["steps"], 16000);
+    assert!(v["accuracy"].is_null());
+}

@@ -1,0 +1,134 @@
+//! The thesis's walk (Section 5-1, 5-2-1): tripod, τ_f = 0.6 s, τ_Δ = 0.2 s, constant policy
+//! φ_l = 0.4, φ_t = −0.4, flat ground, 16 s from the start state of Table 5-3.
+
+use std::path::Path;
+
+use gaitlab::commands::simulate::simulate;
+use gaitlab::config::{SimulateConfig, TerrainConfig};
+use hexsim::{Integrator, Measures, ModelParams};
+
+fn run(config: &SimulateConfig) -> Measures {
+    simulate(config, false).expect("the walk runs").0.measures
+}
+
+#[test]
+fn golden_thesis_walk() {
+    let m = run(&SimulateConfig::default());
+    // Mean forward velocity: thesis 0.11 m/s (initial return 0.2285 = v / (0.5 m / τ_g)).
+    // Tolerance ±15%; gaitlab gives 0.1176 m/s (+7%).
+    assert!(
+        (m.mean_velocity - 0.11).abs() < 0.15 * 0.11,
+        "v = {}",
+        m.mean_velocity
+    );
+    assert!(!m.body_touched, "the body touched the ground");
+    assert!(
+        m.min_body_clearance > 0.09,
+        "clearance {}",
+        m.min_body_clearance
+    );
+    // Tracking after the start: the PD damps the leg speed, not the error's rate (NOTES.md),
+    // so in flight (reference at (2π − 0.8)/0.6 = 9.14 rad/s) a leg lags by
+    // asin((K_d·9.14 + U_emf)/K_p) ≈ 0.325 rad, in stance by a few hundredths; the thesis's
+    // 0.1 rad is the bound of its π rad/s tuning ramp (tests/tracking.rs in hexsim).
+    assert!(
+        (m.settled_max_tracking_error - 0.325).abs() < 0.03,
+        "{}",
+        m.settled_max_tracking_error
+    );
+    assert!(m.steps == 16_000);
+    // Steady-state cost of transport about 2.65 (thesis's specific resistance: 3.63; see
+    // docs/deviations.md for the difference).
+    let cot = m.cost_of_transport.unwrap();
+    assert!((2.0..3.5).contains(&cot), "cost of transport {cot}");
+}
+
+#[test]
+fn implicit_step_matches_rk4_reference() {
+    // 4 s: the start transient (stalled legs, a slipped turn, hard impacts) and 1.5 cycles of
+    // walking, against RK4 at 10 us. Targets: < 0.5% in velocity, < 1% in power.
+    let base = SimulateConfig {
+        episode: gaitlab::config::EpisodeConfig {
+            duration_s: 4.0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let fast = run(&base);
+    let reference = run(&SimulateConfig {
+        integrator: Integrator::Rk4 { dt_s: 1e-5 },
+        ..base.clone()
+    });
+    let dv = (fast.mean_velocity - reference.mean_velocity).abs() / reference.mean_velocity;
+    let dp = (fast.mean_power - reference.mean_power).abs() / reference.mean_power;
+    assert!(dv < 0.005, "velocity error {dv}");
+    assert!(dp < 0.01, "power error {dp}");
+    assert!(reference.steps == 400_000);
+}
+
+#[test]
+fn same_config_and_seed_give_identical_results() {
+    let mut c = SimulateConfig::default();
+    c.episode.duration_s = 3.2;
+    c.episode.seed = Some(7);
+    let a = run(&c);
+    let b = run(&c);
+    assert_eq!(a, b, "bit-identical measures");
+    c.episode.seed = Some(8);
+    let other = run(&c);
+    assert_ne!(
+        a.mean_velocity, other.mean_velocity,
+        "the seed changes the start state"
+    );
+    c.episode.seed = None;
+    let deterministic = run(&c);
+    assert_ne!(a.mean_velocity, deterministic.mean_velocity);
+}
+
+#[test]
+fn a_blow_up_is_an_error_not_a_result() {
+    // Explicit RK4 at 1 ms is unstable for the stiff contact and drive damping.
+    let c = SimulateConfig {
+        integrator: Integrator::Rk4 { dt_s: 1e-3 },
+        ..Default::default()
+    };
+    let err = simulate(&c, false).unwrap_err();
+    let msg = format!("{err:#}");
+    assert!(msg.contains("blew up at t ="), "{msg}");
+    assert!(msg.contains("q ="), "the state is reported: {msg}");
+}
+
+#[test]
+fn walks_over_the_experiment_2_profile() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/terrain/exp2-profile.csv");
+    let c = SimulateConfig {
+        terrain: TerrainConfig::Profile { file },
+        ..Default::default()
+    };
+    let m = run(&c);
+    // Thesis Exp. 2 initial velocity 0.12 m/s; its specific resistance rises from 3.63 to 6.02.
+    assert!(
+        (m.mean_velocity - 0.12).abs() < 0.15 * 0.12,
+        "v = {}",
+        m.mean_velocity
+    );
+    let flat = run(&SimulateConfig::default());
+    assert!(m.cost_of_transport.unwrap() > flat.cost_of_transport.unwrap());
+    assert!(!m.body_touched);
+}
+
+#[test]
+fn thesis_back_emf_is_selectable() {
+    let mut c = SimulateConfig::default();
+    c.episode.duration_s = 3.2;
+    let ours = run(&c);
+    c.robot = ModelParams {
+        motor: hexsim::model::Motor {
+            back_emf: hexsim::model::BackEmf::Thesis,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let thesis = run(&c);
+    assert_ne!(ours.mean_power, thesis.mean_power);
+}
