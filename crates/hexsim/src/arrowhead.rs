@@ -80,6 +80,17 @@ impl Arrowhead {
         out
     }
 
+    /// The quadratic form `xᵀ · self · x` (for `M`, twice the kinetic energy).
+    pub fn quadratic_form(&self, x: &Vec9) -> f64 {
+        let xb = Vector3::new(x[0], x[1], x[2]);
+        let mut q = xb.dot(&(self.a * xb));
+        for i in 0..N_LEGS {
+            let xi = x[3 + i];
+            q += xi * (2.0 * self.b[i].dot(&xb) + self.d[i] * xi);
+        }
+        q
+    }
+
     /// Solves `self · x = rhs` by the Schur complement of the leg diagonal:
     /// `(A − Σ b_i b_iᵀ / d_i) u = r_b − Σ b_i r_i / d_i`, then `x_i = (r_i − b_i·u) / d_i`.
     /// `None` if a leg diagonal is not positive or the complement is singular.
@@ -167,6 +178,7 @@ mod tests {
         assert!((x - dense).norm() < 1e-9 * dense.norm());
         assert!((m.mul(&x) - rhs).norm() < 1e-10);
         assert!((m.to_dense() * x - m.mul(&x)).norm() < 1e-12);
+        assert!((m.quadratic_form(&x) - x.dot(&m.mul(&x))).abs() < 1e-12);
     }
 
     #[test]

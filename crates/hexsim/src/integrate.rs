@@ -139,6 +139,8 @@ struct Evaluation {
     /// Contact stiffness and damping weights for the implicit terms (x, z), zero when off.
     contact_k: [Vector2<f64>; N_LEGS],
     contact_d: [Vector2<f64>; N_LEGS],
+    /// `(sin β, cos β)`.
+    pitch: (f64, f64),
 }
 
 /// Fills `e` with the forces at `(q, q̇)`, its `kin` already holding the legs' kinematics
@@ -321,7 +323,7 @@ impl Env<'_> {
                     .iter()
                     .map(|k| p.legs.mass_kg * (k.hinge.y + half * k.dir.y))
                     .sum::<f64>());
-        let kinetic = 0.5 * state.v.dot(&e.mass.mul(&state.v));
+        let kinetic = 0.5 * e.mass.quadratic_form(&state.v);
         let external: f64 = (0..N_LEGS)
             .map(|i| {
                 e.drives[i].torque_nm * state.v[phi(i)] + e.contact_forces[i].dot(&e.kin[i].tip_vel)
@@ -339,7 +341,7 @@ impl Env<'_> {
             in_contact: state.anchors.map(|a| a.is_some()),
             body_clearance_m: self
                 .terrain
-                .body_clearance(&body_corners(self.model, &state.q)),
+                .body_clearance(&body_corners(self.model, &state.q, e.pitch)),
             substeps: 0,
             energy_j: kinetic + potential,
             external_power_w: external,
@@ -355,7 +357,7 @@ impl Env<'_> {
         e: &mut Evaluation,
         touchdown: Option<usize>,
     ) {
-        legs_into(self.model, &state.q, &state.v, &mut e.kin);
+        e.pitch = legs_into(self.model, &state.q, &state.v, &mut e.kin);
         self.update_contacts(state, &e.kin);
         if let Some(leg) = touchdown {
             state.anchors[leg].get_or_insert(e.kin[leg].tip.x);
@@ -458,7 +460,7 @@ impl Env<'_> {
             |t, x| {
                 let q: Vec9 = x.fixed_rows::<NQ>(0).into_owned();
                 let v: Vec9 = x.fixed_rows::<NQ>(NQ).into_owned();
-                legs_into(self.model, &q, &v, &mut e.kin);
+                e.pitch = legs_into(self.model, &q, &v, &mut e.kin);
                 evaluate_into(self.model, self.terrain, e, &q, &v, &anchors, refs(t));
                 let a = e.mass.solve(&e.force).unwrap_or_else(|| {
                     singular = true;

@@ -92,17 +92,18 @@ impl LegKinematics {
     }
 }
 
-/// Fills `out` with the kinematics of the six legs at `(q, q̇)`.
+/// Fills `out` with the kinematics of the six legs at `(q, q̇)`; returns `(sin β, cos β)`.
 pub fn legs_into(
     model: &Model,
     q: &crate::Vec9,
     v: &crate::Vec9,
     out: &mut [LegKinematics; N_LEGS],
-) {
+) -> (f64, f64) {
     let pitch = libm::sincos(q[BETA]);
     for (i, k) in out.iter_mut().enumerate() {
         *k = LegKinematics::with_pitch(model, q, v, i, pitch);
     }
+    pitch
 }
 
 /// The kinematics of all six legs of a state.
@@ -112,10 +113,10 @@ pub fn legs(model: &Model, state: &SimState) -> [LegKinematics; N_LEGS] {
     out
 }
 
-/// The four corners of the body box in the world (m), counter-clockwise from rear-bottom.
-pub fn body_corners(model: &Model, q: &crate::Vec9) -> [Vector2<f64>; 4] {
+/// The four corners of the body box in the world (m), counter-clockwise from rear-bottom;
+/// `(sb, cb)` is `(sin β, cos β)`.
+pub fn body_corners(model: &Model, q: &crate::Vec9, (sb, cb): (f64, f64)) -> [Vector2<f64>; 4] {
     let b = model.params().body;
-    let (sb, cb) = libm::sincos(q[BETA]);
     let (hl, hh) = (b.length_m / 2.0, b.height_m / 2.0);
     [(-hl, -hh), (hl, -hh), (hl, hh), (-hl, hh)]
         .map(|(bx, bz)| Vector2::new(q[X] + cb * bx - sb * bz, q[Z] + sb * bx + cb * bz))
@@ -171,7 +172,7 @@ mod tests {
     #[test]
     fn corners_span_the_box() {
         let m = Model::zebro();
-        let c = body_corners(&m, &SimState::at_rest(0.15).q);
+        let c = body_corners(&m, &SimState::at_rest(0.15).q, (0.0, 1.0));
         assert!((c[1].x - c[0].x - 0.464).abs() < 1e-12);
         assert!((c[3].y - c[0].y - 0.06).abs() < 1e-12);
     }
