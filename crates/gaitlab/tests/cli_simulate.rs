@@ -155,3 +155,24 @@ fn bench_reports_speed() {
     assert_eq!(v["steps"], 16000);
     assert!(v["accuracy"].is_null());
 }
+
+#[test]
+fn shipped_config_runs_with_its_relative_terrain_path() {
+    let config = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/walk-exp2-ground.toml"
+    );
+    let out = gaitlab(&[
+        "simulate",
+        "--config",
+        config,
+        "--duration",
+        "1.6",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
