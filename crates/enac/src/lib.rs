@@ -1,1 +1,33 @@
-//! Placeholder: the episodic Natural Actor-Critic learner arrives with issue 4.
+//! enac: the episodic Natural Actor-Critic (thesis Chapter 3, Section 4-2; Peters and Schaal
+//! 2008), for any episodic environment. It knows nothing of hexapods.
+//!
+//! - [`Environment`]: `reset(seed)` and `step(action)` returning observation, reward,
+//!   `terminated`, `truncated` and a typed info value (the Gymnasium shape).
+//! - [`FeatureMap`]: constant, polynomial, Fourier and bilinear features (Eq. 4-24..4-30), with
+//!   the periodic states declared.
+//! - [`GaussianPolicy`]: `a ~ N(W φ(s), diag σ²)` with learned standard deviations
+//!   (Eq. 4-32..4-40).
+//! - [`Enac`]: one parameter update of Algorithm 3-3 (Eq. 3-55..3-62) with the stopping
+//!   criterion of Algorithm 4-1, for the discounted and the average-reward settings.
+//! - [`Executor`]: the loop over updates, with iteration limits, the return criterion of
+//!   Algorithm 4-2, named termination reasons and observers.
+//! - [`lqr`]: the scalar discounted LQR, a problem with a known optimum, and [`lqr::learn`],
+//!   the validation that eNAC finds its Riccati gain (`cargo run --release --example lqr`).
+
+mod enac;
+mod env;
+mod executor;
+mod features;
+pub mod lqr;
+mod policy;
+mod seeds;
+
+pub use enac::{
+    Enac, EnacConfig, EnacError, EpisodeOutcome, EpisodeRecord, Regression, Setting, UpdateRecord,
+    run_episode,
+};
+pub use env::{Environment, Transition};
+pub use executor::{Executor, Observer, Termination};
+pub use features::{FeatureConfig, FeatureMap};
+pub use policy::{GaussianPolicy, PolicyError, PolicyParams};
+pub use seeds::episode_seed;

@@ -1,0 +1,350 @@
+//! One parameter update of the episodic Natural Actor-Critic (Algorithm 3-3, Eq. 3-55..3-62)
+//! with the stopping criterion of Algorithm 4-1.
+//!
+//! Per episode `e`: `Ψ_e = [Σ_k γ^k ∇_ϑ log π(a_k|s_k); 1]` and `R_e = Σ_k γ^k r_k` (discounted,
+//! Eq. 3-59) or `R_e = Σ_k (r_k − Ĵ)` (average reward, Ĵ the average reward per step of the
+//! previous update's episodes, 0 at first); `M_e = Σ Ψ Ψᵀ`, `b_e = Σ Ψ R` (Eq. 3-61); and
+//! `[w_e; v_e]` solves `M_e x = b_e` (Eq. 3-62). The update is taken when the angle between
+//! `w_e` and `w_{e−τ_w}` is below `ε_w` (Eq. 4-41, Algorithm 4-1), at the earliest after
+//! `min_episodes` episodes and at the latest after `max_episodes`: `ϑ ← ϑ + α_a w_e`.
+//!
+//! **The regression.** With fewer episodes than parameters `M_e` is singular, and the thesis's
+//! plain inverse (or an unguarded pseudo-inverse) returns garbage there. gaitlab solves by
+//! a singular value decomposition that drops singular values below `1e-10 σ_max` (the
+//! minimum-norm least-squares solution, always defined), or, as an option, by ridge
+//! regression `(M + λ I_w) x = b` (λ on the gradient part only), which the thesis's Chapter 6
+//! asks for. By default the angle criterion is only consulted once there are more episodes
+//! than unknowns, so that `w` is a determined estimate.
+
+use nalgebra::{DMatrix, DVector};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::{Environment, GaussianPolicy, episode_seed};
+
+/// The return setting (Section 3-1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Setting {
+    /// Discounted return with factor γ.
+    Discounted { gamma: f64 },
+    /// Average reward (the thesis's experiments, Section 5-1).
+    AverageReward,
+}
+
+/// How `M x = b` is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Regression {
+    /// Minimum-norm least squares by SVD (default).
+    PseudoInverse,
+    /// Ridge regression with `λ` on the gradient part.
+    Ridge { lambda: f64 },
+}
+
+/// eNAC settings; the defaults are the thesis's (Table 5-2, 5-4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnacConfig {
+    /// The return setting.
+    pub setting: Setting,
+    /// Learning rate of the actor α_a (Table 5-4: 0.025).
+    pub learning_rate: f64,
+    /// Threshold ε_w on the angle between gradient estimates (degrees; Table 5-2: 10°).
+    pub angle_threshold_deg: f64,
+    /// Horizon τ_w of the angle criterion (episodes; Table 5-2: 4).
+    pub angle_horizon: usize,
+    /// Episodes before the angle criterion is consulted; `None`: one more than the number
+    /// of unknowns (dim ϑ + 1), so that the regression is determined.
+    pub min_episodes: Option<usize>,
+    /// Cap on episodes per update (the update is then taken with the last estimate).
+    pub max_episodes: usize,
+    /// The regression.
+    pub regression: Regression,
+}
+
+impl Default for EnacConfig {
+    fn default() -> Self {
+        Self {
+            setting: Setting::AverageReward,
+            learning_rate: 0.025,
+            angle_threshold_deg: 10.0,
+            angle_horizon: 4,
+            min_episodes: None,
+            max_episodes: 200,
+            regression: Regression::PseudoInverse,
+        }
+    }
+}
+
+/// Why an update failed.
+#[derive(Debug, Error)]
+pub enum EnacError<E: std::error::Error + 'static> {
+    #[error("episode {episode} of update {update}: {source}")]
+    Environment {
+        update: usize,
+        episode: usize,
+        #[source]
+        source: E,
+    },
+    #[error("update {update}: the gradient estimate is not finite")]
+    NonFinite { update: usize },
+    #[error("invalid eNAC setting: {0}")]
+    Config(String),
+}
+
+/// One episode's summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// The seed the environment was reset with (and the exploration noise drawn from).
+    pub seed: u64,
+    /// Average reward per step, the thesis's "return" in the average setting.
+    pub average_reward: f64,
+    /// The regression target R_e.
+    pub target: f64,
+    /// Steps (samples).
+    pub steps: usize,
+}
+
+/// What an episode produced.
+#[derive(Debug, Clone)]
+pub struct EpisodeOutcome<I> {
+    pub record: EpisodeRecord,
+    /// `Σ_k γ^k ∇ log π` (zero without exploration).
+    pub psi: DVector<f64>,
+    /// Observations s_0 … s_{N−1} at which the actions were taken.
+    pub observations: Vec<DVector<f64>>,
+    /// The actions.
+    pub actions: Vec<DVector<f64>>,
+    /// The rewards.
+    pub rewards: Vec<f64>,
+    /// The step infos.
+    pub infos: Vec<I>,
+}
+
+/// One parameter update's record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UpdateRecord {
+    /// The episodes used.
+    pub episodes: Vec<EpisodeRecord>,
+    /// Whether the angle criterion was met (else the episode cap was reached).
+    pub converged: bool,
+    /// The last angle between `w_e` and `w_{e−τ_w}` (degrees), if computed.
+    pub angle_deg: Option<f64>,
+    /// The natural gradient `w` applied.
+    pub gradient: Vec<f64>,
+    /// The critic's constant `v`.
+    pub baseline_value: f64,
+    /// The average reward per step over the update's episodes (Ĵ of the next update).
+    pub mean_reward: f64,
+}
+
+impl UpdateRecord {
+    /// Mean of the episodes' average rewards.
+    pub fn mean_return(&self) -> f64 {
+        self.episodes.iter().map(|e| e.average_reward).sum::<f64>()
+            / self.episodes.len().max(1) as f64
+    }
+}
+
+/// Runs one episode from `env.reset(seed)`; with `explore`, actions are drawn from the
+/// policy (noise seeded by `seed` too) and `Σ ∇ log π` accumulated, otherwise the
+/// deterministic policy acts. `baseline` is Ĵ (average-reward setting).
+pub fn run_episode<E: Environment>(
+    env: &mut E,
+    policy: &GaussianPolicy,
+    seed: u64,
+    explore: bool,
+    setting: Setting,
+    baseline: f64,
+) -> Result<EpisodeOutcome<E::Info>, E::Error> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_E01A_C710);
+    let mut s = env.reset(seed)?;
+    let mut psi = DVector::zeros(policy.n_params());
+    let (mut target, mut discount, mut total) = (0.0, 1.0, 0.0);
+    let mut out = EpisodeOutcome {
+        record: EpisodeRecord {
+            seed,
+            average_reward: 0.0,
+            target: 0.0,
+            steps: 0,
+        },
+        psi: DVector::zeros(0),
+        observations: Vec::new(),
+        actions: Vec::new(),
+        rewards: Vec::new(),
+        infos: Vec::new(),
+    };
+    loop {
+        let a = if explore {
+            policy.sample(s.as_slice(), &mut rng)
+        } else {
+            policy.mean(s.as_slice())
+        };
+        if explore {
+            psi += discount * policy.grad_log_prob(s.as_slice(), &a);
+        }
+        let t = env.step(&a)?;
+        total += t.reward;
+        target += match setting {
+            Setting::Discounted { .. } => discount * t.reward,
+            Setting::AverageReward => t.reward - baseline,
+        };
+        if let Setting::Discounted { gamma } = setting {
+            discount *= gamma;
+        }
+        out.observations
+            .push(std::mem::replace(&mut s, t.observation));
+        out.actions.push(a);
+        out.rewards.push(t.reward);
+        out.infos.push(t.info);
+        if t.terminated || t.truncated {
+            break;
+        }
+    }
+    let n = out.rewards.len();
+    out.record.average_reward = total / n as f64;
+    out.record.target = target;
+    out.record.steps = n;
+    out.psi = psi;
+    Ok(out)
+}
+
+/// The eNAC solver: its settings only (argmin's `Solver` shape: state in, state out).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Enac {
+    pub config: EnacConfig,
+}
+
+impl Enac {
+    /// A solver; checks the settings.
+    pub fn new(config: EnacConfig) -> Result<Self, String> {
+        let c = &config;
+        if !(c.learning_rate.is_finite() && c.learning_rate > 0.0) {
+            return Err(format!(
+                "learning_rate = {}: expected a positive number",
+                c.learning_rate
+            ));
+        }
+        if !(c.angle_threshold_deg > 0.0 && c.angle_threshold_deg <= 180.0) {
+            return Err(format!(
+                "angle_threshold_deg = {}: expected (0, 180] degrees",
+                c.angle_threshold_deg
+            ));
+        }
+        if c.angle_horizon == 0 || c.max_episodes == 0 {
+            return Err("angle_horizon and max_episodes must be at least 1".into());
+        }
+        if let Setting::Discounted { gamma } = c.setting
+            && !(gamma > 0.0 && gamma <= 1.0)
+        {
+            return Err(format!("setting.gamma = {gamma}: expected (0, 1]"));
+        }
+        if let Regression::Ridge { lambda } = c.regression
+            && !(lambda.is_finite() && lambda > 0.0)
+        {
+            return Err(format!(
+                "regression.lambda = {lambda}: expected a positive number"
+            ));
+        }
+        Ok(Self { config })
+    }
+
+    /// Solves `M x = b` as configured.
+    fn solve(&self, m: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+        match self.config.regression {
+            Regression::PseudoInverse => {
+                let svd = m.clone().svd(true, true);
+                let tol = 1e-10 * svd.singular_values.max();
+                svd.solve(b, tol).expect("U and V were computed")
+            }
+            Regression::Ridge { lambda } => {
+                let mut a = m.clone();
+                let n = a.nrows();
+                for i in 0..n - 1 {
+                    a[(i, i)] += lambda;
+                }
+                match a.clone().cholesky() {
+                    Some(c) => c.solve(b),
+                    None => a.lu().solve(b).unwrap_or_else(|| DVector::zeros(n)),
+                }
+            }
+        }
+    }
+
+    /// One parameter update (Algorithm 3-3 lines 2-12): episodes with seeds
+    /// `episode_seed(run_seed, update, e)`, the regression after each, the angle criterion,
+    /// then `ϑ ← ϑ + α_a w`. `baseline` is Ĵ for the average-reward setting.
+    /// `on_episode(e, outcome)` is called after every episode.
+    pub fn update<E: Environment>(
+        &self,
+        env: &mut E,
+        policy: &mut GaussianPolicy,
+        run_seed: u64,
+        update: usize,
+        baseline: f64,
+        mut on_episode: impl FnMut(usize, &EpisodeOutcome<E::Info>),
+    ) -> Result<UpdateRecord, EnacError<E::Error>> {
+        let c = &self.config;
+        let n = policy.n_params();
+        let min_episodes = c.min_episodes.unwrap_or(n + 2).max(c.angle_horizon + 1);
+        let mut m = DMatrix::zeros(n + 1, n + 1);
+        let mut b = DVector::zeros(n + 1);
+        let mut history: Vec<DVector<f64>> = Vec::new();
+        let mut episodes = Vec::new();
+        let (mut reward_sum, mut steps) = (0.0, 0usize);
+        let mut angle_deg = None;
+        let mut converged = false;
+        let mut x = DVector::zeros(n + 1);
+        for e in 0..c.max_episodes {
+            let seed = episode_seed(run_seed, update as u64, e as u64);
+            let out =
+                run_episode(env, policy, seed, true, c.setting, baseline).map_err(|source| {
+                    EnacError::Environment {
+                        update,
+                        episode: e,
+                        source,
+                    }
+                })?;
+            on_episode(e, &out);
+            let mut psi = out.psi.clone().resize_vertically(n + 1, 0.0);
+            psi[n] = 1.0;
+            m.ger(1.0, &psi, &psi, 1.0);
+            b.axpy(out.record.target, &psi, 1.0);
+            reward_sum += out.record.average_reward * out.record.steps as f64;
+            steps += out.record.steps;
+            episodes.push(out.record);
+            x = self.solve(&m, &b);
+            let w = x.rows(0, n).into_owned();
+            if e + 1 > c.angle_horizon {
+                let old = &history[e - c.angle_horizon];
+                let cos = w.dot(old) / (w.norm() * old.norm());
+                let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
+                if angle.is_finite() {
+                    angle_deg = Some(angle);
+                    if e + 1 >= min_episodes && angle < c.angle_threshold_deg {
+                        converged = true;
+                        history.push(w);
+                        break;
+                    }
+                }
+            }
+            history.push(w);
+        }
+        let w = history.last().expect("at least one episode").clone();
+        if !w.iter().all(|v| v.is_finite()) {
+            return Err(EnacError::NonFinite { update });
+        }
+        policy.apply_update(&w, c.learning_rate);
+        Ok(UpdateRecord {
+            episodes,
+            converged,
+            angle_deg,
+            gradient: w.iter().copied().collect(),
+            baseline_value: x[n],
+            mean_reward: reward_sum / steps.max(1) as f64,
+        })
+    }
+}

@@ -1,0 +1,182 @@
+//! A problem with a known optimum, to validate the learner: the scalar discounted linear-
+//! quadratic regulator `x' = x + u`, `r = −(0.9 x² + 0.1 u²)`, `γ = 0.9`, horizon 50, `x_0 = 10`.
+//! The optimal linear policy `u = K x` has the Riccati gain `K = −γ P / (R + γ P)`, where `P`
+//! solves the discounted Riccati equation `P = Q + γ P − γ² P² / (R + γ P)`.
+
+use nalgebra::DVector;
+use serde::Serialize;
+
+use crate::{
+    Enac, EnacConfig, Environment, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer,
+    Setting, Transition, UpdateRecord,
+};
+
+/// The regulator (Q = 0.9, R = 0.1, A = B = 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lqr {
+    pub x0: f64,
+    pub horizon: usize,
+    x: f64,
+    k: usize,
+}
+
+impl Default for Lqr {
+    fn default() -> Self {
+        Self {
+            x0: 10.0,
+            horizon: 50,
+            x: 10.0,
+            k: 0,
+        }
+    }
+}
+
+/// State cost Q.
+pub const Q: f64 = 0.9;
+/// Action cost R.
+pub const R: f64 = 0.1;
+/// Discount factor γ.
+pub const GAMMA: f64 = 0.9;
+
+/// The infinite-horizon discounted Riccati gain (fixed-point iteration on P).
+pub fn riccati_gain() -> f64 {
+    let mut p = Q;
+    for _ in 0..10_000 {
+        let next = Q + GAMMA * p - GAMMA * GAMMA * p * p / (R + GAMMA * p);
+        if (next - p).abs() < 1e-15 {
+            break;
+        }
+        p = next;
+    }
+    -GAMMA * p / (R + GAMMA * p)
+}
+
+/// The LQR's step cannot fail.
+#[derive(Debug, thiserror::Error)]
+#[error("the LQR never fails")]
+pub struct Never;
+
+impl Environment for Lqr {
+    type Info = ();
+    type Error = Never;
+
+    fn observation_dim(&self) -> usize {
+        1
+    }
+
+    fn action_dim(&self) -> usize {
+        1
+    }
+
+    fn reset(&mut self, _seed: u64) -> Result<DVector<f64>, Never> {
+        self.x = self.x0;
+        self.k = 0;
+        Ok(DVector::from_element(1, self.x))
+    }
+
+    fn step(&mut self, action: &DVector<f64>) -> Result<Transition<()>, Never> {
+        let u = action[0];
+        let reward = -(Q * self.x * self.x + R * u * u);
+        self.x += u;
+        self.k += 1;
+        Ok(Transition {
+            observation: DVector::from_element(1, self.x),
+            reward,
+            terminated: false,
+            truncated: self.k >= self.horizon,
+            info: (),
+        })
+    }
+}
+
+/// One point of the learning curve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GainPoint {
+    /// Episodes used so far.
+    pub episodes: usize,
+    /// The policy's gain after the update.
+    pub gain: f64,
+}
+
+/// The outcome of [`learn`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LqrResult {
+    pub riccati_gain: f64,
+    pub learned_gain: f64,
+    pub episodes: usize,
+    pub history: Vec<GainPoint>,
+}
+
+/// Learns the gain with eNAC: policy `u ~ N(θ x, 0.5²)` (σ fixed), θ from −0.5, discounted
+/// setting γ = 0.9, α_a = 0.5, 100 episodes per update (with one parameter the angle
+/// criterion of Algorithm 4-1 cannot discriminate: two scalars are parallel or opposite, so
+/// the episode count sets the estimate's accuracy).
+pub fn learn(updates: usize, seed: u64) -> LqrResult {
+    let features = FeatureMap::new(
+        FeatureConfig {
+            constant: false,
+            polynomial_order: 1,
+            fourier_order: 0,
+            bilinear: false,
+        },
+        &["x"],
+        &[false],
+    );
+    let mut policy =
+        GaussianPolicy::new(features, &[0.0], &[0.5], false, 1e-3).expect("valid sigma");
+    policy.apply_update(&DVector::from_element(1, -0.5), 1.0);
+    let solver = Enac::new(EnacConfig {
+        setting: Setting::Discounted { gamma: GAMMA },
+        learning_rate: 0.5,
+        min_episodes: Some(100),
+        ..EnacConfig::default()
+    })
+    .expect("valid settings");
+    struct Curve(Vec<GainPoint>, usize);
+    impl Observer<()> for Curve {
+        fn on_update(&mut self, _u: usize, r: &UpdateRecord, p: &GaussianPolicy) -> bool {
+            self.1 += r.episodes.len();
+            self.0.push(GainPoint {
+                episodes: self.1,
+                gain: p.weights()[0],
+            });
+            true
+        }
+    }
+    let mut curve = Curve(Vec::new(), 0);
+    let executor = Executor {
+        max_updates: updates,
+        return_criterion: None,
+    };
+    executor
+        .run(
+            &solver,
+            &mut Lqr::default(),
+            &mut policy,
+            seed,
+            &mut Vec::new(),
+            &mut curve,
+        )
+        .expect("the LQR never fails");
+    LqrResult {
+        riccati_gain: riccati_gain(),
+        learned_gain: policy.weights()[0],
+        episodes: curve.1,
+        history: curve.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn riccati_gain_solves_the_equation() {
+        let k = riccati_gain();
+        // P from K: K = −γP/(R + γP) ⇒ P = −K R / (γ (1 + K))
+        let p = -k * R / (GAMMA * (1.0 + k));
+        let residual = Q + GAMMA * p - GAMMA * GAMMA * p * p / (R + GAMMA * p) - p;
+        assert!(residual.abs() < 1e-9);
+        assert!((k + 0.899).abs() < 0.01, "{k}");
+    }
+}
