@@ -15,6 +15,9 @@
 //! regression `(M + λ I_w) x = b` (λ on the gradient part only), which the thesis's Chapter 6
 //! asks for. By default the angle criterion is only consulted once there are more episodes
 //! than unknowns, so that `w` is a determined estimate.
+//!
+//! **The step.** [`StepRule::Fixed`] is the thesis's `α_a w`; [`StepRule::NormalizedKl`]
+//! scales `w` to a fixed divergence between successive policies.
 
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
@@ -44,6 +47,20 @@ pub enum Regression {
     Ridge { lambda: f64 },
 }
 
+/// How far the policy moves along the natural gradient `w`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum StepRule {
+    /// `ϑ ← ϑ + α_a w` (Algorithm 3-3, line 12): the thesis.
+    Fixed,
+    /// `ϑ ← ϑ + √(2κ / wᵀF̂w) · w`: a step of (approximately) `κ` in the KL divergence between
+    /// the old and new distributions of an episode, `F̂ = M_ww / E` being the regression's
+    /// estimate of the trajectory Fisher matrix. The step no longer depends on the reward's
+    /// scale or on σ (with σ = 0.02 the thesis's fixed α_a moves the policy by
+    /// `O(α_a σ² ∂Q/∂a)`, a few milliradians in 20 updates; docs/deviations.md).
+    NormalizedKl { kl: f64 },
+}
+
 /// eNAC settings; the defaults are the thesis's (Table 5-2, 5-4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -63,6 +80,8 @@ pub struct EnacConfig {
     pub max_episodes: usize,
     /// The regression.
     pub regression: Regression,
+    /// The step along `w`.
+    pub step: StepRule,
 }
 
 impl Default for EnacConfig {
@@ -75,6 +94,7 @@ impl Default for EnacConfig {
             min_episodes: None,
             max_episodes: 200,
             regression: Regression::PseudoInverse,
+            step: StepRule::Fixed,
         }
     }
 }
@@ -137,6 +157,8 @@ pub struct UpdateRecord {
     pub gradient: Vec<f64>,
     /// The critic's constant `v`.
     pub baseline_value: f64,
+    /// The factor the gradient was applied with (α_a, or the normalized step's).
+    pub step_size: f64,
     /// The average reward per step over the update's episodes (Ĵ of the next update).
     pub mean_reward: f64,
 }
@@ -242,6 +264,11 @@ impl Enac {
         {
             return Err(format!("setting.gamma = {gamma}: expected (0, 1]"));
         }
+        if let StepRule::NormalizedKl { kl } = c.step
+            && !(kl.is_finite() && kl > 0.0)
+        {
+            return Err(format!("step.kl = {kl}: expected a positive divergence"));
+        }
         if let Regression::Ridge { lambda } = c.regression
             && !(lambda.is_finite() && lambda > 0.0)
         {
@@ -337,13 +364,22 @@ impl Enac {
         if !w.iter().all(|v| v.is_finite()) {
             return Err(EnacError::NonFinite { update });
         }
-        policy.apply_update(&w, c.learning_rate);
+        let step_size = match c.step {
+            StepRule::Fixed => c.learning_rate,
+            StepRule::NormalizedKl { kl } => {
+                let fisher = m.view((0, 0), (n, n));
+                let q = w.dot(&(fisher * &w)) / episodes.len() as f64;
+                if q > 0.0 { (2.0 * kl / q).sqrt() } else { 0.0 }
+            }
+        };
+        policy.apply_update(&w, step_size);
         Ok(UpdateRecord {
             episodes,
             converged,
             angle_deg,
             gradient: w.iter().copied().collect(),
             baseline_value: x[n],
+            step_size,
             mean_reward: reward_sum / steps.max(1) as f64,
         })
     }

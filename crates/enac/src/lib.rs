@@ -23,8 +23,8 @@ mod policy;
 mod seeds;
 
 pub use enac::{
-    Enac, EnacConfig, EnacError, EpisodeOutcome, EpisodeRecord, Regression, Setting, UpdateRecord,
-    run_episode,
+    Enac, EnacConfig, EnacError, EpisodeOutcome, EpisodeRecord, Regression, Setting, StepRule,
+    UpdateRecord, run_episode,
 };
 pub use env::{Environment, Transition};
 pub use executor::{Executor, Observer, Termination};

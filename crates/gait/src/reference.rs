@@ -58,6 +58,19 @@ impl LinearReference {
         Ok(Self { phi_l, phi_t })
     }
 
+    /// The same formula without the `φ_t < φ_l` check, for learning: an exploring policy may
+    /// propose `φ_t ≥ φ_l` for a sample (Section 5-1 accepts that and only discards a run
+    /// whose deterministic policy does it); the stance then turns the leg backwards.
+    /// Non-finite angles are still refused.
+    pub fn unchecked(phi_l: f64, phi_t: f64) -> Result<Self, ReferenceError> {
+        for (field, value) in [("phi_l", phi_l), ("phi_t", phi_t)] {
+            if !value.is_finite() {
+                return Err(ReferenceError::NotFinite { field, value });
+            }
+        }
+        Ok(Self { phi_l, phi_t })
+    }
+
     /// Lift-off angle (rad).
     pub fn phi_l(&self) -> f64 {
         self.phi_l
@@ -144,6 +157,8 @@ mod tests {
             Err(ReferenceError::TouchdownNotBeforeLiftoff { .. })
         ));
         assert!(LinearReference::new(0.4, 0.4).is_err());
+        assert!(LinearReference::unchecked(-0.4, 0.4).is_ok());
+        assert!(LinearReference::unchecked(f64::INFINITY, 0.4).is_err());
         assert!(matches!(
             LinearReference::new(f64::NAN, 0.4),
             Err(ReferenceError::NotFinite { field: "phi_l", .. })

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{bench, gait, maxplus, simulate};
+use crate::commands::{bench, experiment, gait, maxplus, simulate};
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
 #[derive(Debug, Parser)]
@@ -26,6 +26,9 @@ pub enum Command {
     /// Benchmark the simulator on the thesis's walk: real-time factor, steps, and accuracy
     /// against an RK4 reference at a 10 us step.
     Bench(bench::BenchArgs),
+    /// Run a learning experiment of the thesis (Chapter 5): independent eNAC runs in
+    /// parallel, results, tables and checkpoints in a run folder; `--resume` continues.
+    Experiment(experiment::ExperimentArgs),
 }
 
 /// Runs a parsed command line and returns what it prints.
@@ -35,5 +38,6 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
         Command::Maxplus(args) => maxplus::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Experiment(args) => experiment::run(&args),
     }
 }

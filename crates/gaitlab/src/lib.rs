@@ -8,4 +8,6 @@ pub mod commands;
 pub mod config;
 pub mod controller;
 pub mod episode;
+pub mod experiment;
 pub mod output;
+pub mod task;

@@ -87,14 +87,18 @@ fn same_config_and_seed_give_identical_results() {
 
 #[test]
 fn a_blow_up_is_an_error_not_a_result() {
-    // Explicit RK4 at 1 ms is unstable for the stiff contact and drive damping.
+    // Explicit RK4 at 2 ms is unstable for the stiff contact and drive damping: the energy
+    // audit stops it within 0.1 s.
     let c = SimulateConfig {
-        integrator: Integrator::Rk4 { dt_s: 1e-3 },
+        integrator: Integrator::Rk4 { dt_s: 2e-3 },
         ..Default::default()
     };
     let err = simulate(&c, false).unwrap_err();
     let msg = format!("{err:#}");
-    assert!(msg.contains("blew up at t ="), "{msg}");
+    assert!(
+        msg.contains("blew up at t =") && msg.contains("runaway energy"),
+        "{msg}"
+    );
     assert!(msg.contains("q ="), "the state is reported: {msg}");
 }
 

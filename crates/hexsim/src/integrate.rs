@@ -35,6 +35,10 @@ use crate::{Model, N_LEGS, Terrain};
 /// contact at once.
 const MIN_SUBSTEP_S: f64 = 1e-7;
 
+/// Sub-steps after which a step finishes without looking for more touchdowns (a guard:
+/// six touchdowns and the impact refinement need far fewer).
+const MAX_SUBSTEPS: u32 = 32;
+
 /// A tip in contact moving faster than this (m/s) is an impact: the step is split into
 /// [`IMPACT_REFINEMENT`] sub-steps while it lasts.
 const IMPACT_SPEED_M_S: f64 = 0.01;
@@ -295,15 +299,22 @@ impl Env<'_> {
     }
 
     /// Contacts by geometry (Eq. 2-38): a tip at or below the ground is in contact, keeping
-    /// its anchor or anchoring where it is now; a tip above the ground is free. `kin` are the
-    /// legs' kinematics in `state`.
-    fn update_contacts(&self, state: &mut SimState, kin: &[LegKinematics; N_LEGS]) {
+    /// its anchor or anchoring where it is now; a tip above the ground is free, unless `held`
+    /// (its touchdown was located earlier in this step: it stays in contact until the step
+    /// ends, so that a tip landing a hair short of the ground is not released and split
+    /// again and again). `kin` are the legs' kinematics in `state`.
+    fn update_contacts(
+        &self,
+        state: &mut SimState,
+        kin: &[LegKinematics; N_LEGS],
+        held: &[bool; N_LEGS],
+    ) {
         if !self.model.params().contact.enabled {
             state.anchors = [None; N_LEGS];
             return;
         }
-        for (anchor, k) in state.anchors.iter_mut().zip(kin) {
-            if self.gap(k) <= 0.0 {
+        for ((anchor, k), &held) in state.anchors.iter_mut().zip(kin).zip(held) {
+            if held || self.gap(k) <= 0.0 {
                 anchor.get_or_insert(k.tip.x);
             } else {
                 *anchor = None;
@@ -349,19 +360,16 @@ impl Env<'_> {
     }
 
     /// Updates the contacts of `state` from its kinematics and evaluates the forces there
-    /// into `e`; `touchdown` is a leg to anchor where it is (a located touchdown).
+    /// into `e`; `held` are the legs whose touchdown was located in this step.
     fn eval(
         &self,
         state: &mut SimState,
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
         e: &mut Evaluation,
-        touchdown: Option<usize>,
+        held: &[bool; N_LEGS],
     ) {
         e.pitch = legs_into(self.model, &state.q, &state.v, &mut e.kin);
-        self.update_contacts(state, &e.kin);
-        if let Some(leg) = touchdown {
-            state.anchors[leg].get_or_insert(e.kin[leg].tip.x);
-        }
+        self.update_contacts(state, &e.kin, held);
         let refs = refs(state.t);
         evaluate_into(
             self.model,
@@ -381,7 +389,8 @@ impl Env<'_> {
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
         e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
-        self.eval(state, refs, e, None);
+        let mut held = [false; N_LEGS];
+        self.eval(state, refs, e, &held);
         let mut report = self.report(state, e, dt);
         let end = state.t + dt;
         let mut remaining = dt;
@@ -397,7 +406,7 @@ impl Env<'_> {
             let (q1, v1) = implicit_step(self.model, state, e, h)?;
             // The earliest new touchdown within the step, as a fraction of it.
             let mut earliest: Option<(usize, f64)> = None;
-            if enabled {
+            if enabled && report.substeps < MAX_SUBSTEPS {
                 for i in (0..N_LEGS).filter(|&i| state.anchors[i].is_none()) {
                     let k = &e.kin[i];
                     let g0 = self.gap(k);
@@ -416,12 +425,11 @@ impl Env<'_> {
                     }
                 }
             }
-            let touchdown = match earliest {
+            match earliest {
                 None => {
                     (state.q, state.v) = (q1, v1);
                     state.t += h;
                     remaining -= h;
-                    None
                 }
                 Some((leg, s)) => {
                     let sub = s * h;
@@ -430,14 +438,14 @@ impl Env<'_> {
                         state.t += sub;
                         remaining -= sub;
                     }
-                    Some(leg)
+                    held[leg] = true;
                 }
-            };
+            }
             if remaining <= MIN_SUBSTEP_S {
                 state.t = end;
                 return Ok(report);
             }
-            self.eval(state, refs, e, touchdown);
+            self.eval(state, refs, e, &held);
         }
     }
 
@@ -448,7 +456,7 @@ impl Env<'_> {
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
         e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
-        self.eval(state, refs, e, None);
+        self.eval(state, refs, e, &[false; N_LEGS]);
         let mut report = self.report(state, e, dt);
         report.substeps = 1;
         let mut x = SVector::<f64, { 2 * NQ }>::zeros();

@@ -86,9 +86,10 @@ pub struct Measures {
     pub steps: u64,
     /// Sub-steps, touchdown splits included.
     pub substeps: u64,
-    /// Mechanical energy the integrator created beyond the work of the drives and the ground
-    /// (J): `Σ max(0, ΔE − P_ext h)` over the steps. A measure of the integration error; a
-    /// run whose value passes max(10 J, 10% of that work) is stopped as a blow-up.
+    /// Net mechanical energy the integrator created beyond the work of the drives and the
+    /// ground (J): `E(t) − E(0) − W(0, t)`, `W` summed by the trapezoidal rule. Negative when
+    /// the scheme dissipates (implicit Euler does, slightly); a run whose value passes
+    /// max(10 J, 10% of the absolute work) is stopped as a blow-up.
     pub energy_created_j: f64,
 }
 
@@ -181,12 +182,13 @@ impl Accumulator {
         Ok(())
     }
 
-    /// Checks `dE = P_ext dt` between the previous step's start and this one's.
+    /// Checks `dE = P_ext dt` between the previous step's start and this one's, the work by
+    /// the trapezoidal rule.
     fn audit_energy(&mut self, report: &StepReport, state: &SimState) -> Result<(), SimError> {
         if let Some((e0, p0, h)) = self.last_energy {
-            let residual = report.energy_j - e0 - h * p0;
-            self.created_j += residual.max(0.0);
-            self.work_j += (h * p0).abs();
+            let work = 0.5 * h * (p0 + report.external_power_w);
+            self.created_j += report.energy_j - e0 - work;
+            self.work_j += work.abs();
             let limit = CREATED_ENERGY_FLOOR_J.max(CREATED_ENERGY_SHARE * self.work_j);
             if self.created_j > limit {
                 return Err(SimError::BlowUp {

@@ -1,0 +1,311 @@
+//! `gaitlab experiment`: the thesis's learning experiments (Chapter 5), runs in parallel.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::experiment::{ExperimentConfig, RunRecord, RunStatus, Summary, run_one, summarize};
+use crate::output::{RunFolder, code_version};
+
+/// Arguments of `gaitlab experiment`; flags override the configuration's fields.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// Experiment configuration (TOML), e.g. configs/exp1-flat.toml.
+    pub config: PathBuf,
+    /// Independent runs [experiment.runs].
+    #[arg(long)]
+    pub runs: Option<usize>,
+    /// Parameter updates per run [experiment.updates]; with --resume, more extends the runs.
+    #[arg(long)]
+    pub updates: Option<usize>,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Experiment seed [experiment.seed].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run folder (default: runs/<experiment.name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Continue the interrupted experiment in --out (its saved configuration is used).
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// `results.json`.
+#[derive(Debug, Serialize)]
+pub struct Results<'a> {
+    pub experiment: &'a str,
+    pub summary: &'a Summary,
+    /// The thesis's figures for this experiment (from the configuration), for comparison.
+    pub thesis: &'a std::collections::BTreeMap<String, f64>,
+    pub runs: &'a [RunRecord],
+}
+
+fn checkpoint_path(dir: &Path, r: usize) -> PathBuf {
+    dir.join("runs").join(format!("run-{r:03}.json"))
+}
+
+fn load_checkpoint(dir: &Path, r: usize) -> anyhow::Result<Option<RunRecord>> {
+    let path = checkpoint_path(dir, r);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let record =
+        serde_json::from_str(&text).with_context(|| format!("checkpoint {}", path.display()))?;
+    Ok(Some(record))
+}
+
+/// The resolved configuration of a new or resumed experiment, and its folder.
+fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder)> {
+    let mut config = ExperimentConfig::load(&args.config)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(&config.experiment.name));
+    let saved = dir.join("config.toml");
+    if args.resume {
+        if !saved.exists() {
+            bail!(
+                "--resume: {} has no config.toml; nothing to resume",
+                dir.display()
+            );
+        }
+        let text = std::fs::read_to_string(&saved)?;
+        let previous: ExperimentConfig =
+            toml::from_str(&text).with_context(|| format!("in {}", saved.display()))?;
+        if let Some(seed) = args.seed
+            && seed != previous.experiment.seed
+        {
+            bail!(
+                "--seed {seed} differs from the resumed experiment's seed {}",
+                previous.experiment.seed
+            );
+        }
+        if let Some(runs) = args.runs
+            && runs != previous.experiment.runs
+        {
+            bail!(
+                "--runs {runs} differs from the resumed experiment's {} runs",
+                previous.experiment.runs
+            );
+        }
+        config = previous;
+    } else {
+        if saved.exists() {
+            bail!(
+                "{} already holds an experiment: use --resume to continue it, or another --out",
+                dir.display()
+            );
+        }
+        if let Some(v) = args.runs {
+            config.experiment.runs = v;
+        }
+        if let Some(v) = args.seed {
+            config.experiment.seed = v;
+        }
+    }
+    if let Some(v) = args.updates {
+        config.experiment.updates = v;
+    }
+    config.validate()?;
+    let folder = RunFolder::create(&dir)?;
+    std::fs::create_dir_all(dir.join("runs"))?;
+    folder.write_toml("config.toml", &config)?;
+    Ok((config, folder))
+}
+
+/// Runs all runs of an experiment in parallel; returns the records in run order.
+pub fn run_experiment(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    jobs: Option<usize>,
+    progress: &ProgressBar,
+) -> anyhow::Result<Vec<RunRecord>> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = jobs {
+        anyhow::ensure!(j > 0, "--jobs must be at least 1");
+        pool = pool.num_threads(j);
+    }
+    let pool = pool.build().context("thread pool")?;
+    let dir = folder.path().to_path_buf();
+    let episodes = Mutex::new(0usize);
+    pool.install(|| {
+        (0..config.experiment.runs)
+            .into_par_iter()
+            .map(|r| {
+                let checkpoint = load_checkpoint(&dir, r)?;
+                if let Some(c) = &checkpoint {
+                    progress.inc(c.updates.len() as u64);
+                }
+                let mut written: anyhow::Result<()> = Ok(());
+                let record = run_one(config, r, checkpoint, |rec| {
+                    let json = serde_json::to_string(rec).expect("serializable");
+                    let name = format!("runs/run-{r:03}.json");
+                    if let Err(e) = folder.write(&name, json.as_bytes()) {
+                        written = Err(e);
+                    }
+                    if let Some(u) = rec.updates.last()
+                        && matches!(rec.status, RunStatus::InProgress)
+                    {
+                        let mut n = episodes.lock().expect("not poisoned");
+                        *n += u.episodes;
+                        progress.inc(1);
+                        progress.set_message(format!(
+                            "{} episodes, run {r} update {}: mean return {:.4}",
+                            *n,
+                            u.update + 1,
+                            u.mean_return
+                        ));
+                    }
+                })?;
+                written?;
+                Ok(record)
+            })
+            .collect()
+    })
+}
+
+/// Runs `gaitlab experiment`.
+pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
+    let (config, folder) = prepare(args)?;
+    let total = (config.experiment.runs * config.experiment.updates) as u64;
+    let progress = ProgressBar::new(total);
+    progress.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} updates, ETA {eta} | {msg}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    let started = Instant::now();
+    let records = run_experiment(&config, &folder, args.jobs, &progress)?;
+    progress.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let summary = summarize(&records);
+    folder.write_json(
+        "results.json",
+        &Results {
+            experiment: &config.experiment.name,
+            summary: &summary,
+            thesis: &config.thesis,
+            runs: &records,
+        },
+    )?;
+    let mut returns = String::from(
+        "run,status,update,mean_return,deterministic_return,deterministic_velocity,episodes,angle_deg,converged\n",
+    );
+    for r in &records {
+        let status = match r.status {
+            RunStatus::Valid => "valid",
+            RunStatus::Discarded { .. } => "discarded",
+            RunStatus::Failed { .. } => "failed",
+            RunStatus::InProgress => "in_progress",
+        };
+        for u in &r.updates {
+            writeln!(
+                returns,
+                "{},{status},{},{:.6},{:.6},{:.6},{},{},{}",
+                r.run,
+                u.update,
+                u.mean_return,
+                u.deterministic_return,
+                u.deterministic_velocity,
+                u.episodes,
+                u.angle_deg.map_or(String::new(), |a| format!("{a:.3}")),
+                u.converged
+            )?;
+        }
+    }
+    folder.write("returns.csv", returns.as_bytes())?;
+    let mut table = String::from("update,mean_return,std_return,mean_deterministic_return\n");
+    for (u, ((m, s), d)) in summary
+        .mean_return
+        .iter()
+        .zip(&summary.std_return)
+        .zip(&summary.mean_deterministic_return)
+        .enumerate()
+    {
+        writeln!(table, "{u},{m:.6},{s:.6},{d:.6}")?;
+    }
+    folder.write("summary.csv", table.as_bytes())?;
+    folder.write_json(
+        "meta.json",
+        &serde_json::json!({
+            "command": "experiment",
+            "seed": config.experiment.seed,
+            "code_version": code_version(),
+            "wall_time_s": wall,
+            "jobs": args.jobs.unwrap_or_else(rayon::current_num_threads),
+        }),
+    )?;
+    let mut out = String::new();
+    let s = &summary;
+    writeln!(
+        out,
+        "experiment {} in {}: {} runs x {} updates, {:.0} s",
+        config.experiment.name,
+        folder.path().display(),
+        s.runs,
+        config.experiment.updates,
+        wall
+    )?;
+    writeln!(
+        out,
+        "runs               {} valid, {} discarded (phi_t >= phi_l), {} failed",
+        s.valid, s.discarded, s.failed
+    )?;
+    let thesis = |k: &str| {
+        config.thesis.get(k).map_or(String::new(), |v| {
+            if k.contains("improvement") {
+                format!("   (thesis: {:+.0}%)", 100.0 * v)
+            } else {
+                format!("   (thesis: {v})")
+            }
+        })
+    };
+    writeln!(
+        out,
+        "initial return     {:.4} (deterministic; velocity {:.4} m/s){}",
+        s.initial_return,
+        s.initial_velocity,
+        thesis("initial_return")
+    )?;
+    if let (Some(first), Some(last)) = (s.mean_return.first(), s.mean_return.last()) {
+        writeln!(
+            out,
+            "mean return        {first:.4} after update 1 -> {last:.4} after update {}{}",
+            s.mean_return.len(),
+            thesis("final_mean_return")
+        )?;
+    }
+    writeln!(
+        out,
+        "mean improvement   {:+.1}%{}",
+        100.0 * s.mean_improvement,
+        thesis("mean_improvement")
+    )?;
+    writeln!(
+        out,
+        "best run           {:+.1}% (run {}){}",
+        100.0 * s.best_improvement,
+        s.best_run.map_or("-".into(), |r| r.to_string()),
+        thesis("best_improvement")
+    )?;
+    writeln!(
+        out,
+        "episodes per run   {:.0}{}",
+        s.episodes_per_run,
+        thesis("episodes_per_run")
+    )?;
+    Ok(out)
+}

@@ -1,0 +1,521 @@
+//! Learning experiments (thesis Chapter 5): independent runs of eNAC on the hexapod task, each
+//! a series of parameter updates, with per-update records, validity checks, checkpoints and
+//! the summary statistics of Section 5-2-2.
+//!
+//! Hierarchy (Section 5-2-1, footnote 7): episode → parameter update → run → experiment.
+//! Every random draw comes from seeds derived from the experiment seed and the run, update and
+//! episode indices, so results are the same whatever the number of threads and whether a
+//! run was interrupted and resumed.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::Context;
+use enac::{
+    Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer, PolicyParams,
+    UpdateRecord, episode_seed,
+};
+use hexsim::{Integrator, Model, ModelParams};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{GaitConfig, TerrainConfig};
+use crate::task::{HexapodEnv, PERIODIC, RewardConfig, STATE_NAMES, TaskSettings};
+
+/// The experiment's size and seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExperimentSection {
+    /// A name for reports.
+    pub name: String,
+    /// Independent runs (Table 5-4: 30; Table 5-6: 5).
+    pub runs: usize,
+    /// Parameter updates per run (Section 5-1: 20).
+    pub updates: usize,
+    /// Seed of the experiment; run r uses `episode_seed(seed, r, u64::MAX)`.
+    pub seed: u64,
+}
+
+impl Default for ExperimentSection {
+    fn default() -> Self {
+        Self {
+            name: "experiment".into(),
+            runs: 30,
+            updates: 20,
+            seed: 1,
+        }
+    }
+}
+
+/// Episode settings of a learning task (Tables 5-3, 5-4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaskEpisodeConfig {
+    /// Episode length (s): 16 s = 10 cycles (Table 5-4).
+    pub duration_s: f64,
+    /// Sampling rate (Hz): 1.25 (Table 5-4), 3.75 (Table 5-6).
+    pub sample_rate_hz: f64,
+    /// Start height (m), Table 5-3.
+    pub start_height_m: f64,
+    /// σ_start of the start velocities (Table 5-2: 0.04).
+    pub start_sigma: f64,
+}
+
+impl Default for TaskEpisodeConfig {
+    fn default() -> Self {
+        Self {
+            duration_s: 16.0,
+            sample_rate_hz: 1.25,
+            start_height_m: 0.15,
+            start_sigma: 0.04,
+        }
+    }
+}
+
+/// The policy (Table 5-2, Section 5-1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PolicyConfig {
+    /// Feature map of both actions (Table 5-2).
+    pub features: FeatureConfig,
+    /// Initial constants: φ_l = 0.4, φ_t = −0.4 (Section 5-1); all other weights start at 0.
+    pub phi_l: f64,
+    pub phi_t: f64,
+    /// Initial standard deviations σ_φl, σ_φt (Table 5-2: 0.02).
+    pub sigma: [f64; 2],
+    /// Whether σ is learned (Eq. 4-38, 4-39: yes).
+    pub learn_sigma: bool,
+    /// Floor of σ after each update (NOTES.md: σ must not reach zero); default 10% of 0.02.
+    pub sigma_floor: f64,
+}
+
+impl Default for PolicyConfig {
+    fn default() -> Self {
+        Self {
+            features: FeatureConfig::default(),
+            phi_l: 0.4,
+            phi_t: -0.4,
+            sigma: [0.02, 0.02],
+            learn_sigma: true,
+            sigma_floor: 0.002,
+        }
+    }
+}
+
+/// Everything `gaitlab experiment` needs; `configs/exp1-flat.toml` and
+/// `configs/exp2-rough.toml` hold the thesis's settings.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExperimentConfig {
+    pub experiment: ExperimentSection,
+    pub robot: ModelParams,
+    pub gait: GaitConfig,
+    pub terrain: TerrainConfig,
+    pub episode: TaskEpisodeConfig,
+    pub reward: RewardConfig,
+    pub policy: PolicyConfig,
+    pub enac: EnacConfig,
+    pub integrator: Integrator,
+    /// The thesis's figures for this experiment (NOTES.md), reported next to ours.
+    pub thesis: BTreeMap<String, f64>,
+}
+
+impl ExperimentConfig {
+    /// Reads a TOML file; relative paths in it are relative to its folder.
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let mut c: Self =
+            toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+        c.terrain
+            .resolve_paths(path.parent().unwrap_or(Path::new(".")));
+        Ok(c)
+    }
+
+    /// Checks the settings the parts do not check.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        let e = &self.episode;
+        anyhow::ensure!(
+            self.experiment.runs > 0,
+            "experiment.runs = 0: expected at least one run"
+        );
+        anyhow::ensure!(
+            self.experiment.updates > 0,
+            "experiment.updates = 0: expected at least one update"
+        );
+        anyhow::ensure!(
+            e.duration_s.is_finite() && e.duration_s > 0.0,
+            "episode.duration_s = {}: expected a positive time in seconds",
+            e.duration_s
+        );
+        anyhow::ensure!(
+            e.sample_rate_hz.is_finite() && e.sample_rate_hz > 0.0,
+            "episode.sample_rate_hz = {}: expected a positive rate in Hz",
+            e.sample_rate_hz
+        );
+        anyhow::ensure!(
+            e.start_sigma.is_finite() && e.start_sigma >= 0.0,
+            "episode.start_sigma = {}: expected a non-negative standard deviation",
+            e.start_sigma
+        );
+        anyhow::ensure!(
+            self.policy.phi_t < self.policy.phi_l,
+            "policy.phi_t = {} must be smaller than policy.phi_l = {}",
+            self.policy.phi_t,
+            self.policy.phi_l
+        );
+        Enac::new(self.enac).map_err(|e| anyhow::anyhow!("enac: {e}"))?;
+        Model::new(self.robot).context("robot")?;
+        self.gait.model()?;
+        Ok(())
+    }
+
+    fn task(&self) -> anyhow::Result<TaskSettings> {
+        Ok(TaskSettings {
+            gait: self.gait.model()?,
+            reward: self.reward,
+            integrator: self.integrator,
+            sample_rate_hz: self.episode.sample_rate_hz,
+            duration_s: self.episode.duration_s,
+            start_height_m: self.episode.start_height_m,
+            start_sigma: self.episode.start_sigma,
+        })
+    }
+
+    /// The initial policy (Section 5-1).
+    pub fn initial_policy(&self) -> anyhow::Result<GaussianPolicy> {
+        let p = &self.policy;
+        let features = FeatureMap::new(p.features, &STATE_NAMES, &PERIODIC);
+        GaussianPolicy::new(
+            features,
+            &[p.phi_l, p.phi_t],
+            &p.sigma,
+            p.learn_sigma,
+            p.sigma_floor,
+        )
+        .map_err(|e| anyhow::anyhow!("policy: {e}"))
+    }
+
+    /// The seed of run `r`.
+    pub fn run_seed(&self, r: usize) -> u64 {
+        episode_seed(self.experiment.seed, r as u64, u64::MAX)
+    }
+}
+
+/// What one parameter update left, as reported (Section 5-2-2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UpdateSummary {
+    /// Update index from 0.
+    pub update: usize,
+    /// Average reward of every episode of the update (Figure 5-4's curves).
+    pub episode_returns: Vec<f64>,
+    /// Their mean.
+    pub mean_return: f64,
+    /// Return of the deterministic policy after the update, from the nominal start.
+    pub deterministic_return: f64,
+    /// Mean velocity of that deterministic episode (m/s).
+    pub deterministic_velocity: f64,
+    /// Episodes used.
+    pub episodes: usize,
+    /// Angle between the last gradient estimates (degrees).
+    pub angle_deg: Option<f64>,
+    /// Whether the angle criterion was met.
+    pub converged: bool,
+    /// Policy weights after the update (φ_l's features, then φ_t's).
+    pub weights: Vec<f64>,
+    /// Standard deviations after the update.
+    pub sigma: Vec<f64>,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum RunStatus {
+    /// All updates done and the deterministic policy keeps φ_t < φ_l.
+    Valid,
+    /// The deterministic policy violated φ_t < φ_l in the evaluation episode (Section 5-1).
+    Discarded { reason: String },
+    /// A simulation blew up; the run is not counted.
+    Failed { error: String },
+    /// Not finished yet (a checkpoint).
+    InProgress,
+}
+
+/// Evaluation of a deterministic policy from the nominal start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    pub average_return: f64,
+    pub mean_velocity: f64,
+    pub specific_resistance: Option<f64>,
+    pub cost_of_transport: Option<f64>,
+    pub body_touched: bool,
+    /// Samples at which the action had φ_t ≥ φ_l.
+    pub constraint_violations: usize,
+    /// The actions (φ_l, φ_t) of the episode.
+    pub actions: Vec<[f64; 2]>,
+}
+
+/// A run's record; also its checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub run: usize,
+    pub seed: u64,
+    #[serde(flatten)]
+    pub status: RunStatus,
+    /// The deterministic initial policy's evaluation.
+    pub initial: Evaluation,
+    /// After the last update (for finished runs).
+    pub final_evaluation: Option<Evaluation>,
+    pub updates: Vec<UpdateSummary>,
+    /// The learner's records (baseline, gradients), needed to resume.
+    pub learner: Vec<UpdateRecord>,
+    /// The policy now.
+    pub policy: PolicyParams,
+}
+
+impl RunRecord {
+    /// Episodes used so far.
+    pub fn episodes(&self) -> usize {
+        self.updates.iter().map(|u| u.episodes).sum()
+    }
+}
+
+/// Evaluates the deterministic policy from the nominal start (Table 5-3).
+fn evaluate(
+    config: &ExperimentConfig,
+    model: &Model,
+    terrain: &hexsim::Terrain,
+    policy: &GaussianPolicy,
+) -> anyhow::Result<Evaluation> {
+    let mut env = HexapodEnv::new(model, terrain, config.task()?, false)?;
+    let out = enac::run_episode(&mut env, policy, 0, false, config.enac.setting, 0.0)?;
+    let m = env.measures();
+    Ok(Evaluation {
+        average_return: out.record.average_reward,
+        mean_velocity: m.mean_velocity,
+        specific_resistance: m.specific_resistance,
+        cost_of_transport: m.cost_of_transport,
+        body_touched: m.body_touched,
+        constraint_violations: out.infos.iter().filter(|i| i.constraint_violated).count(),
+        actions: out.actions.iter().map(|a| [a[0], a[1]]).collect(),
+    })
+}
+
+/// Observer of one run: evaluation, records, checkpoint, progress.
+struct RunObserver<'a, F: FnMut(&RunRecord)> {
+    config: &'a ExperimentConfig,
+    model: &'a Model,
+    terrain: &'a hexsim::Terrain,
+    record: RunRecord,
+    on_checkpoint: F,
+    error: Option<anyhow::Error>,
+}
+
+impl<F: FnMut(&RunRecord)> Observer<crate::task::StepInfo> for RunObserver<'_, F> {
+    fn on_update(&mut self, update: usize, r: &UpdateRecord, policy: &GaussianPolicy) -> bool {
+        let eval = match evaluate(self.config, self.model, self.terrain, policy) {
+            Ok(e) => e,
+            Err(e) => {
+                self.error = Some(e);
+                return false;
+            }
+        };
+        self.record.updates.push(UpdateSummary {
+            update,
+            episode_returns: r.episodes.iter().map(|e| e.average_reward).collect(),
+            mean_return: r.mean_return(),
+            deterministic_return: eval.average_return,
+            deterministic_velocity: eval.mean_velocity,
+            episodes: r.episodes.len(),
+            angle_deg: r.angle_deg,
+            converged: r.converged,
+            weights: policy.weights().to_vec(),
+            sigma: policy.sigma().to_vec(),
+        });
+        self.record.learner.push(r.clone());
+        self.record.policy = policy.params();
+        self.record.final_evaluation = Some(eval);
+        (self.on_checkpoint)(&self.record);
+        true
+    }
+}
+
+/// Runs (or, given its checkpoint, continues) run `r`; `on_checkpoint` is called after every
+/// update with the record so far.
+pub fn run_one(
+    config: &ExperimentConfig,
+    r: usize,
+    checkpoint: Option<RunRecord>,
+    on_checkpoint: impl FnMut(&RunRecord),
+) -> anyhow::Result<RunRecord> {
+    let model = Model::new(config.robot)?;
+    let terrain = config.terrain.build()?;
+    let mut policy = config.initial_policy()?;
+    let seed = config.run_seed(r);
+    let record = match checkpoint {
+        // A failed run stays failed; a finished one is only continued to more updates.
+        Some(c) if matches!(c.status, RunStatus::Failed { .. }) => return Ok(c),
+        Some(c)
+            if c.updates.len() >= config.experiment.updates
+                && !matches!(c.status, RunStatus::InProgress) =>
+        {
+            return Ok(c);
+        }
+        Some(mut c) => {
+            policy
+                .set_params(&c.policy)
+                .map_err(|e| anyhow::anyhow!("checkpoint of run {r}: {e}"))?;
+            c.status = RunStatus::InProgress;
+            c
+        }
+        None => RunRecord {
+            run: r,
+            seed,
+            status: RunStatus::InProgress,
+            initial: evaluate(config, &model, &terrain, &policy)?,
+            final_evaluation: None,
+            updates: Vec::new(),
+            learner: Vec::new(),
+            policy: policy.params(),
+        },
+    };
+    let solver = Enac::new(config.enac).map_err(|e| anyhow::anyhow!("enac: {e}"))?;
+    let executor = Executor {
+        max_updates: config.experiment.updates,
+        return_criterion: None,
+    };
+    let mut env = HexapodEnv::new(&model, &terrain, config.task()?, true)?;
+    let mut history = record.learner.clone();
+    let mut observer = RunObserver {
+        config,
+        model: &model,
+        terrain: &terrain,
+        record,
+        on_checkpoint,
+        error: None,
+    };
+    let outcome = executor.run(
+        &solver,
+        &mut env,
+        &mut policy,
+        seed,
+        &mut history,
+        &mut observer,
+    );
+    let mut record = observer.record;
+    record.status = match (outcome, observer.error) {
+        (Err(e), _) => RunStatus::Failed {
+            error: e.to_string(),
+        },
+        (Ok(_), Some(e)) => RunStatus::Failed {
+            error: format!("{e:#}"),
+        },
+        (Ok(_), None) => match &record.final_evaluation {
+            Some(e) if e.constraint_violations > 0 => RunStatus::Discarded {
+                reason: format!(
+                    "the deterministic policy had phi_t >= phi_l at {} of {} samples",
+                    e.constraint_violations,
+                    e.actions.len()
+                ),
+            },
+            _ => RunStatus::Valid,
+        },
+    };
+    (observer.on_checkpoint)(&record);
+    Ok(record)
+}
+
+/// Mean and standard deviation of the returns after each update over the valid runs, and the
+/// other figures of Section 5-2-2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub runs: usize,
+    pub valid: usize,
+    pub discarded: usize,
+    pub failed: usize,
+    /// Deterministic return of the initial policy from the nominal start (thesis Exp. 1: 0.2285).
+    pub initial_return: f64,
+    /// Its mean velocity (m/s) and specific resistance.
+    pub initial_velocity: f64,
+    pub initial_specific_resistance: Option<f64>,
+    /// Mean over valid runs of each update's mean episode return (Figure 5-3).
+    pub mean_return: Vec<f64>,
+    /// Their standard deviation.
+    pub std_return: Vec<f64>,
+    /// Same for the deterministic returns after each update.
+    pub mean_deterministic_return: Vec<f64>,
+    /// (final − first) / first of the mean returns, over valid runs.
+    pub mean_improvement: f64,
+    /// The best valid run's relative improvement of its mean return, and its index.
+    pub best_improvement: f64,
+    pub best_run: Option<usize>,
+    /// Mean episodes per valid run.
+    pub episodes_per_run: f64,
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (m, var.sqrt())
+}
+
+/// The summary of finished runs.
+pub fn summarize(records: &[RunRecord]) -> Summary {
+    let valid: Vec<&RunRecord> = records
+        .iter()
+        .filter(|r| matches!(r.status, RunStatus::Valid))
+        .collect();
+    let updates = valid.iter().map(|r| r.updates.len()).min().unwrap_or(0);
+    let column = |u: usize, f: &dyn Fn(&UpdateSummary) -> f64| -> Vec<f64> {
+        valid.iter().map(|r| f(&r.updates[u])).collect()
+    };
+    let (mut mean_return, mut std_return, mut mean_det) = (Vec::new(), Vec::new(), Vec::new());
+    for u in 0..updates {
+        let (m, s) = mean_std(&column(u, &|x| x.mean_return));
+        mean_return.push(m);
+        std_return.push(s);
+        mean_det.push(mean_std(&column(u, &|x| x.deterministic_return)).0);
+    }
+    let improvement = |first: f64, last: f64| (last - first) / first.abs();
+    let mean_improvement = match (mean_return.first(), mean_return.last()) {
+        (Some(&a), Some(&b)) => improvement(a, b),
+        _ => f64::NAN,
+    };
+    let best = valid
+        .iter()
+        .filter(|r| !r.updates.is_empty())
+        .map(|r| {
+            (
+                r.run,
+                improvement(
+                    r.updates[0].mean_return,
+                    r.updates[r.updates.len() - 1].mean_return,
+                ),
+            )
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let initial = records.first().map(|r| &r.initial);
+    Summary {
+        runs: records.len(),
+        valid: valid.len(),
+        discarded: records
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Discarded { .. }))
+            .count(),
+        failed: records
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Failed { .. }))
+            .count(),
+        initial_return: initial.map_or(f64::NAN, |e| e.average_return),
+        initial_velocity: initial.map_or(f64::NAN, |e| e.mean_velocity),
+        initial_specific_resistance: initial.and_then(|e| e.specific_resistance),
+        mean_return,
+        std_return,
+        mean_deterministic_return: mean_det,
+        mean_improvement,
+        best_improvement: best.map_or(f64::NAN, |b| b.1),
+        best_run: best.map(|b| b.0),
+        episodes_per_run: valid.iter().map(|r| r.episodes() as f64).sum::<f64>()
+            / valid.len().max(1) as f64,
+    }
+}

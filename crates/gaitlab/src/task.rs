@@ -1,0 +1,315 @@
+//! The hexapod learning task (thesis Section 4-1): an [`enac::Environment`] whose agent sets
+//! the lift-off and touchdown angles at a fixed sampling rate while the gait scheduler, the
+//! reference generator and the PD trackers run inside.
+//!
+//! - Observation (Eq. 4-9): `[z, β, φ̄, ẋ, ż, β̇, φ̄̇, φ]`, the virtual leg `φ̄` being the mean of
+//!   the six leg angles and `φ` the gait phase as an angle, `2π · fraction` (Eq. 2-71). `φ̄` and
+//!   `φ` are the periodic states.
+//! - Action (Eq. 4-10): `[φ_l, φ_t]`, held until the next sample (zero-order hold); as in the
+//!   thesis both angles of every leg change whenever the policy acts.
+//! - Reward (Section 4-1-3): the weighted average of velocity and power (Eq. 4-17, Table 4-1),
+//!   the specific resistance (Eq. 4-21) or the speed-weighted specific resistance (Eq. 4-22),
+//!   each with its body-contact penalty, averaged over the sample interval (Eq. 5-1).
+
+use std::f64::consts::TAU;
+
+use enac::{Environment, Transition};
+use gait::{GaitModel, LinearReference};
+use hexsim::state::{BETA, X, Z, phi};
+use hexsim::{Accumulator, Integrator, Model, N_LEGS, SimError, SimState, Simulator, Terrain};
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+use crate::controller::Controller;
+use crate::episode::start_state;
+
+/// Names of the observed states, in order (Eq. 4-9).
+pub const STATE_NAMES: [&str; 8] = [
+    "z",
+    "beta",
+    "phi_bar",
+    "x_dot",
+    "z_dot",
+    "beta_dot",
+    "phi_bar_dot",
+    "phase",
+];
+/// Which observed states are periodic (angles): the virtual leg and the gait phase.
+pub const PERIODIC: [bool; 8] = [false, false, true, false, false, false, false, true];
+
+/// The reward function (Section 4-1-3, Table 4-1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RewardConfig {
+    /// `α (ẋ − ẋ_min)/(ẋ_max − ẋ_min) + (1 − α)(P_max − P)/(P_max − P_min)` (Eq. 4-17).
+    WeightedAverage {
+        /// Weight of the velocity α (Table 5-4: 1).
+        alpha: f64,
+        /// ẋ_min (m/s), Table 4-1: 0.
+        #[serde(default)]
+        x_dot_min: f64,
+        /// ẋ_max (m/s); absent: 0.5 m / τ_g (Eq. 4-13, Table 4-1).
+        #[serde(default)]
+        x_dot_max: Option<f64>,
+        /// P_min (W), Table 4-1: 24 W.
+        #[serde(default = "default_p_min")]
+        p_min: f64,
+        /// P_max (W), Table 4-1: 384 W.
+        #[serde(default = "default_p_max")]
+        p_max: f64,
+        /// Reward of a sample in which the body touched the ground (Eq. 4-17: −1).
+        #[serde(default = "default_wa_penalty")]
+        penalty: f64,
+    },
+    /// `−P / (m g ẋ)` (Eq. 4-21); penalty −100.
+    SpecificResistance {
+        #[serde(default = "default_sr_penalty")]
+        penalty: f64,
+    },
+    /// `−P / (m g ẋ³)` (Eq. 4-22); penalty −10000.
+    SpeedWeightedSpecificResistance {
+        #[serde(default = "default_swsr_penalty")]
+        penalty: f64,
+    },
+}
+
+fn default_p_min() -> f64 {
+    24.0
+}
+fn default_p_max() -> f64 {
+    384.0
+}
+fn default_wa_penalty() -> f64 {
+    -1.0
+}
+fn default_sr_penalty() -> f64 {
+    -100.0
+}
+fn default_swsr_penalty() -> f64 {
+    -10_000.0
+}
+
+impl Default for RewardConfig {
+    /// Experiment 1: velocity only (α = 1).
+    fn default() -> Self {
+        Self::WeightedAverage {
+            alpha: 1.0,
+            x_dot_min: 0.0,
+            x_dot_max: None,
+            p_min: default_p_min(),
+            p_max: default_p_max(),
+            penalty: default_wa_penalty(),
+        }
+    }
+}
+
+/// What one sample interval did, reward terms separately.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepInfo {
+    /// Time at the end of the interval (s).
+    pub t_s: f64,
+    /// The reward r_k.
+    pub reward: f64,
+    /// Velocity term of the weighted average, (ẋ − ẋ_min)/(ẋ_max − ẋ_min) (0 for the others).
+    pub velocity_term: f64,
+    /// Power term of the weighted average, (P_max − P)/(P_max − P_min).
+    pub power_term: f64,
+    /// Mean forward velocity over the interval (m/s).
+    pub mean_velocity: f64,
+    /// Mean electrical power over the interval (W).
+    pub mean_power: f64,
+    /// The body touched the ground in the interval (the reward is the penalty).
+    pub body_touched: bool,
+    /// The action had φ_t ≥ φ_l.
+    pub constraint_violated: bool,
+}
+
+/// The task's settings.
+#[derive(Debug, Clone)]
+pub struct TaskSettings {
+    pub gait: GaitModel,
+    pub reward: RewardConfig,
+    pub integrator: Integrator,
+    /// Actions per second (Table 5-4: 1.25 Hz; Table 5-6: 3.75 Hz).
+    pub sample_rate_hz: f64,
+    /// Episode length (s).
+    pub duration_s: f64,
+    /// Start height (m), Table 5-3.
+    pub start_height_m: f64,
+    /// σ of the randomised start velocities (Table 5-2); 0 for the nominal start.
+    pub start_sigma: f64,
+}
+
+/// The hexapod environment. It borrows the model and the terrain.
+pub struct HexapodEnv<'a> {
+    sim: Simulator<'a>,
+    settings: TaskSettings,
+    controller: Controller,
+    state: SimState,
+    measures: Accumulator,
+    steps_per_sample: u64,
+    samples: usize,
+    k: usize,
+    randomize_start: bool,
+}
+
+impl<'a> HexapodEnv<'a> {
+    /// The task on `model` and `terrain`; `randomize_start` draws the start velocities from
+    /// the reset seed (Section 5-1), otherwise every episode starts as Table 5-3.
+    pub fn new(
+        model: &'a Model,
+        terrain: &'a Terrain,
+        settings: TaskSettings,
+        randomize_start: bool,
+    ) -> Result<Self, SimError> {
+        let sim = Simulator::new(model, terrain, settings.integrator)?;
+        let dt = settings.integrator.dt_s();
+        let steps_per_sample = ((1.0 / settings.sample_rate_hz) / dt).round().max(1.0) as u64;
+        let samples = ((settings.duration_s * settings.sample_rate_hz).round() as usize).max(1);
+        let state = SimState::at_rest(settings.start_height_m);
+        let controller = Controller::new(
+            settings.gait.clone(),
+            LinearReference::unchecked(0.4, -0.4).expect("finite"),
+        );
+        Ok(Self {
+            measures: Accumulator::new(model, &state, settings.gait.cycle_time_s()),
+            sim,
+            controller,
+            state,
+            steps_per_sample,
+            samples,
+            k: 0,
+            randomize_start,
+            settings,
+        })
+    }
+
+    /// Number of samples (actions) per episode.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The measures of the episode so far (velocity, power, specific resistance, …).
+    pub fn measures(&self) -> hexsim::Measures {
+        self.measures.finish()
+    }
+
+    fn observe(&mut self) -> DVector<f64> {
+        let s = &self.state;
+        let (mut leg, mut leg_rate) = (0.0, 0.0);
+        for i in 0..N_LEGS {
+            leg += s.q[phi(i)];
+            leg_rate += s.v[phi(i)];
+        }
+        let n = N_LEGS as f64;
+        let phase = TAU * self.controller.phase(s.t);
+        DVector::from_vec(vec![
+            s.q[Z],
+            s.q[BETA],
+            leg / n,
+            s.v[X],
+            s.v[Z],
+            s.v[BETA],
+            leg_rate / n,
+            phase,
+        ])
+    }
+}
+
+impl Environment for HexapodEnv<'_> {
+    type Info = StepInfo;
+    type Error = SimError;
+
+    fn observation_dim(&self) -> usize {
+        STATE_NAMES.len()
+    }
+
+    fn action_dim(&self) -> usize {
+        2
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<DVector<f64>, SimError> {
+        let s = &self.settings;
+        self.state = start_state(
+            s.start_height_m,
+            s.start_sigma,
+            self.randomize_start.then_some(seed),
+        );
+        self.controller = Controller::new(
+            s.gait.clone(),
+            LinearReference::unchecked(0.4, -0.4).expect("finite"),
+        );
+        self.measures = Accumulator::new(self.sim.model, &self.state, s.gait.cycle_time_s());
+        self.k = 0;
+        Ok(self.observe())
+    }
+
+    fn step(&mut self, action: &DVector<f64>) -> Result<Transition<StepInfo>, SimError> {
+        let (phi_l, phi_t) = (action[0], action[1]);
+        let reference = LinearReference::unchecked(phi_l, phi_t).map_err(|e| SimError::BlowUp {
+            t_s: self.state.t,
+            reason: format!("the policy's action is not finite: {e}"),
+            state: Box::new(self.state.clone()),
+        })?;
+        self.controller.set_reference(reference);
+        let model = self.sim.model;
+        let weight = model.total_mass_kg() * model.params().gravity_m_s2;
+        let (mut time, mut distance, mut energy, mut sr, mut swsr) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut touched = false;
+        for _ in 0..self.steps_per_sample {
+            let before = self.state.clone();
+            let controller = &mut self.controller;
+            let report = self
+                .sim
+                .step(&mut self.state, |t| controller.references(t))?;
+            self.measures.record(model, &before, &report, &self.state)?;
+            let dt = report.dt_s;
+            let v = before.v[X];
+            time += dt;
+            distance += self.state.q[X] - before.q[X];
+            energy += report.power_w * dt;
+            sr += -report.power_w / (weight * v) * dt;
+            swsr += -report.power_w / (weight * v * v * v) * dt;
+            touched |= report.body_clearance_m <= 0.0;
+        }
+        let mean_velocity = distance / time;
+        let mean_power = energy / time;
+        let (mut velocity_term, mut power_term) = (0.0, 0.0);
+        let (value, penalty) = match self.settings.reward {
+            RewardConfig::WeightedAverage {
+                alpha,
+                x_dot_min,
+                x_dot_max,
+                p_min,
+                p_max,
+                penalty,
+            } => {
+                let x_dot_max = x_dot_max.unwrap_or(0.5 / self.settings.gait.ground_time_s());
+                velocity_term = (mean_velocity - x_dot_min) / (x_dot_max - x_dot_min);
+                power_term = (p_max - mean_power) / (p_max - p_min);
+                (alpha * velocity_term + (1.0 - alpha) * power_term, penalty)
+            }
+            RewardConfig::SpecificResistance { penalty } => (sr / time, penalty),
+            RewardConfig::SpeedWeightedSpecificResistance { penalty } => (swsr / time, penalty),
+        };
+        let reward = if touched { penalty } else { value };
+        self.k += 1;
+        let info = StepInfo {
+            t_s: self.state.t,
+            reward,
+            velocity_term,
+            power_term,
+            mean_velocity,
+            mean_power,
+            body_touched: touched,
+            constraint_violated: phi_t >= phi_l,
+        };
+        Ok(Transition {
+            observation: self.observe(),
+            reward,
+            terminated: false,
+            truncated: self.k >= self.samples,
+            info,
+        })
+    }
+}

@@ -1,0 +1,240 @@
+//! A reduced Experiment 1 end to end (the CI-sized integration test), determinism across
+//! thread counts, and resumption after an interruption.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn gaitlab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .args(args)
+        .output()
+        .expect("gaitlab starts")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitlab-exp-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Experiment 1's configuration with short episodes (3.2 s, 4 samples) and a small policy
+/// (order-1 features: 11 per action), so that CI runs it in seconds.
+fn small_config(dir: &Path) -> PathBuf {
+    let exp1 = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/exp1-flat.toml"
+    ))
+    .unwrap();
+    let mut config: toml::Table = toml::from_str(&exp1).unwrap();
+    config["episode"]["duration_s"] = toml::Value::Float(3.2);
+    config["policy"]["features"]["polynomial_order"] = toml::Value::Integer(1);
+    config["policy"]["features"]["fourier_order"] = toml::Value::Integer(1);
+    config["enac"]["max_episodes"] = toml::Value::Integer(40);
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("small.toml");
+    std::fs::write(&path, toml::to_string(&config).unwrap()).unwrap();
+    path
+}
+
+fn ok(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn results(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn reduced_experiment_runs_end_to_end_and_is_reproducible() {
+    let base = temp_dir("e2e");
+    let config = small_config(&base);
+    let one = base.join("jobs1");
+    let two = base.join("jobs2");
+    let text = ok(gaitlab(&[
+        "experiment",
+        config.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--updates",
+        "3",
+        "--jobs",
+        "1",
+        "--out",
+        one.to_str().unwrap(),
+    ]));
+    assert!(text.contains("2 valid"), "{text}");
+    ok(gaitlab(&[
+        "experiment",
+        config.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--updates",
+        "3",
+        "--jobs",
+        "2",
+        "--out",
+        two.to_str().unwrap(),
+    ]));
+    let (a, b) = (results(&one), results(&two));
+    assert_eq!(a, b, "bit-identical whatever --jobs is");
+    let s = &a["summary"];
+    assert_eq!(s["runs"], 2);
+    assert_eq!(s["mean_return"].as_array().unwrap().len(), 3);
+    let runs = a["runs"].as_array().unwrap();
+    for r in runs {
+        let updates = r["updates"].as_array().unwrap();
+        assert_eq!(updates.len(), 3);
+        for u in updates {
+            assert!(u["episodes"].as_u64().unwrap() >= 5);
+            assert_eq!(u["weights"].as_array().unwrap().len(), 2 * 11);
+            assert_eq!(u["sigma"].as_array().unwrap().len(), 2);
+            assert!(u["deterministic_return"].as_f64().unwrap() > 0.0);
+        }
+        assert_eq!(r["status"], "valid");
+    }
+    // the runs differ from each other (their seeds do)
+    assert_ne!(
+        runs[0]["updates"][0]["mean_return"],
+        runs[1]["updates"][0]["mean_return"]
+    );
+    // the run folder
+    for f in [
+        "config.toml",
+        "meta.json",
+        "results.json",
+        "returns.csv",
+        "summary.csv",
+        "runs/run-000.json",
+    ] {
+        assert!(one.join(f).exists(), "{f}");
+    }
+    let returns = std::fs::read_to_string(one.join("returns.csv")).unwrap();
+    assert_eq!(returns.lines().count(), 1 + 2 * 3);
+    let meta: Value =
+        serde_json::from_str(&std::fs::read_to_string(one.join("meta.json")).unwrap()).unwrap();
+    assert!(meta["code_version"].as_str().is_some());
+    // an existing folder is not overwritten without --resume
+    let again = gaitlab(&[
+        "experiment",
+        config.to_str().unwrap(),
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn resume_reaches_the_same_results_as_an_uninterrupted_run() {
+    let base = temp_dir("resume");
+    let config = small_config(&base);
+    let c = config.to_str().unwrap();
+    let straight = base.join("straight");
+    ok(gaitlab(&[
+        "experiment",
+        c,
+        "--runs",
+        "2",
+        "--updates",
+        "3",
+        "--out",
+        straight.to_str().unwrap(),
+    ]));
+    // Stopped after 2 updates, then continued to 3.
+    let extended = base.join("extended");
+    ok(gaitlab(&[
+        "experiment",
+        c,
+        "--runs",
+        "2",
+        "--updates",
+        "2",
+        "--out",
+        extended.to_str().unwrap(),
+    ]));
+    ok(gaitlab(&[
+        "experiment",
+        c,
+        "--resume",
+        "--updates",
+        "3",
+        "--out",
+        extended.to_str().unwrap(),
+    ]));
+    assert_eq!(results(&straight), results(&extended));
+    // Killed as soon as the first checkpoint is written, then resumed.
+    let killed = base.join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .args([
+            "experiment",
+            c,
+            "--runs",
+            "2",
+            "--updates",
+            "3",
+            "--jobs",
+            "1",
+            "--out",
+            killed.to_str().unwrap(),
+        ])
+        .spawn()
+        .unwrap();
+    let checkpoint = killed.join("runs/run-000.json");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while !checkpoint.exists() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    ok(gaitlab(&[
+        "experiment",
+        c,
+        "--resume",
+        "--out",
+        killed.to_str().unwrap(),
+    ]));
+    assert_eq!(results(&straight), results(&killed));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn bad_experiment_configs_are_clear_errors() {
+    let base = temp_dir("bad");
+    std::fs::create_dir_all(&base).unwrap();
+    let path = base.join("bad.toml");
+    std::fs::write(&path, "[enac]\nlearning_rat = 0.1\n").unwrap();
+    let out = gaitlab(&[
+        "experiment",
+        path.to_str().unwrap(),
+        "--out",
+        base.join("x").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("learning_rat"));
+    std::fs::write(&path, "[policy]\nphi_l = -0.4\nphi_t = 0.4\n").unwrap();
+    let out = gaitlab(&[
+        "experiment",
+        path.to_str().unwrap(),
+        "--out",
+        base.join("y").to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("policy.phi_t"));
+    assert!(!base.join("y").exists(), "nothing written");
+    let out = gaitlab(&[
+        "experiment",
+        path.to_str().unwrap(),
+        "--resume",
+        "--out",
+        base.join("none").to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nothing to resume"));
+    let _ = std::fs::remove_dir_all(&base);
+}
