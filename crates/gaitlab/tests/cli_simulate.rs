@@ -1,22 +1,9 @@
 //! `gaitlab simulate` and `gaitlab bench` as a user runs them.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn gaitlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .args(args)
-        .output()
-        .expect("gaitlab starts")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+mod common;
+use common::{gaitlab, temp_dir};
 
 fn stderr_of_failure(args: &[&str]) -> String {
     let out = gaitlab(args);

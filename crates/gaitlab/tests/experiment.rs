@@ -6,18 +6,8 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn gaitlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .args(args)
-        .output()
-        .expect("gaitlab starts")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitlab-exp-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+mod common;
+use common::{gaitlab, temp_dir};
 
 /// Experiment 1's configuration with short episodes (3.2 s, 4 samples) and a small policy
 /// (order-1 features: 11 per action), so that CI runs it in seconds.

@@ -73,13 +73,18 @@ pub fn kinetic_energy(model: &Model, state: &SimState) -> f64 {
 
 /// Potential energy `Σ m g z` of the body and the legs' centres of mass (J), Eq. 2-24.
 pub fn potential_energy(model: &Model, state: &SimState) -> f64 {
+    potential_energy_from(model, state.q[Z], &crate::kinematics::legs(model, state))
+}
+
+/// Potential energy (J) from the body height `z` (m) and the legs' kinematics.
+pub fn potential_energy_from(model: &Model, z: f64, kin: &[LegKinematics; N_LEGS]) -> f64 {
     let p = model.params();
     let half = p.legs.length_m / 2.0;
-    let legs: f64 = crate::kinematics::legs(model, state)
+    let legs: f64 = kin
         .iter()
         .map(|k| p.legs.mass_kg * (k.hinge.y + half * k.dir.y))
         .sum();
-    p.gravity_m_s2 * (p.body.mass_kg * state.q[Z] + legs)
+    p.gravity_m_s2 * (p.body.mass_kg * z + legs)
 }
 
 #[cfg(test)]

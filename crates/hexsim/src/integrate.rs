@@ -26,7 +26,7 @@ use thiserror::Error;
 
 use crate::arrowhead::Arrowhead;
 use crate::drive::{DriveOutput, LegRef};
-use crate::dynamics::{add_point_force, mass_matrix_from, passive_forces};
+use crate::dynamics::{add_point_force, mass_matrix_from, passive_forces, potential_energy_from};
 use crate::kinematics::{LegKinematics, body_corners, legs_into};
 use crate::state::{BETA, NQ, SimState, Vec9, X, Z, phi};
 use crate::{Model, N_LEGS, Terrain};
@@ -326,14 +326,7 @@ impl Env<'_> {
     fn report(&self, state: &SimState, e: &Evaluation, dt: f64) -> StepReport {
         let motor_power_w: [f64; N_LEGS] =
             std::array::from_fn(|i| e.drives[i].power_w(self.model, state.v[phi(i)]));
-        let p = self.model.params();
-        let half = p.legs.length_m / 2.0;
-        let potential: f64 = p.gravity_m_s2
-            * (p.body.mass_kg * state.q[Z]
-                + e.kin
-                    .iter()
-                    .map(|k| p.legs.mass_kg * (k.hinge.y + half * k.dir.y))
-                    .sum::<f64>());
+        let potential = potential_energy_from(self.model, state.q[Z], &e.kin);
         let kinetic = 0.5 * e.mass.quadratic_form(&state.v);
         let external: f64 = (0..N_LEGS)
             .map(|i| {
