@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{bench, experiment, gait, maxplus, simulate};
+use crate::commands::{bench, experiment, gait, maxplus, report, simulate};
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
 #[derive(Debug, Parser)]
@@ -29,6 +29,8 @@ pub enum Command {
     /// Run a learning experiment of the thesis (Chapter 5): independent eNAC runs in
     /// parallel, results, tables and checkpoints in a run folder; `--resume` continues.
     Experiment(experiment::ExperimentArgs),
+    /// Redraw the figures and report.html of a run folder from its saved results.
+    Report(report::ReportArgs),
 }
 
 /// Runs a parsed command line and returns what it prints.
@@ -39,5 +41,6 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Experiment(args) => experiment::run(&args),
+        Command::Report(args) => report::run(&args),
     }
 }

@@ -21,6 +21,9 @@ use serde::{Deserialize, Serialize};
 use crate::config::{GaitConfig, TerrainConfig};
 use crate::task::{HexapodEnv, PERIODIC, RewardConfig, STATE_NAMES, TaskSettings};
 
+/// The task's state names and periodicity, for labelling features.
+pub const STATE_FEATURES: ([&str; 8], [bool; 8]) = (STATE_NAMES, PERIODIC);
+
 /// The experiment's size and seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

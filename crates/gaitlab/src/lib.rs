@@ -10,4 +10,5 @@ pub mod controller;
 pub mod episode;
 pub mod experiment;
 pub mod output;
+pub mod report;
 pub mod task;

@@ -248,6 +248,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
             "jobs": args.jobs.unwrap_or_else(rayon::current_num_threads),
         }),
     )?;
+    crate::report::write_report(folder.path())?;
     let mut out = String::new();
     let s = &summary;
     writeln!(
@@ -306,6 +307,11 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
         "episodes per run   {:.0}{}",
         s.episodes_per_run,
         thesis("episodes_per_run")
+    )?;
+    writeln!(
+        out,
+        "report             {}",
+        folder.path().join("report.html").display()
     )?;
     Ok(out)
 }

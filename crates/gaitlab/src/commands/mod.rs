@@ -4,4 +4,5 @@ pub mod bench;
 pub mod experiment;
 pub mod gait;
 pub mod maxplus;
+pub mod report;
 pub mod simulate;

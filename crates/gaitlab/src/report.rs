@@ -1,0 +1,623 @@
+//! Reports: figures (SVG) and a self-contained `report.html` drawn from the files a run
+//! folder holds, never from live state, so that `gaitlab report DIR` can redraw them at any
+//! time (STYLE.md lesson 9).
+//!
+//! - A `gaitlab simulate --out` folder: the body states, velocity, power, the reference and
+//!   actual angle of leg 1 (Figure 4-6), its voltage (Figure 5-12f), the path of its tip over
+//!   the ground (Figure 5-12e), and an animation of the robot (play, pause, scrub).
+//! - A `gaitlab experiment` folder: mean and standard deviation of the returns per update
+//!   (Figure 5-3), every run's returns (Figure 5-4), the best run's policy parameters labelled
+//!   by feature (Figure 5-8), and the summary next to the thesis's figures.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, bail};
+use hexsim::kinematics::LegKinematics;
+use hexsim::{Model, N_LEGS, Vec9};
+use plotters::prelude::*;
+use serde_json::Value;
+
+use crate::config::SimulateConfig;
+use crate::experiment::{ExperimentConfig, STATE_FEATURES};
+use crate::output::RunFolder;
+
+/// One line of a chart.
+struct Series {
+    name: String,
+    points: Vec<(f64, f64)>,
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(127, 127, 127),
+];
+
+fn range(points: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = points.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        if v.is_finite() {
+            (l.min(v), h.max(v))
+        } else {
+            (l, h)
+        }
+    });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+/// A line chart as an SVG document; `bars` adds error bars `(x, low, mid, high)`.
+fn line_chart(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    bars: &[(f64, f64, f64, f64)],
+) -> anyhow::Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 420)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let xs = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+        let ys = range(
+            series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.1))
+                .chain(bars.iter().flat_map(|b| [b.1, b.3])),
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()?;
+        for (i, s) in series.iter().enumerate() {
+            let color = COLORS[i % COLORS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    color.stroke_width(2),
+                ))?
+                .label(s.name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        if !bars.is_empty() {
+            chart.draw_series(bars.iter().map(|&(x, lo, mid, hi)| {
+                ErrorBar::new_vertical(x, lo, mid, hi, BLACK.filled(), 8)
+            }))?;
+        }
+        if series.len() > 1 && series.len() <= 8 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        root.present()?;
+    }
+    Ok(svg)
+}
+
+/// Columns of a CSV file by header name.
+struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    fn read(path: &Path) -> anyhow::Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let mut lines = text.lines();
+        let header: Vec<String> = lines
+            .next()
+            .context("empty CSV")?
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let rows = lines
+            .enumerate()
+            .map(|(n, l)| {
+                l.split(',')
+                    .map(|f| {
+                        f.parse::<f64>()
+                            .with_context(|| format!("{} line {}: {f:?}", path.display(), n + 2))
+                    })
+                    .collect::<anyhow::Result<Vec<f64>>>()
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        Ok(Self { header, rows })
+    }
+
+    fn col(&self, name: &str) -> anyhow::Result<usize> {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .with_context(|| format!("trajectory.csv has no column {name}"))
+    }
+
+    fn series(&self, x: &str, y: &str, label: &str) -> anyhow::Result<Series> {
+        let (i, j) = (self.col(x)?, self.col(y)?);
+        Ok(Series {
+            name: label.to_string(),
+            points: self.rows.iter().map(|r| (r[i], r[j])).collect(),
+        })
+    }
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn page(title: &str, body: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}th{{background:#eee}}img{{max-width:100%}}pre{{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}}</style></head>\n<body><h1>{t}</h1>\n{body}\n</body></html>\n",
+        t = html_escape(title)
+    )
+}
+
+fn figures_html(figures: &[(&str, &str)]) -> String {
+    figures
+        .iter()
+        .map(|(file, caption)| {
+            format!(
+                "<figure><img src=\"{file}\" alt=\"{c}\"><figcaption>{c}</figcaption></figure>\n",
+                c = html_escape(caption)
+            )
+        })
+        .collect()
+}
+
+/// Draws the report of a `gaitlab simulate --out` folder.
+fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
+    let dir = folder.path();
+    let config: SimulateConfig = toml::from_str(&std::fs::read_to_string(dir.join("config.toml"))?)
+        .context("config.toml")?;
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)
+        .context("summary.json")?;
+    let t = Table::read(&dir.join("trajectory.csv"))?;
+    let mut figures = Vec::new();
+    let mut put = |file: &'static str, caption: &'static str, svg: String| -> anyhow::Result<()> {
+        folder.write(file, svg.as_bytes())?;
+        figures.push((file, caption));
+        Ok(())
+    };
+    put(
+        "body.svg",
+        "Body height z (m) and pitch beta (rad) over time",
+        line_chart(
+            "Body",
+            "t (s)",
+            "z (m), beta (rad)",
+            &[
+                t.series("t", "z", "z (m)")?,
+                t.series("t", "beta", "beta (rad)")?,
+            ],
+            &[],
+        )?,
+    )?;
+    put(
+        "velocity.svg",
+        "Forward velocity x_dot (m/s)",
+        line_chart(
+            "Forward velocity",
+            "t (s)",
+            "x_dot (m/s)",
+            &[t.series("t", "x_dot", "x_dot")?],
+            &[],
+        )?,
+    )?;
+    put(
+        "power.svg",
+        "Electrical power: electronics and six motors (W)",
+        line_chart(
+            "Power",
+            "t (s)",
+            "P (W)",
+            &[t.series("t", "power", "P")?],
+            &[],
+        )?,
+    )?;
+    put(
+        "tracking.svg",
+        "Leg 1: reference and actual angle (rad), cf. thesis Figure 4-6",
+        line_chart(
+            "Leg 1 angle",
+            "t (s)",
+            "phi (rad)",
+            &[
+                t.series("t", "phi_ref1", "reference")?,
+                t.series("t", "phi1", "actual")?,
+            ],
+            &[],
+        )?,
+    )?;
+    put(
+        "voltage.svg",
+        "Leg 1 motor voltage (V), cf. thesis Figure 5-12f",
+        line_chart(
+            "Leg 1 voltage",
+            "t (s)",
+            "U (V)",
+            &[t.series("t", "u1", "U")?],
+            &[],
+        )?,
+    )?;
+    // Leg 1's tip path over the ground (Figure 5-12e).
+    let model = Model::new(config.robot)?;
+    let terrain = config.terrain.build()?;
+    let q_cols: Vec<usize> = [
+        "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
+    ]
+    .iter()
+    .map(|c| t.col(c))
+    .collect::<anyhow::Result<_>>()?;
+    let tips: Vec<(f64, f64)> = t
+        .rows
+        .iter()
+        .map(|r| {
+            let q = Vec9::from_fn(|k, _| r[q_cols[k]]);
+            let k = LegKinematics::new(&model, &q, &Vec9::zeros(), 0);
+            (k.tip.x, k.tip.y)
+        })
+        .collect();
+    let (x0, x1) = range(tips.iter().map(|p| p.0));
+    let ground: Vec<(f64, f64)> = (0..=200)
+        .map(|i| x0 + (x1 - x0) * f64::from(i) / 200.0)
+        .map(|x| (x, terrain.height(x)))
+        .collect();
+    put(
+        "tip-path.svg",
+        "Path of leg 1's tip (x against z) and the ground, cf. thesis Figure 5-12e",
+        line_chart(
+            "Leg 1 tip path",
+            "x (m)",
+            "z (m)",
+            &[
+                Series {
+                    name: "tip".into(),
+                    points: tips,
+                },
+                Series {
+                    name: "ground".into(),
+                    points: ground.clone(),
+                },
+            ],
+            &[],
+        )?,
+    )?;
+
+    // The animation: frames every 20 ms.
+    let every = ((0.02 / config.episode.record_interval_s).round() as usize).max(1);
+    let contact_cols: Vec<usize> = (1..=N_LEGS)
+        .map(|i| t.col(&format!("contact{i}")))
+        .collect::<anyhow::Result<_>>()?;
+    let vel = t.col("x_dot")?;
+    let mut frames = String::from("[");
+    for r in t.rows.iter().step_by(every) {
+        let q: Vec<String> = q_cols.iter().map(|&c| format!("{:.5}", r[c])).collect();
+        let c: Vec<String> = contact_cols
+            .iter()
+            .map(|&k| format!("{}", r[k] as u8))
+            .collect();
+        write!(
+            frames,
+            "[{:.3},[{}],[{}],{:.4}],",
+            r[0],
+            q.join(","),
+            c.join(","),
+            r[vel]
+        )?;
+    }
+    frames.pop();
+    frames.push(']');
+    let p = model.params();
+    let geometry = format!(
+        "{{\"body\":[{},{}],\"leg\":{},\"hinges\":[{}]}}",
+        p.body.length_m,
+        p.body.height_m,
+        p.legs.length_m,
+        p.legs
+            .hinge_offsets_m
+            .iter()
+            .map(|h| h.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    let ground_js: Vec<String> = {
+        let (gx0, gx1) = range(t.rows.iter().map(|r| r[q_cols[0]]));
+        (0..=400)
+            .map(|i| gx0 - 0.5 + (gx1 - gx0 + 1.0) * f64::from(i) / 400.0)
+            .map(|x| format!("[{x:.4},{:.5}]", terrain.height(x)))
+            .collect()
+    };
+    let mut rows = String::new();
+    for key in [
+        "mean_velocity",
+        "mean_power",
+        "cost_of_transport",
+        "specific_resistance",
+        "settled_max_tracking_error",
+        "body_touched",
+        "steps",
+        "wall_time_s",
+    ] {
+        writeln!(
+            rows,
+            "<tr><th>{key}</th><td>{}</td></tr>",
+            summary.get(key).map_or("-".into(), Value::to_string)
+        )?;
+    }
+    let body = format!(
+        "<p>One episode of <code>gaitlab simulate</code>. Drawn from the files beside this page: <a href=\"trajectory.csv\">trajectory.csv</a>, <a href=\"summary.json\">summary.json</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary</h2><table>{rows}</table>\n<h2>Animation</h2>\n{anim}\n<h2>Figures</h2>\n{figs}<h2>Settings</h2><pre>{cfg}</pre>",
+        anim = animation_html(&frames, &geometry, &ground_js.join(",")),
+        figs = figures_html(&figures),
+        cfg = html_escape(&toml::to_string_pretty(&config)?),
+    );
+    folder.write(
+        "report.html",
+        page("gaitlab: one episode", &body).as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// A canvas animation of the robot with play, pause and a scrub bar (no network, no library).
+fn animation_html(frames: &str, geometry: &str, ground: &str) -> String {
+    format!(
+        r##"<div id="errors" style="color:#b00"></div><script>window.onerror = function (m) {{ document.getElementById('errors').textContent += 'script error: ' + m + ' '; }};</script>
+<div><canvas id="anim" width="1000" height="320" style="border:1px solid #ccc;width:100%"></canvas><br>
+<button id="play">pause</button> <input id="scrub" type="range" min="0" value="0" style="width:70%"> <span id="readout"></span></div>
+<script>
+const FRAMES = {frames};
+const GEO = {geometry};
+const GROUND = [{ground}];
+(function () {{
+  const cv = document.getElementById('anim'), ctx = cv.getContext('2d');
+  const scrub = document.getElementById('scrub'), play = document.getElementById('play'), out = document.getElementById('readout');
+  scrub.max = FRAMES.length - 1;
+  let i = 0, playing = true;
+  const S = 900; // pixels per metre
+  function draw() {{
+    const f = FRAMES[i], q = f[1], c = f[2];
+    const cx = q[0], W = cv.width, H = cv.height;
+    const X = (x) => W / 2 + (x - cx) * S, Z = (z) => H - 60 - z * S;
+    ctx.clearRect(0, 0, W, H);
+    ctx.strokeStyle = '#8b6b3d'; ctx.lineWidth = 2; ctx.beginPath();
+    GROUND.forEach((g, k) => k ? ctx.lineTo(X(g[0]), Z(g[1])) : ctx.moveTo(X(g[0]), Z(g[1]))); ctx.stroke();
+    const cb = Math.cos(q[2]), sb = Math.sin(q[2]);
+    // legs: left (odd numbers) dark, right light; drawn from the hinge along (sin(beta-phi), -cos(beta-phi))
+    for (let leg = 0; leg < 6; leg++) {{
+      const p = GEO.hinges[leg], hx = q[0] + p * cb, hz = q[1] + p * sb, th = q[2] - q[3 + leg];
+      const tx = hx + GEO.leg * Math.sin(th), tz = hz - GEO.leg * Math.cos(th);
+      ctx.strokeStyle = leg % 2 === 0 ? '#1f4e79' : '#9ecae1'; ctx.lineWidth = leg % 2 === 0 ? 5 : 3;
+      ctx.beginPath(); ctx.moveTo(X(hx), Z(hz)); ctx.lineTo(X(tx), Z(tz)); ctx.stroke();
+      if (c[leg]) {{ ctx.fillStyle = '#d62728'; ctx.beginPath(); ctx.arc(X(tx), Z(tz), 4, 0, 2 * Math.PI); ctx.fill(); }}
+    }}
+    const l = GEO.body[0] / 2, h = GEO.body[1] / 2;
+    ctx.fillStyle = 'rgba(80,80,80,0.85)'; ctx.beginPath();
+    [[-l, -h], [l, -h], [l, h], [-l, h]].forEach((b, k) => {{
+      const x = q[0] + cb * b[0] - sb * b[1], z = q[1] + sb * b[0] + cb * b[1];
+      k ? ctx.lineTo(X(x), Z(z)) : ctx.moveTo(X(x), Z(z));
+    }});
+    ctx.closePath(); ctx.fill();
+    out.textContent = 't = ' + f[0].toFixed(2) + ' s, x = ' + q[0].toFixed(3) + ' m, velocity ' + f[3].toFixed(3) + ' m/s';
+    scrub.value = i;
+  }}
+  function tick() {{ if (playing) {{ i = (i + 1) % FRAMES.length; draw(); }} }}
+  play.onclick = () => {{ playing = !playing; play.textContent = playing ? 'pause' : 'play'; }};
+  scrub.oninput = () => {{ i = +scrub.value; draw(); }};
+  window.gaitlabAnimation = {{ frame: () => i, frames: FRAMES.length }};
+  draw(); setInterval(tick, 20);
+}})();
+</script>"##
+    )
+}
+
+/// Draws the report of a `gaitlab experiment` folder.
+fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
+    let dir = folder.path();
+    let config: ExperimentConfig =
+        toml::from_str(&std::fs::read_to_string(dir.join("config.toml"))?)
+            .context("config.toml")?;
+    let results: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("results.json"))?)
+        .context("results.json")?;
+    let s = &results["summary"];
+    let nums = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .map(|a| a.iter().filter_map(Value::as_f64).collect())
+            .unwrap_or_default()
+    };
+    let (mean, std) = (nums(&s["mean_return"]), nums(&s["std_return"]));
+    let mut figures = Vec::new();
+    let bars: Vec<(f64, f64, f64, f64)> = mean
+        .iter()
+        .zip(&std)
+        .enumerate()
+        .map(|(u, (m, d))| ((u + 1) as f64, m - d, *m, m + d))
+        .collect();
+    let svg = line_chart(
+        "Mean and standard deviation of the returns (valid runs)",
+        "parameter update",
+        "average return",
+        &[Series {
+            name: "mean".into(),
+            points: bars.iter().map(|b| (b.0, b.2)).collect(),
+        }],
+        &bars,
+    )?;
+    folder.write("returns.svg", svg.as_bytes())?;
+    figures.push(("returns.svg", "Mean and standard deviation of the return after each update over the valid runs (thesis Figure 5-3)"));
+    let runs = results["runs"].as_array().cloned().unwrap_or_default();
+    let series: Vec<Series> = runs
+        .iter()
+        .filter(|r| r["status"] == "valid")
+        .map(|r| Series {
+            name: format!("run {}", r["run"]),
+            points: r["updates"]
+                .as_array()
+                .map(|us| {
+                    us.iter()
+                        .map(|u| {
+                            (
+                                u["update"].as_f64().unwrap_or(0.0) + 1.0,
+                                u["mean_return"].as_f64().unwrap_or(f64::NAN),
+                            )
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+        })
+        .collect();
+    folder.write(
+        "runs.svg",
+        line_chart(
+            "Returns of every valid run",
+            "parameter update",
+            "average return",
+            &series,
+            &[],
+        )?
+        .as_bytes(),
+    )?;
+    figures.push((
+        "runs.svg",
+        "Mean episode return of every valid run after each update (thesis Figure 5-4)",
+    ));
+    let mut names = String::new();
+    if let Some(best) = s["best_run"]
+        .as_u64()
+        .and_then(|b| runs.iter().find(|r| r["run"].as_u64() == Some(b)))
+        && let Some(last) = best["updates"].as_array().and_then(|u| u.last())
+    {
+        let w = nums(&last["weights"]);
+        let half = w.len() / 2;
+        let points = |from: usize| (0..half).map(|k| ((k + 1) as f64, w[from + k])).collect();
+        folder.write(
+            "parameters.svg",
+            line_chart(
+                "Policy parameters of the best run after the last update",
+                "feature number",
+                "weight",
+                &[
+                    Series {
+                        name: "phi_l".into(),
+                        points: points(0),
+                    },
+                    Series {
+                        name: "phi_t".into(),
+                        points: points(half),
+                    },
+                ],
+                &[],
+            )?
+            .as_bytes(),
+        )?;
+        figures.push(("parameters.svg", "Policy weights of the best run by feature (thesis Figure 5-8); the numbers are listed below"));
+        let feature_names =
+            enac::FeatureMap::new(config.policy.features, &STATE_FEATURES.0, &STATE_FEATURES.1);
+        for (k, n) in feature_names.names().iter().enumerate() {
+            write!(names, "{}: {}; ", k + 1, html_escape(n))?;
+        }
+    }
+    let mut rows = String::new();
+    let ours = |k: &str| s.get(k).and_then(Value::as_f64);
+    let first_last = |v: &[f64]| (v.first().copied(), v.last().copied());
+    let (first, last) = first_last(&mean);
+    let lines: Vec<(&str, Option<f64>, &str)> = vec![
+        (
+            "initial return (deterministic)",
+            ours("initial_return"),
+            "initial_return",
+        ),
+        (
+            "initial velocity (m/s)",
+            ours("initial_velocity"),
+            "initial_velocity",
+        ),
+        (
+            "initial specific resistance",
+            ours("initial_specific_resistance"),
+            "initial_specific_resistance",
+        ),
+        ("mean return after update 1", first, "first_mean_return"),
+        (
+            "mean return after the last update",
+            last,
+            "final_mean_return",
+        ),
+        (
+            "mean improvement",
+            ours("mean_improvement"),
+            "mean_improvement",
+        ),
+        (
+            "best run's improvement",
+            ours("best_improvement"),
+            "best_improvement",
+        ),
+        (
+            "episodes per run",
+            ours("episodes_per_run"),
+            "episodes_per_run",
+        ),
+        ("valid runs", ours("valid"), "valid_runs"),
+    ];
+    for (label, value, key) in lines {
+        let thesis = config.thesis.get(key).copied();
+        let diff = match (value, thesis) {
+            (Some(a), Some(b)) if b != 0.0 => format!("{:+.1}%", 100.0 * (a - b) / b.abs()),
+            _ => "-".into(),
+        };
+        let fmt = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.4}"));
+        writeln!(
+            rows,
+            "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{diff}</td></tr>",
+            fmt(value),
+            fmt(thesis)
+        )?;
+    }
+    let body = format!(
+        "<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<p>Features: {names}</p>\n<h2>Settings</h2><pre>{cfg}</pre>",
+        name = html_escape(&config.experiment.name),
+        runs = config.experiment.runs,
+        updates = config.experiment.updates,
+        figs = figures_html(&figures),
+        cfg = html_escape(&toml::to_string_pretty(&config)?),
+    );
+    folder.write(
+        "report.html",
+        page(&format!("gaitlab: {}", config.experiment.name), &body).as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// Draws (or redraws) the report of a run folder: an experiment's if it holds
+/// `results.json`, an episode's if it holds `trajectory.csv`.
+pub fn write_report(dir: &Path) -> anyhow::Result<()> {
+    let folder = RunFolder::create(dir)?;
+    if dir.join("results.json").exists() {
+        experiment_report(&folder)
+    } else if dir.join("trajectory.csv").exists() {
+        simulate_report(&folder)
+    } else {
+        bail!(
+            "{} holds neither results.json (an experiment) nor trajectory.csv (gaitlab simulate --out)",
+            dir.display()
+        )
+    }
+}

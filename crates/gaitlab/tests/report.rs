@@ -1,0 +1,198 @@
+//! Reports as a user opens them: every figure exists and is an SVG document, the page
+//! references only files that exist, and `gaitlab report` redraws them from the saved files.
+
+use std::path::Path;
+
+mod common;
+use common::{gaitlab, temp_dir};
+
+fn ok(args: &[&str]) -> String {
+    let out = gaitlab(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The `src` and `href` targets of a page.
+fn references(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for attr in ["src=\"", "href=\""] {
+        for part in html.split(attr).skip(1) {
+            out.push(part.split('"').next().unwrap().to_string());
+        }
+    }
+    out
+}
+
+fn check_report(dir: &Path, figures: &[&str]) {
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    let refs = references(&html);
+    for f in figures {
+        assert!(refs.iter().any(|r| r == f), "report.html shows {f}");
+        let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{f} is an SVG document"
+        );
+        assert!(svg.contains("<text"), "{f} has labels");
+    }
+    for r in refs {
+        assert!(!r.contains("://"), "no network reference: {r}");
+        assert!(
+            dir.join(&r).exists(),
+            "report.html references {r}, which exists"
+        );
+    }
+}
+
+#[test]
+fn simulate_writes_a_report_with_figures_and_animation() {
+    let dir = temp_dir("report-sim");
+    ok(&[
+        "simulate",
+        "--duration",
+        "3.2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let figures = [
+        "body.svg",
+        "velocity.svg",
+        "power.svg",
+        "tracking.svg",
+        "voltage.svg",
+        "tip-path.svg",
+    ];
+    check_report(&dir, &figures);
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(
+        html.contains("<canvas id=\"anim\"") && html.contains("const FRAMES = [["),
+        "animation embedded"
+    );
+    // 3.2 s at one frame per 20 ms: 160 frames
+    assert!(html.matches("],[").count() > 150, "frames every 20 ms");
+    // redrawn from the saved files
+    std::fs::remove_file(dir.join("power.svg")).unwrap();
+    ok(&["report", dir.to_str().unwrap()]);
+    check_report(&dir, &figures);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn experiment_writes_a_report_next_to_the_thesis() {
+    let dir = temp_dir("report-exp");
+    std::fs::create_dir_all(&dir).unwrap();
+    let exp1 = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/exp1-flat.toml"
+    ))
+    .unwrap();
+    let mut config: toml::Table = toml::from_str(&exp1).unwrap();
+    config["episode"]["duration_s"] = toml::Value::Float(3.2);
+    config["policy"]["features"]["polynomial_order"] = toml::Value::Integer(1);
+    config["policy"]["features"]["fourier_order"] = toml::Value::Integer(1);
+    let path = dir.join("small.toml");
+    std::fs::write(&path, toml::to_string(&config).unwrap()).unwrap();
+    let out = dir.join("run");
+    let text = ok(&[
+        "experiment",
+        path.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--updates",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(text.contains("report.html"));
+    check_report(&out, &["returns.svg", "runs.svg", "parameters.svg"]);
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("0.2285"),
+        "the thesis's initial return is shown"
+    );
+    let err = gaitlab(&["report", dir.join("nothing").to_str().unwrap()]);
+    assert!(!err.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Debian's Chromium, where the machine has it (`.ci/run` installs it).
+fn chromium() -> Option<&'static str> {
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| Path::new(p).exists())
+}
+
+/// The page's DOM after `budget_ms` of virtual time in headless Chromium.
+fn dom_after(browser: &str, page: &Path, budget_ms: u32, profile: &Path) -> String {
+    let out = std::process::Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            &format!("--user-data-dir={}", profile.display()),
+            &format!("--virtual-time-budget={budget_ms}"),
+            "--dump-dom",
+        ])
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .expect("chromium starts");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn readout(dom: &str) -> String {
+    dom.split("<span id=\"readout\">")
+        .nth(1)
+        .and_then(|s| s.split("</span>").next())
+        .unwrap_or("")
+        .to_string()
+}
+
+#[test]
+fn report_renders_in_a_browser_and_the_animation_advances() {
+    let Some(browser) = chromium() else {
+        eprintln!(
+            "SKIPPED: no Chromium at /usr/bin/chromium (install Debian's chromium package to run this test)"
+        );
+        return;
+    };
+    let dir = temp_dir("report-browser");
+    ok(&[
+        "simulate",
+        "--duration",
+        "3.2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let page = dir.join("report.html");
+    let early = dom_after(browser, &page, 100, &dir.join("profile-a"));
+    let late = dom_after(browser, &page, 1500, &dir.join("profile-b"));
+    for dom in [&early, &late] {
+        assert!(dom.contains("<canvas id=\"anim\""), "the page rendered");
+        let errors = dom
+            .split("<div id=\"errors\"")
+            .nth(1)
+            .and_then(|s| s.split("</div>").next())
+            .unwrap_or("");
+        assert!(
+            !errors.contains("script error"),
+            "no script errors: {errors}"
+        );
+    }
+    let (a, b) = (readout(&early), readout(&late));
+    assert!(
+        a.starts_with("t = ") && b.starts_with("t = "),
+        "the animation drew: {a:?} {b:?}"
+    );
+    assert_ne!(a, b, "the animation advances");
+    let _ = std::fs::remove_dir_all(&dir);
+}
