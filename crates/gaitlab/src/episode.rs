@@ -1,7 +1,9 @@
 //! One episode: the controller drives the simulator for a given time from a start state
 //! (Table 5-3), and the measures are accumulated.
 
-use hexsim::state::{BETA, X, Z, phi};
+use std::fmt::Write as _;
+
+use hexsim::state::{BETA, NQ, X, Z, phi};
 use hexsim::{Accumulator, Measures, Model, SimError, SimState, Simulator, StepReport, Vec9};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -46,4 +48,66 @@ pub fn run(
         observe(&before, &report, state);
     }
     Ok(acc.finish())
+}
+
+/// A trajectory as `trajectory.csv` text: t, q, q̇, reference angles, voltages, power, contact
+/// flags and body clearance, one row every `interval_s` of simulated time.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    csv: String,
+    every: u64,
+    n: u64,
+}
+
+impl Trajectory {
+    /// A recorder for an integrator step of `dt_s`.
+    pub fn new(interval_s: f64, dt_s: f64) -> Self {
+        let mut cols = vec!["t".to_string(), "x".into(), "z".into(), "beta".into()];
+        let legs = |name: &'static str| (1..=hexsim::N_LEGS).map(move |i| format!("{name}{i}"));
+        cols.extend(legs("phi"));
+        cols.extend(["x_dot".to_string(), "z_dot".into(), "beta_dot".into()]);
+        cols.extend(legs("phi_dot"));
+        cols.extend(legs("phi_ref"));
+        cols.extend(legs("u"));
+        cols.push("power".into());
+        cols.extend(legs("contact"));
+        cols.push("body_clearance".into());
+        Self {
+            csv: cols.join(",") + "\n",
+            every: ((interval_s / dt_s).round() as u64).max(1),
+            n: 0,
+        }
+    }
+
+    /// Adds the step that started from `s` (every `interval_s`).
+    pub fn record(&mut self, s: &SimState, r: &StepReport) {
+        self.n += 1;
+        if !(self.n - 1).is_multiple_of(self.every) {
+            return;
+        }
+        let out = &mut self.csv;
+        write!(out, "{:.6}", s.t).expect("write to String");
+        for k in 0..NQ {
+            write!(out, ",{:.9}", s.q[k]).expect("write to String");
+        }
+        for k in 0..NQ {
+            write!(out, ",{:.9}", s.v[k]).expect("write to String");
+        }
+        for x in r.references {
+            write!(out, ",{x:.9}").expect("write to String");
+        }
+        for u in r.voltages_v {
+            write!(out, ",{u:.6}").expect("write to String");
+        }
+        write!(out, ",{:.6}", r.power_w).expect("write to String");
+        for c in r.in_contact {
+            write!(out, ",{}", u8::from(c)).expect("write to String");
+        }
+        writeln!(out, ",{:.9}", r.body_clearance_m).expect("write to String");
+    }
+
+    /// The CSV text.
+    pub fn into_csv(self) -> String {
+        self.csv
+    }
 }

@@ -522,3 +522,48 @@ pub fn summarize(records: &[RunRecord]) -> Summary {
             / valid.len().max(1) as f64,
     }
 }
+
+/// An episode of a deterministic policy from the nominal start, recorded: the trajectory
+/// (`trajectory.csv` columns, every 20 ms) and the samples (time, actions, reward, the eight
+/// observed states).
+pub fn record_episode(
+    config: &ExperimentConfig,
+    policy: &GaussianPolicy,
+) -> anyhow::Result<(String, String)> {
+    let model = Model::new(config.robot)?;
+    let terrain = config.terrain.build()?;
+    let mut env = HexapodEnv::new(&model, &terrain, config.task()?, false)?.recording(0.02);
+    let out = enac::run_episode(&mut env, policy, 0, false, config.enac.setting, 0.0)?;
+    let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));
+    for (k, (s, a)) in out.observations.iter().zip(&out.actions).enumerate() {
+        let t = k as f64 / config.episode.sample_rate_hz;
+        let states: Vec<String> = s.iter().map(|x| format!("{x:.6}")).collect();
+        samples.push_str(&format!(
+            "{t:.4},{:.6},{:.6},{:.6},{}\n",
+            a[0],
+            a[1],
+            out.rewards[k],
+            states.join(",")
+        ));
+    }
+    Ok((env.take_trajectory().expect("recording"), samples))
+}
+
+/// The runs shown before and after optimisation (Section 5-2-2): the valid run whose final
+/// mean return is closest to the mean over runs, and the best run.
+pub fn chosen_runs(records: &[RunRecord], summary: &Summary) -> Vec<usize> {
+    let Some(&mean) = summary.mean_return.last() else {
+        return Vec::new();
+    };
+    let closest = records
+        .iter()
+        .filter(|r| matches!(r.status, RunStatus::Valid) && !r.updates.is_empty())
+        .min_by(|a, b| {
+            let d = |r: &RunRecord| (r.updates[r.updates.len() - 1].mean_return - mean).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .map(|r| r.run);
+    let mut runs: Vec<usize> = closest.into_iter().chain(summary.best_run).collect();
+    runs.dedup();
+    runs
+}

@@ -302,50 +302,8 @@ fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
         )?,
     )?;
 
-    // The animation: frames every 20 ms.
     let every = ((0.02 / config.episode.record_interval_s).round() as usize).max(1);
-    let contact_cols: Vec<usize> = (1..=N_LEGS)
-        .map(|i| t.col(&format!("contact{i}")))
-        .collect::<anyhow::Result<_>>()?;
-    let vel = t.col("x_dot")?;
-    let mut frames = String::from("[");
-    for r in t.rows.iter().step_by(every) {
-        let q: Vec<String> = q_cols.iter().map(|&c| format!("{:.5}", r[c])).collect();
-        let c: Vec<String> = contact_cols
-            .iter()
-            .map(|&k| format!("{}", r[k] as u8))
-            .collect();
-        write!(
-            frames,
-            "[{:.3},[{}],[{}],{:.4}],",
-            r[0],
-            q.join(","),
-            c.join(","),
-            r[vel]
-        )?;
-    }
-    frames.pop();
-    frames.push(']');
-    let p = model.params();
-    let geometry = format!(
-        "{{\"body\":[{},{}],\"leg\":{},\"hinges\":[{}]}}",
-        p.body.length_m,
-        p.body.height_m,
-        p.legs.length_m,
-        p.legs
-            .hinge_offsets_m
-            .iter()
-            .map(|h| h.to_string())
-            .collect::<Vec<_>>()
-            .join(",")
-    );
-    let ground_js: Vec<String> = {
-        let (gx0, gx1) = range(t.rows.iter().map(|r| r[q_cols[0]]));
-        (0..=400)
-            .map(|i| gx0 - 0.5 + (gx1 - gx0 + 1.0) * f64::from(i) / 400.0)
-            .map(|x| format!("[{x:.4},{:.5}]", terrain.height(x)))
-            .collect()
-    };
+    let animation = animation_html("anim", "", &t, &model, &terrain, every)?;
     let mut rows = String::new();
     for key in [
         "mean_velocity",
@@ -364,8 +322,8 @@ fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
         )?;
     }
     let body = format!(
-        "<p>One episode of <code>gaitlab simulate</code>. Drawn from the files beside this page: <a href=\"trajectory.csv\">trajectory.csv</a>, <a href=\"summary.json\">summary.json</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary</h2><table>{rows}</table>\n<h2>Animation</h2>\n{anim}\n<h2>Figures</h2>\n{figs}<h2>Settings</h2><pre>{cfg}</pre>",
-        anim = animation_html(&frames, &geometry, &ground_js.join(",")),
+        "{ERRORS_HTML}<p>One episode of <code>gaitlab simulate</code>. Drawn from the files beside this page: <a href=\"trajectory.csv\">trajectory.csv</a>, <a href=\"summary.json\">summary.json</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary</h2><table>{rows}</table>\n<h2>Animation</h2>\n{anim}\n<h2>Figures</h2>\n{figs}<h2>Settings</h2><pre>{cfg}</pre>",
+        anim = animation,
         figs = figures_html(&figures),
         cfg = html_escape(&toml::to_string_pretty(&config)?),
     );
@@ -376,19 +334,63 @@ fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A canvas animation of the robot with play, pause and a scrub bar (no network, no library).
-fn animation_html(frames: &str, geometry: &str, ground: &str) -> String {
-    format!(
-        r##"<div id="errors" style="color:#b00"></div><script>window.onerror = function (m) {{ document.getElementById('errors').textContent += 'script error: ' + m + ' '; }};</script>
-<div><canvas id="anim" width="1000" height="320" style="border:1px solid #ccc;width:100%"></canvas><br>
-<button id="play">pause</button> <input id="scrub" type="range" min="0" value="0" style="width:70%"> <span id="readout"></span></div>
+/// A canvas animation of the robot (element ids prefixed `id`) with play, pause and a scrub
+/// bar, from a trajectory table, a frame every `every` rows; no network, no library.
+fn animation_html(
+    id: &str,
+    title: &str,
+    t: &Table,
+    model: &Model,
+    terrain: &hexsim::Terrain,
+    every: usize,
+) -> anyhow::Result<String> {
+    let q_cols: Vec<usize> = [
+        "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
+    ]
+    .iter()
+    .map(|c| t.col(c))
+    .collect::<anyhow::Result<_>>()?;
+    let contact_cols: Vec<usize> = (1..=N_LEGS)
+        .map(|i| t.col(&format!("contact{i}")))
+        .collect::<anyhow::Result<_>>()?;
+    let vel = t.col("x_dot")?;
+    let mut frames = Vec::new();
+    for r in t.rows.iter().step_by(every) {
+        let q: Vec<String> = q_cols.iter().map(|&c| format!("{:.5}", r[c])).collect();
+        let c: Vec<String> = contact_cols
+            .iter()
+            .map(|&k| format!("{}", r[k] as u8))
+            .collect();
+        frames.push(format!(
+            "[{:.3},[{}],[{}],{:.4}]",
+            r[0],
+            q.join(","),
+            c.join(","),
+            r[vel]
+        ));
+    }
+    let p = model.params();
+    let hinges: Vec<String> = p
+        .legs
+        .hinge_offsets_m
+        .iter()
+        .map(|h| h.to_string())
+        .collect();
+    let (gx0, gx1) = range(t.rows.iter().map(|r| r[q_cols[0]]));
+    let ground: Vec<String> = (0..=400)
+        .map(|i| gx0 - 0.5 + (gx1 - gx0 + 1.0) * f64::from(i) / 400.0)
+        .map(|x| format!("[{x:.4},{:.5}]", terrain.height(x)))
+        .collect();
+    Ok(format!(
+        r##"<div style="display:inline-block;width:100%"><b>{title}</b><br><canvas id="{id}" width="1000" height="320" style="border:1px solid #ccc;width:100%"></canvas><br>
+<button id="{id}-play">pause</button> <input id="{id}-scrub" type="range" min="0" value="0" style="width:70%"> <span id="{id}-readout"></span></div>
 <script>
-const FRAMES = {frames};
-const GEO = {geometry};
-const GROUND = [{ground}];
 (function () {{
-  const cv = document.getElementById('anim'), ctx = cv.getContext('2d');
-  const scrub = document.getElementById('scrub'), play = document.getElementById('play'), out = document.getElementById('readout');
+  const FRAMES = [{frames}];
+  const GEO = {{ body: [{bl}, {bh}], leg: {ll}, hinges: [{hinges}] }};
+  const GROUND = [{ground}];
+  const cv = document.getElementById('{id}'), ctx = cv.getContext('2d');
+  const scrub = document.getElementById('{id}-scrub'), play = document.getElementById('{id}-play'), out = document.getElementById('{id}-readout');
   scrub.max = FRAMES.length - 1;
   let i = 0, playing = true;
   const S = 900; // pixels per metre
@@ -400,7 +402,7 @@ const GROUND = [{ground}];
     ctx.strokeStyle = '#8b6b3d'; ctx.lineWidth = 2; ctx.beginPath();
     GROUND.forEach((g, k) => k ? ctx.lineTo(X(g[0]), Z(g[1])) : ctx.moveTo(X(g[0]), Z(g[1]))); ctx.stroke();
     const cb = Math.cos(q[2]), sb = Math.sin(q[2]);
-    // legs: left (odd numbers) dark, right light; drawn from the hinge along (sin(beta-phi), -cos(beta-phi))
+    // legs: left (1, 3, 5) dark and thick, right (2, 4, 6) light; along (sin(beta-phi), -cos(beta-phi))
     for (let leg = 0; leg < 6; leg++) {{
       const p = GEO.hinges[leg], hx = q[0] + p * cb, hz = q[1] + p * sb, th = q[2] - q[3 + leg];
       const tx = hx + GEO.leg * Math.sin(th), tz = hz - GEO.leg * Math.cos(th);
@@ -421,12 +423,20 @@ const GROUND = [{ground}];
   function tick() {{ if (playing) {{ i = (i + 1) % FRAMES.length; draw(); }} }}
   play.onclick = () => {{ playing = !playing; play.textContent = playing ? 'pause' : 'play'; }};
   scrub.oninput = () => {{ i = +scrub.value; draw(); }};
-  window.gaitlabAnimation = {{ frame: () => i, frames: FRAMES.length }};
   draw(); setInterval(tick, 20);
 }})();
-</script>"##
-    )
+</script>"##,
+        frames = frames.join(","),
+        bl = p.body.length_m,
+        bh = p.body.height_m,
+        ll = p.legs.length_m,
+        hinges = hinges.join(","),
+        ground = ground.join(","),
+    ))
 }
+
+/// The error display of a page: script errors are written into it (tests read it).
+const ERRORS_HTML: &str = "<div id=\"errors\" style=\"color:#b00\"></div><script>window.onerror = function (m) { document.getElementById('errors').textContent += 'script error: ' + m + ' '; };</script>\n";
 
 /// Draws the report of a `gaitlab experiment` folder.
 fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
@@ -591,8 +601,9 @@ fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
             fmt(thesis)
         )?;
     }
+    let before_after = before_after_html(folder, &config, &results)?;
     let body = format!(
-        "<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<p>Features: {names}</p>\n<h2>Settings</h2><pre>{cfg}</pre>",
+        "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<p>Features: {names}</p>\n{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
         name = html_escape(&config.experiment.name),
         runs = config.experiment.runs,
         updates = config.experiment.updates,
@@ -604,6 +615,184 @@ fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
         page(&format!("gaitlab: {}", config.experiment.name), &body).as_bytes(),
     )?;
     Ok(())
+}
+
+/// The before / after section for each run `gaitlab experiment` recorded in `episodes/`:
+/// actions (Figure 5-5), the eight states (5-6), power, the reference of leg 1 and the sampled
+/// rewards (5-7), the influence of each state on the actions (5-9), and the two animations.
+fn before_after_html(
+    folder: &RunFolder,
+    config: &ExperimentConfig,
+    results: &Value,
+) -> anyhow::Result<String> {
+    let dir = folder.path();
+    let model = Model::new(config.robot)?;
+    let terrain = config.terrain.build()?;
+    let mut html = String::new();
+    let runs = results["runs"].as_array().cloned().unwrap_or_default();
+    for run in &runs {
+        let r = run["run"].as_u64().unwrap_or(0);
+        let file =
+            |when: &str, what: &str| dir.join(format!("episodes/run-{r:03}-{when}-{what}.csv"));
+        if !file("after", "samples").exists() {
+            continue;
+        }
+        let (sb, sa) = (
+            Table::read(&file("before", "samples"))?,
+            Table::read(&file("after", "samples"))?,
+        );
+        let (tb, ta) = (
+            Table::read(&file("before", "trajectory"))?,
+            Table::read(&file("after", "trajectory"))?,
+        );
+        let mut figs = Vec::new();
+        let mut put = |name: String, title: String, svg: String| -> anyhow::Result<()> {
+            folder.write(&name, svg.as_bytes())?;
+            figs.push((name, title));
+            Ok(())
+        };
+        let pair =
+            |a: &Table, b: &Table, x: &str, y: &str, label: &str| -> anyhow::Result<Vec<Series>> {
+                Ok(vec![
+                    a.series(x, y, &format!("{label} before"))?,
+                    b.series(x, y, &format!("{label} after"))?,
+                ])
+            };
+        let mut actions = pair(&sb, &sa, "t", "phi_l", "phi_l")?;
+        actions.extend(pair(&sb, &sa, "t", "phi_t", "phi_t")?);
+        put(
+            format!("run-{r:03}-actions.svg"),
+            format!("Run {r}: actions before and after optimisation (Figure 5-5)"),
+            line_chart("Actions", "t (s)", "angle (rad)", &actions, &[])?,
+        )?;
+        for state in STATE_FEATURES.0 {
+            put(
+                format!("run-{r:03}-state-{state}.svg"),
+                format!("Run {r}: state {state} before and after (Figure 5-6)"),
+                line_chart(
+                    state,
+                    "t (s)",
+                    state,
+                    &pair(&sb, &sa, "t", state, state)?,
+                    &[],
+                )?,
+            )?;
+        }
+        put(
+            format!("run-{r:03}-power.svg"),
+            format!("Run {r}: power before and after (Figure 5-7)"),
+            line_chart(
+                "Power",
+                "t (s)",
+                "P (W)",
+                &pair(&tb, &ta, "t", "power", "P")?,
+                &[],
+            )?,
+        )?;
+        put(
+            format!("run-{r:03}-reference.svg"),
+            format!("Run {r}: reference of leg 1 before and after (Figure 5-7)"),
+            line_chart(
+                "Leg 1 reference",
+                "t (s)",
+                "phi_ref (rad)",
+                &pair(&tb, &ta, "t", "phi_ref1", "phi_ref1")?,
+                &[],
+            )?,
+        )?;
+        put(
+            format!("run-{r:03}-rewards.svg"),
+            format!("Run {r}: sampled rewards before and after (Figure 5-7)"),
+            line_chart(
+                "Rewards",
+                "t (s)",
+                "r",
+                &pair(&sb, &sa, "t", "reward", "r")?,
+                &[],
+            )?,
+        )?;
+        // Figure 5-9: each state over its observed range (after), the others at their means.
+        let mut policy = config.initial_policy()?;
+        let params: enac::PolicyParams =
+            serde_json::from_value(run["policy"].clone()).context("policy in results.json")?;
+        policy
+            .set_params(&params)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let cols: Vec<usize> = STATE_FEATURES
+            .0
+            .iter()
+            .map(|n| sa.col(n))
+            .collect::<anyhow::Result<_>>()?;
+        let mean: Vec<f64> = cols
+            .iter()
+            .map(|&c| sa.rows.iter().map(|row| row[c]).sum::<f64>() / sa.rows.len().max(1) as f64)
+            .collect();
+        for (a, action) in ["phi_l", "phi_t"].into_iter().enumerate() {
+            let series: Vec<Series> = cols
+                .iter()
+                .enumerate()
+                .map(|(i, &c)| {
+                    let (lo, hi) = sa
+                        .rows
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), row| {
+                            (l.min(row[c]), h.max(row[c]))
+                        });
+                    Series {
+                        name: STATE_FEATURES.0[i].to_string(),
+                        points: (0..=20)
+                            .map(|k| {
+                                let f = f64::from(k) / 20.0;
+                                let mut s = mean.clone();
+                                s[i] = lo + (hi - lo) * f;
+                                (f, policy.mean(&s)[a])
+                            })
+                            .collect(),
+                    }
+                })
+                .collect();
+            put(
+                format!("run-{r:03}-influence-{action}.svg"),
+                format!(
+                    "Run {r}: {action} as each state sweeps its observed range, the others at their means (Figure 5-9)"
+                ),
+                line_chart(
+                    &format!("Influence of the states on {action}"),
+                    "fraction of the observed range",
+                    action,
+                    &series,
+                    &[],
+                )?,
+            )?;
+        }
+        let every = 1;
+        let animations = format!(
+            "<table style=\"width:100%\"><tr><td style=\"width:50%\">{}</td><td style=\"width:50%\">{}</td></tr></table>",
+            animation_html(
+                &format!("anim-{r}-before"),
+                "before optimisation",
+                &tb,
+                &model,
+                &terrain,
+                every
+            )?,
+            animation_html(
+                &format!("anim-{r}-after"),
+                "after optimisation",
+                &ta,
+                &model,
+                &terrain,
+                every
+            )?
+        );
+        let figs: Vec<(&str, &str)> = figs.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+        write!(
+            html,
+            "<h2>Run {r}: before and after optimisation</h2><p>Episodes of the deterministic policies from the nominal start: <a href=\"episodes/run-{r:03}-before-trajectory.csv\">before</a>, <a href=\"episodes/run-{r:03}-after-trajectory.csv\">after</a>.</p>\n{animations}\n{}",
+            figures_html(&figs)
+        )?;
+    }
+    Ok(html)
 }
 
 /// Draws (or redraws) the report of a run folder: an experiment's if it holds

@@ -21,7 +21,7 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::Controller;
-use crate::episode::start_state;
+use crate::episode::{Trajectory, start_state};
 
 /// Names of the observed states, in order (Eq. 4-9).
 pub const STATE_NAMES: [&str; 8] = [
@@ -151,6 +151,9 @@ pub struct HexapodEnv<'a> {
     samples: usize,
     k: usize,
     randomize_start: bool,
+    /// Interval of trajectory rows when recording (s).
+    record_interval_s: Option<f64>,
+    trajectory: Option<Trajectory>,
 }
 
 impl<'a> HexapodEnv<'a> {
@@ -180,8 +183,21 @@ impl<'a> HexapodEnv<'a> {
             samples,
             k: 0,
             randomize_start,
+            record_interval_s: None,
+            trajectory: None,
             settings,
         })
+    }
+
+    /// Records the trajectory of each episode, a row every `interval_s`.
+    pub fn recording(mut self, interval_s: f64) -> Self {
+        self.record_interval_s = Some(interval_s);
+        self
+    }
+
+    /// The trajectory of the last episode as `trajectory.csv` text, when recording.
+    pub fn take_trajectory(&mut self) -> Option<String> {
+        self.trajectory.take().map(Trajectory::into_csv)
     }
 
     /// Number of samples (actions) per episode.
@@ -240,6 +256,9 @@ impl Environment for HexapodEnv<'_> {
             LinearReference::unchecked(0.4, -0.4).expect("finite"),
         );
         self.measures = Accumulator::new(self.sim.model, &self.state, s.gait.cycle_time_s());
+        self.trajectory = self
+            .record_interval_s
+            .map(|i| Trajectory::new(i, s.integrator.dt_s()));
         self.k = 0;
         Ok(self.observe())
     }
@@ -263,6 +282,9 @@ impl Environment for HexapodEnv<'_> {
                 .sim
                 .step(&mut self.state, |t| controller.references(t))?;
             self.measures.record(model, &before, &report, &self.state)?;
+            if let Some(t) = self.trajectory.as_mut() {
+                t.record(&before, &report);
+            }
             let dt = report.dt_s;
             let v = before.v[X];
             time += dt;

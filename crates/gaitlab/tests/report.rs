@@ -111,6 +111,43 @@ fn experiment_writes_a_report_next_to_the_thesis() {
     assert!(text.contains("report.html"));
     check_report(&out, &["returns.svg", "runs.svg", "parameters.svg"]);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    // before / after of the chosen runs: figures and two animations each
+    let runs: Vec<String> = std::fs::read_dir(out.join("episodes"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        runs.iter().any(|f| f.ends_with("-before-trajectory.csv"))
+            && runs.iter().any(|f| f.ends_with("-after-samples.csv")),
+        "{runs:?}"
+    );
+    let r = runs
+        .iter()
+        .find(|f| f.ends_with("-after-samples.csv"))
+        .unwrap()[4..7]
+        .to_string();
+    let figures: Vec<String> = [
+        "actions",
+        "state-z",
+        "state-phase",
+        "power",
+        "reference",
+        "rewards",
+        "influence-phi_l",
+        "influence-phi_t",
+    ]
+    .iter()
+    .map(|f| format!("run-{r}-{f}.svg"))
+    .collect();
+    check_report(
+        &out,
+        &figures.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+    let n: usize = r.parse().unwrap();
+    assert!(
+        html.contains(&format!("id=\"anim-{n}-before\""))
+            && html.contains(&format!("id=\"anim-{n}-after\""))
+    );
     assert!(
         html.contains("0.2285"),
         "the thesis's initial return is shown"
@@ -150,7 +187,7 @@ fn dom_after(browser: &str, page: &Path, budget_ms: u32, profile: &Path) -> Stri
 }
 
 fn readout(dom: &str) -> String {
-    dom.split("<span id=\"readout\">")
+    dom.split("<span id=\"anim-readout\">")
         .nth(1)
         .and_then(|s| s.split("</span>").next())
         .unwrap_or("")

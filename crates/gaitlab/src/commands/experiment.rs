@@ -11,7 +11,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::experiment::{ExperimentConfig, RunRecord, RunStatus, Summary, run_one, summarize};
+use crate::experiment::{
+    ExperimentConfig, RunRecord, RunStatus, Summary, chosen_runs, record_episode, run_one,
+    summarize,
+};
 use crate::output::{RunFolder, code_version};
 
 /// Arguments of `gaitlab experiment`; flags override the configuration's fields.
@@ -248,6 +251,27 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
             "jobs": args.jobs.unwrap_or_else(rayon::current_num_threads),
         }),
     )?;
+    std::fs::create_dir_all(folder.path().join("episodes"))?;
+    for r in chosen_runs(&records, &summary) {
+        let record = &records[r];
+        let mut policy = config.initial_policy()?;
+        for (when, params) in [("before", None), ("after", Some(&record.policy))] {
+            if let Some(p) = params {
+                policy
+                    .set_params(p)
+                    .map_err(|e| anyhow::anyhow!("run {r}: {e}"))?;
+            }
+            let (trajectory, samples) = record_episode(&config, &policy)?;
+            folder.write(
+                &format!("episodes/run-{r:03}-{when}-trajectory.csv"),
+                trajectory.as_bytes(),
+            )?;
+            folder.write(
+                &format!("episodes/run-{r:03}-{when}-samples.csv"),
+                samples.as_bytes(),
+            )?;
+        }
+    }
     crate::report::write_report(folder.path())?;
     let mut out = String::new();
     let s = &summary;

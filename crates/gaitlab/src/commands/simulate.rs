@@ -6,13 +6,12 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use hexsim::state::NQ;
-use hexsim::{Measures, N_LEGS, SimState, Simulator, StepReport};
+use hexsim::{Measures, Simulator};
 use serde::Serialize;
 
 use crate::config::{SimulateConfig, TerrainConfig};
 use crate::controller::Controller;
-use crate::episode;
+use crate::episode::{self, Trajectory};
 use crate::output::{Meta, RunFolder, code_version};
 
 /// Arguments of `gaitlab simulate`; flags override the configuration file's fields.
@@ -109,41 +108,6 @@ pub struct Summary {
     pub seed: Option<u64>,
 }
 
-/// The columns of `trajectory.csv`.
-fn csv_header() -> String {
-    let mut cols = vec!["t".to_string(), "x".into(), "z".into(), "beta".into()];
-    cols.extend((1..=N_LEGS).map(|i| format!("phi{i}")));
-    cols.extend(["x_dot".to_string(), "z_dot".into(), "beta_dot".into()]);
-    cols.extend((1..=N_LEGS).map(|i| format!("phi_dot{i}")));
-    cols.extend((1..=N_LEGS).map(|i| format!("phi_ref{i}")));
-    cols.extend((1..=N_LEGS).map(|i| format!("u{i}")));
-    cols.push("power".into());
-    cols.extend((1..=N_LEGS).map(|i| format!("contact{i}")));
-    cols.push("body_clearance".into());
-    cols.join(",") + "\n"
-}
-
-fn csv_row(out: &mut String, s: &SimState, r: &StepReport) {
-    write!(out, "{:.6}", s.t).expect("write to String");
-    for k in 0..NQ {
-        write!(out, ",{:.9}", s.q[k]).expect("write to String");
-    }
-    for k in 0..NQ {
-        write!(out, ",{:.9}", s.v[k]).expect("write to String");
-    }
-    for x in r.references {
-        write!(out, ",{x:.9}").expect("write to String");
-    }
-    for u in r.voltages_v {
-        write!(out, ",{u:.6}").expect("write to String");
-    }
-    write!(out, ",{:.6}", r.power_w).expect("write to String");
-    for c in r.in_contact {
-        write!(out, ",{}", u8::from(c)).expect("write to String");
-    }
-    writeln!(out, ",{:.9}", r.body_clearance_m).expect("write to String");
-}
-
 /// Runs the episode of a resolved configuration; returns the summary and, when `record`,
 /// the trajectory CSV.
 pub fn simulate(
@@ -158,9 +122,7 @@ pub fn simulate(
     let mut sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
     let e = &config.episode;
     let mut state = episode::start_state(e.start_height_m, e.start_sigma, e.seed);
-    let every = ((e.record_interval_s / config.integrator.dt_s()).round() as u64).max(1);
-    let mut csv = record.then(csv_header);
-    let mut n = 0u64;
+    let mut csv = record.then(|| Trajectory::new(e.record_interval_s, config.integrator.dt_s()));
     let started = Instant::now();
     let measures = episode::run(
         &mut sim,
@@ -169,12 +131,9 @@ pub fn simulate(
         e.duration_s,
         cycle_time,
         |before, report, _| {
-            if let Some(csv) = csv.as_mut()
-                && n.is_multiple_of(every)
-            {
-                csv_row(csv, before, report);
+            if let Some(csv) = csv.as_mut() {
+                csv.record(before, report);
             }
-            n += 1;
         },
     )?;
     let wall = started.elapsed().as_secs_f64();
@@ -185,7 +144,7 @@ pub fn simulate(
         wall_time_s: wall,
         seed: e.seed,
     };
-    Ok((summary, csv))
+    Ok((summary, csv.map(Trajectory::into_csv)))
 }
 
 /// Runs `gaitlab simulate`.
