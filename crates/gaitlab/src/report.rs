@@ -52,63 +52,101 @@ fn range(points: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A line chart as an SVG document; `bars` adds error bars `(x, low, mid, high)`.
-fn line_chart(
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    bars: &[(f64, f64, f64, f64)],
-) -> anyhow::Result<String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (760, 420)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let xs = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
-        let ys = range(
-            series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.1))
-                .chain(bars.iter().flat_map(|b| [b.1, b.3])),
-        );
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
+/// A line chart: its title, axis labels, lines and error bars `(x, low, mid, high)`.
+struct Chart<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    y_label: &'a str,
+    series: &'a [Series],
+    bars: &'a [(f64, f64, f64, f64)],
+}
+
+/// DejaVu Sans (its licence is `assets/DejaVuSans-LICENSE.txt`), embedded so that text is laid
+/// out and rasterized without system fonts.
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+fn register_font() -> anyhow::Result<()> {
+    static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
+    });
+    anyhow::ensure!(ok, "the embedded font could not be loaded");
+    Ok(())
+}
+
+const CHART_SIZE: (u32, u32) = (760, 420);
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    c: &Chart,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let xs = range(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+    let ys = range(
+        c.series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .chain(c.bars.iter().flat_map(|b| [b.1, b.3])),
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(c.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
+    chart
+        .configure_mesh()
+        .x_desc(c.x_label)
+        .y_desc(c.y_label)
+        .draw()?;
+    for (i, s) in c.series.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
         chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .draw()?;
-        for (i, s) in series.iter().enumerate() {
-            let color = COLORS[i % COLORS.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    s.points.iter().copied(),
-                    color.stroke_width(2),
-                ))?
-                .label(s.name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
-        }
-        if !bars.is_empty() {
-            chart.draw_series(bars.iter().map(|&(x, lo, mid, hi)| {
-                ErrorBar::new_vertical(x, lo, mid, hi, BLACK.filled(), 8)
-            }))?;
-        }
-        if series.len() > 1 && series.len() <= 8 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()?;
-        }
-        root.present()?;
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                color.stroke_width(2),
+            ))?
+            .label(s.name.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
     }
-    Ok(svg)
+    if !c.bars.is_empty() {
+        chart.draw_series(
+            c.bars
+                .iter()
+                .map(|&(x, lo, mid, hi)| ErrorBar::new_vertical(x, lo, mid, hi, BLACK.filled(), 8)),
+        )?;
+    }
+    if c.series.len() > 1 && c.series.len() <= 8 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Writes `name.svg` and, with `png`, `name.png` into the folder.
+fn save(folder: &RunFolder, name: &str, c: &Chart, png: bool) -> anyhow::Result<()> {
+    register_font()?;
+    let mut svg = String::new();
+    draw(
+        SVGBackend::with_string(&mut svg, CHART_SIZE).into_drawing_area(),
+        c,
+    )?;
+    folder.write(&format!("{name}.svg"), svg.as_bytes())?;
+    if png {
+        let tmp = folder.path().join(format!("{name}.png.tmp.png"));
+        draw(BitMapBackend::new(&tmp, CHART_SIZE).into_drawing_area(), c)?;
+        std::fs::rename(&tmp, folder.path().join(format!("{name}.png")))?;
+    }
+    Ok(())
 }
 
 /// Columns of a CSV file by header name.
@@ -184,7 +222,7 @@ fn figures_html(figures: &[(&str, &str)]) -> String {
 }
 
 /// Draws the report of a `gaitlab simulate --out` folder.
-fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
+fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let dir = folder.path();
     let config: SimulateConfig = toml::from_str(&std::fs::read_to_string(dir.join("config.toml"))?)
         .context("config.toml")?;
@@ -192,71 +230,71 @@ fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
         .context("summary.json")?;
     let t = Table::read(&dir.join("trajectory.csv"))?;
     let mut figures = Vec::new();
-    let mut put = |file: &'static str, caption: &'static str, svg: String| -> anyhow::Result<()> {
-        folder.write(file, svg.as_bytes())?;
+    let mut put = |file: &'static str, caption: &'static str, chart: Chart| -> anyhow::Result<()> {
+        save(folder, file.trim_end_matches(".svg"), &chart, png)?;
         figures.push((file, caption));
         Ok(())
     };
     put(
         "body.svg",
         "Body height z (m) and pitch beta (rad) over time",
-        line_chart(
-            "Body",
-            "t (s)",
-            "z (m), beta (rad)",
-            &[
+        Chart {
+            title: "Body",
+            x_label: "t (s)",
+            y_label: "z (m), beta (rad)",
+            series: &[
                 t.series("t", "z", "z (m)")?,
                 t.series("t", "beta", "beta (rad)")?,
             ],
-            &[],
-        )?,
+            bars: &[],
+        },
     )?;
     put(
         "velocity.svg",
         "Forward velocity x_dot (m/s)",
-        line_chart(
-            "Forward velocity",
-            "t (s)",
-            "x_dot (m/s)",
-            &[t.series("t", "x_dot", "x_dot")?],
-            &[],
-        )?,
+        Chart {
+            title: "Forward velocity",
+            x_label: "t (s)",
+            y_label: "x_dot (m/s)",
+            series: &[t.series("t", "x_dot", "x_dot")?],
+            bars: &[],
+        },
     )?;
     put(
         "power.svg",
         "Electrical power: electronics and six motors (W)",
-        line_chart(
-            "Power",
-            "t (s)",
-            "P (W)",
-            &[t.series("t", "power", "P")?],
-            &[],
-        )?,
+        Chart {
+            title: "Power",
+            x_label: "t (s)",
+            y_label: "P (W)",
+            series: &[t.series("t", "power", "P")?],
+            bars: &[],
+        },
     )?;
     put(
         "tracking.svg",
         "Leg 1: reference and actual angle (rad), cf. thesis Figure 4-6",
-        line_chart(
-            "Leg 1 angle",
-            "t (s)",
-            "phi (rad)",
-            &[
+        Chart {
+            title: "Leg 1 angle",
+            x_label: "t (s)",
+            y_label: "phi (rad)",
+            series: &[
                 t.series("t", "phi_ref1", "reference")?,
                 t.series("t", "phi1", "actual")?,
             ],
-            &[],
-        )?,
+            bars: &[],
+        },
     )?;
     put(
         "voltage.svg",
         "Leg 1 motor voltage (V), cf. thesis Figure 5-12f",
-        line_chart(
-            "Leg 1 voltage",
-            "t (s)",
-            "U (V)",
-            &[t.series("t", "u1", "U")?],
-            &[],
-        )?,
+        Chart {
+            title: "Leg 1 voltage",
+            x_label: "t (s)",
+            y_label: "U (V)",
+            series: &[t.series("t", "u1", "U")?],
+            bars: &[],
+        },
     )?;
     // Leg 1's tip path over the ground (Figure 5-12e).
     let model = Model::new(config.robot)?;
@@ -284,11 +322,11 @@ fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
     put(
         "tip-path.svg",
         "Path of leg 1's tip (x against z) and the ground, cf. thesis Figure 5-12e",
-        line_chart(
-            "Leg 1 tip path",
-            "x (m)",
-            "z (m)",
-            &[
+        Chart {
+            title: "Leg 1 tip path",
+            x_label: "x (m)",
+            y_label: "z (m)",
+            series: &[
                 Series {
                     name: "tip".into(),
                     points: tips,
@@ -298,8 +336,8 @@ fn simulate_report(folder: &RunFolder) -> anyhow::Result<()> {
                     points: ground.clone(),
                 },
             ],
-            &[],
-        )?,
+            bars: &[],
+        },
     )?;
 
     let every = ((0.02 / config.episode.record_interval_s).round() as usize).max(1);
@@ -439,7 +477,7 @@ fn animation_html(
 const ERRORS_HTML: &str = "<div id=\"errors\" style=\"color:#b00\"></div><script>window.onerror = function (m) { document.getElementById('errors').textContent += 'script error: ' + m + ' '; };</script>\n";
 
 /// Draws the report of a `gaitlab experiment` folder.
-fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
+fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let dir = folder.path();
     let config: ExperimentConfig =
         toml::from_str(&std::fs::read_to_string(dir.join("config.toml"))?)
@@ -460,17 +498,17 @@ fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
         .enumerate()
         .map(|(u, (m, d))| ((u + 1) as f64, m - d, *m, m + d))
         .collect();
-    let svg = line_chart(
-        "Mean and standard deviation of the returns (valid runs)",
-        "parameter update",
-        "average return",
-        &[Series {
+    let svg = Chart {
+        title: "Mean and standard deviation of the returns (valid runs)",
+        x_label: "parameter update",
+        y_label: "average return",
+        series: &[Series {
             name: "mean".into(),
             points: bars.iter().map(|b| (b.0, b.2)).collect(),
         }],
-        &bars,
-    )?;
-    folder.write("returns.svg", svg.as_bytes())?;
+        bars: &bars,
+    };
+    save(folder, "returns", &svg, png)?;
     figures.push(("returns.svg", "Mean and standard deviation of the return after each update over the valid runs (thesis Figure 5-3)"));
     let runs = results["runs"].as_array().cloned().unwrap_or_default();
     let series: Vec<Series> = runs
@@ -493,16 +531,17 @@ fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
                 .unwrap_or_default(),
         })
         .collect();
-    folder.write(
-        "runs.svg",
-        line_chart(
-            "Returns of every valid run",
-            "parameter update",
-            "average return",
-            &series,
-            &[],
-        )?
-        .as_bytes(),
+    save(
+        folder,
+        "runs",
+        &Chart {
+            title: "Returns of every valid run",
+            x_label: "parameter update",
+            y_label: "average return",
+            series: &series,
+            bars: &[],
+        },
+        png,
     )?;
     figures.push((
         "runs.svg",
@@ -517,13 +556,14 @@ fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
         let w = nums(&last["weights"]);
         let half = w.len() / 2;
         let points = |from: usize| (0..half).map(|k| ((k + 1) as f64, w[from + k])).collect();
-        folder.write(
-            "parameters.svg",
-            line_chart(
-                "Policy parameters of the best run after the last update",
-                "feature number",
-                "weight",
-                &[
+        save(
+            folder,
+            "parameters",
+            &Chart {
+                title: "Policy parameters of the best run after the last update",
+                x_label: "feature number",
+                y_label: "weight",
+                series: &[
                     Series {
                         name: "phi_l".into(),
                         points: points(0),
@@ -533,9 +573,9 @@ fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
                         points: points(half),
                     },
                 ],
-                &[],
-            )?
-            .as_bytes(),
+                bars: &[],
+            },
+            png,
         )?;
         figures.push(("parameters.svg", "Policy weights of the best run by feature (thesis Figure 5-8); the numbers are listed below"));
         let feature_names =
@@ -601,7 +641,7 @@ fn experiment_report(folder: &RunFolder) -> anyhow::Result<()> {
             fmt(thesis)
         )?;
     }
-    let before_after = before_after_html(folder, &config, &results)?;
+    let before_after = before_after_html(folder, &config, &results, png)?;
     let body = format!(
         "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<p>Features: {names}</p>\n{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
         name = html_escape(&config.experiment.name),
@@ -624,6 +664,7 @@ fn before_after_html(
     folder: &RunFolder,
     config: &ExperimentConfig,
     results: &Value,
+    png: bool,
 ) -> anyhow::Result<String> {
     let dir = folder.path();
     let model = Model::new(config.robot)?;
@@ -646,8 +687,8 @@ fn before_after_html(
             Table::read(&file("after", "trajectory"))?,
         );
         let mut figs = Vec::new();
-        let mut put = |name: String, title: String, svg: String| -> anyhow::Result<()> {
-            folder.write(&name, svg.as_bytes())?;
+        let mut put = |name: String, title: String, chart: Chart| -> anyhow::Result<()> {
+            save(folder, name.trim_end_matches(".svg"), &chart, png)?;
             figs.push((name, title));
             Ok(())
         };
@@ -663,53 +704,59 @@ fn before_after_html(
         put(
             format!("run-{r:03}-actions.svg"),
             format!("Run {r}: actions before and after optimisation (Figure 5-5)"),
-            line_chart("Actions", "t (s)", "angle (rad)", &actions, &[])?,
+            Chart {
+                title: "Actions",
+                x_label: "t (s)",
+                y_label: "angle (rad)",
+                series: &actions,
+                bars: &[],
+            },
         )?;
         for state in STATE_FEATURES.0 {
             put(
                 format!("run-{r:03}-state-{state}.svg"),
                 format!("Run {r}: state {state} before and after (Figure 5-6)"),
-                line_chart(
-                    state,
-                    "t (s)",
-                    state,
-                    &pair(&sb, &sa, "t", state, state)?,
-                    &[],
-                )?,
+                Chart {
+                    title: state,
+                    x_label: "t (s)",
+                    y_label: state,
+                    series: &pair(&sb, &sa, "t", state, state)?,
+                    bars: &[],
+                },
             )?;
         }
         put(
             format!("run-{r:03}-power.svg"),
             format!("Run {r}: power before and after (Figure 5-7)"),
-            line_chart(
-                "Power",
-                "t (s)",
-                "P (W)",
-                &pair(&tb, &ta, "t", "power", "P")?,
-                &[],
-            )?,
+            Chart {
+                title: "Power",
+                x_label: "t (s)",
+                y_label: "P (W)",
+                series: &pair(&tb, &ta, "t", "power", "P")?,
+                bars: &[],
+            },
         )?;
         put(
             format!("run-{r:03}-reference.svg"),
             format!("Run {r}: reference of leg 1 before and after (Figure 5-7)"),
-            line_chart(
-                "Leg 1 reference",
-                "t (s)",
-                "phi_ref (rad)",
-                &pair(&tb, &ta, "t", "phi_ref1", "phi_ref1")?,
-                &[],
-            )?,
+            Chart {
+                title: "Leg 1 reference",
+                x_label: "t (s)",
+                y_label: "phi_ref (rad)",
+                series: &pair(&tb, &ta, "t", "phi_ref1", "phi_ref1")?,
+                bars: &[],
+            },
         )?;
         put(
             format!("run-{r:03}-rewards.svg"),
             format!("Run {r}: sampled rewards before and after (Figure 5-7)"),
-            line_chart(
-                "Rewards",
-                "t (s)",
-                "r",
-                &pair(&sb, &sa, "t", "reward", "r")?,
-                &[],
-            )?,
+            Chart {
+                title: "Rewards",
+                x_label: "t (s)",
+                y_label: "r",
+                series: &pair(&sb, &sa, "t", "reward", "r")?,
+                bars: &[],
+            },
         )?;
         // Figure 5-9: each state over its observed range (after), the others at their means.
         let mut policy = config.initial_policy()?;
@@ -756,13 +803,13 @@ fn before_after_html(
                 format!(
                     "Run {r}: {action} as each state sweeps its observed range, the others at their means (Figure 5-9)"
                 ),
-                line_chart(
-                    &format!("Influence of the states on {action}"),
-                    "fraction of the observed range",
-                    action,
-                    &series,
-                    &[],
-                )?,
+                Chart {
+                    title: &format!("Influence of the states on {action}"),
+                    x_label: "fraction of the observed range",
+                    y_label: action,
+                    series: &series,
+                    bars: &[],
+                },
             )?;
         }
         let every = 1;
@@ -796,13 +843,14 @@ fn before_after_html(
 }
 
 /// Draws (or redraws) the report of a run folder: an experiment's if it holds
-/// `results.json`, an episode's if it holds `trajectory.csv`.
-pub fn write_report(dir: &Path) -> anyhow::Result<()> {
+/// `results.json`, an episode's if it holds `trajectory.csv`. Figures are SVG, and also PNG
+/// with `png`.
+pub fn write_report(dir: &Path, png: bool) -> anyhow::Result<()> {
     let folder = RunFolder::create(dir)?;
     if dir.join("results.json").exists() {
-        experiment_report(&folder)
+        experiment_report(&folder, png)
     } else if dir.join("trajectory.csv").exists() {
-        simulate_report(&folder)
+        simulate_report(&folder, png)
     } else {
         bail!(
             "{} holds neither results.json (an experiment) nor trajectory.csv (gaitlab simulate --out)",

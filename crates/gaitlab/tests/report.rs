@@ -79,6 +79,13 @@ fn simulate_writes_a_report_with_figures_and_animation() {
     std::fs::remove_file(dir.join("power.svg")).unwrap();
     ok(&["report", dir.to_str().unwrap()]);
     check_report(&dir, &figures);
+    // PNG on request, rasterized with the embedded font
+    ok(&["report", dir.to_str().unwrap(), "--png"]);
+    for f in figures {
+        let png = std::fs::read(dir.join(f.replace(".svg", ".png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f} as PNG");
+        assert!(png.len() > 5_000, "{f}: a real picture");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

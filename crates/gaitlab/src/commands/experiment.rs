@@ -272,7 +272,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
             )?;
         }
     }
-    crate::report::write_report(folder.path())?;
+    crate::report::write_report(folder.path(), false)?;
     let mut out = String::new();
     let s = &summary;
     writeln!(

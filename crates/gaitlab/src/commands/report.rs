@@ -9,11 +9,14 @@ use clap::Args;
 pub struct ReportArgs {
     /// A folder written by `gaitlab experiment` or `gaitlab simulate --out`.
     pub dir: PathBuf,
+    /// Also write every figure as PNG (fonts embedded, no system fonts needed).
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// Runs `gaitlab report`.
 pub fn run(args: &ReportArgs) -> anyhow::Result<String> {
-    crate::report::write_report(&args.dir)?;
+    crate::report::write_report(&args.dir, args.png)?;
     Ok(format!(
         "report written to {}\n",
         args.dir.join("report.html").display()

@@ -164,7 +164,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
                 code_version: code_version(),
             },
         )?;
-        crate::report::write_report(dir)?;
+        crate::report::write_report(dir, false)?;
     }
     if args.json {
         return Ok(serde_json::to_string_pretty(&summary)? + "\n");
