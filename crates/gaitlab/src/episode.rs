@@ -51,7 +51,8 @@ pub fn run(
 }
 
 /// A trajectory as `trajectory.csv` text: t, q, q̇, reference angles, voltages, power, contact
-/// flags and body clearance, one row every `interval_s` of simulated time.
+/// flags, body clearance and the ground forces on the tips (N), one row every `interval_s` of
+/// simulated time.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     csv: String,
@@ -72,6 +73,8 @@ impl Trajectory {
         cols.push("power".into());
         cols.extend(legs("contact"));
         cols.push("body_clearance".into());
+        cols.extend(legs("fx"));
+        cols.extend(legs("fz"));
         Self {
             csv: cols.join(",") + "\n",
             every: ((interval_s / dt_s).round() as u64).max(1),
@@ -103,7 +106,14 @@ impl Trajectory {
         for c in r.in_contact {
             write!(out, ",{}", u8::from(c)).expect("write to String");
         }
-        writeln!(out, ",{:.9}", r.body_clearance_m).expect("write to String");
+        write!(out, ",{:.9}", r.body_clearance_m).expect("write to String");
+        for f in r.contact_forces {
+            write!(out, ",{:.4}", f.x).expect("write to String");
+        }
+        for f in r.contact_forces {
+            write!(out, ",{:.4}", f.y).expect("write to String");
+        }
+        out.push('\n');
     }
 
     /// The CSV text.

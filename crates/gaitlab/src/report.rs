@@ -22,10 +22,11 @@ use crate::config::SimulateConfig;
 use crate::experiment::{ExperimentConfig, STATE_FEATURES};
 use crate::output::RunFolder;
 
-/// One line of a chart.
+/// One line of a chart; without a colour it takes the next of the palette.
 struct Series {
     name: String,
     points: Vec<(f64, f64)>,
+    color: Option<RGBColor>,
 }
 
 const COLORS: [RGBColor; 6] = [
@@ -103,7 +104,7 @@ where
         .y_desc(c.y_label)
         .draw()?;
     for (i, s) in c.series.iter().enumerate() {
-        let color = COLORS[i % COLORS.len()];
+        let color = s.color.unwrap_or(COLORS[i % COLORS.len()]);
         chart
             .draw_series(LineSeries::new(
                 s.points.iter().copied(),
@@ -149,6 +150,37 @@ fn save(folder: &RunFolder, name: &str, c: &Chart, png: bool) -> anyhow::Result<
     Ok(())
 }
 
+/// The path of leg 1's tip (x, z) over a trajectory table (Figure 5-12e).
+fn tip_path(t: &Table, model: &Model) -> anyhow::Result<Vec<(f64, f64)>> {
+    let q_cols: Vec<usize> = [
+        "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
+    ]
+    .iter()
+    .map(|c| t.col(c))
+    .collect::<anyhow::Result<_>>()?;
+    Ok(t.rows
+        .iter()
+        .map(|r| {
+            let q = Vec9::from_fn(|k, _| r[q_cols[k]]);
+            let k = LegKinematics::new(model, &q, &Vec9::zeros(), 0);
+            (k.tip.x, k.tip.y)
+        })
+        .collect())
+}
+
+/// A run's colour by its final mean return against the mean ± standard deviation over runs.
+fn outcome_color(run: &Value, mean: Option<f64>, std: Option<f64>) -> RGBColor {
+    let last = run["updates"]
+        .as_array()
+        .and_then(|u| u.last())
+        .and_then(|u| u["mean_return"].as_f64());
+    match (last, mean, std) {
+        (Some(x), Some(m), Some(s)) if x > m + s => RGBColor(44, 160, 44),
+        (Some(x), Some(m), Some(s)) if x < m - s => RGBColor(214, 39, 40),
+        _ => BLACK,
+    }
+}
+
 /// Columns of a CSV file by header name.
 struct Table {
     header: Vec<String>,
@@ -190,6 +222,7 @@ impl Table {
     fn series(&self, x: &str, y: &str, label: &str) -> anyhow::Result<Series> {
         let (i, j) = (self.col(x)?, self.col(y)?);
         Ok(Series {
+            color: None,
             name: label.to_string(),
             points: self.rows.iter().map(|r| (r[i], r[j])).collect(),
         })
@@ -299,21 +332,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     // Leg 1's tip path over the ground (Figure 5-12e).
     let model = Model::new(config.robot)?;
     let terrain = config.terrain.build()?;
-    let q_cols: Vec<usize> = [
-        "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
-    ]
-    .iter()
-    .map(|c| t.col(c))
-    .collect::<anyhow::Result<_>>()?;
-    let tips: Vec<(f64, f64)> = t
-        .rows
-        .iter()
-        .map(|r| {
-            let q = Vec9::from_fn(|k, _| r[q_cols[k]]);
-            let k = LegKinematics::new(&model, &q, &Vec9::zeros(), 0);
-            (k.tip.x, k.tip.y)
-        })
-        .collect();
+    let tips = tip_path(&t, &model)?;
     let (x0, x1) = range(tips.iter().map(|p| p.0));
     let ground: Vec<(f64, f64)> = (0..=200)
         .map(|i| x0 + (x1 - x0) * f64::from(i) / 200.0)
@@ -328,10 +347,12 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             y_label: "z (m)",
             series: &[
                 Series {
+                    color: None,
                     name: "tip".into(),
                     points: tips,
                 },
                 Series {
+                    color: None,
                     name: "ground".into(),
                     points: ground.clone(),
                 },
@@ -392,6 +413,10 @@ fn animation_html(
         .map(|i| t.col(&format!("contact{i}")))
         .collect::<anyhow::Result<_>>()?;
     let vel = t.col("x_dot")?;
+    let force_cols: Vec<usize> = (1..=N_LEGS)
+        .map(|i| t.col(&format!("fx{i}")))
+        .chain((1..=N_LEGS).map(|i| t.col(&format!("fz{i}"))))
+        .collect::<anyhow::Result<_>>()?;
     let mut frames = Vec::new();
     for r in t.rows.iter().step_by(every) {
         let q: Vec<String> = q_cols.iter().map(|&c| format!("{:.5}", r[c])).collect();
@@ -399,12 +424,14 @@ fn animation_html(
             .iter()
             .map(|&k| format!("{}", r[k] as u8))
             .collect();
+        let f: Vec<String> = force_cols.iter().map(|&k| format!("{:.1}", r[k])).collect();
         frames.push(format!(
-            "[{:.3},[{}],[{}],{:.4}]",
+            "[{:.3},[{}],[{}],{:.4},[{}]]",
             r[0],
             q.join(","),
             c.join(","),
-            r[vel]
+            r[vel],
+            f.join(",")
         ));
     }
     let p = model.params();
@@ -440,13 +467,20 @@ fn animation_html(
     ctx.strokeStyle = '#8b6b3d'; ctx.lineWidth = 2; ctx.beginPath();
     GROUND.forEach((g, k) => k ? ctx.lineTo(X(g[0]), Z(g[1])) : ctx.moveTo(X(g[0]), Z(g[1]))); ctx.stroke();
     const cb = Math.cos(q[2]), sb = Math.sin(q[2]);
-    // legs: left (1, 3, 5) dark and thick, right (2, 4, 6) light; along (sin(beta-phi), -cos(beta-phi))
+    // legs: left (1, 3, 5) dark and thick, right (2, 4, 6) light; along (sin(beta-phi), -cos(beta-phi));
+    // red dots: tips in contact, green: the ground force on them
     for (let leg = 0; leg < 6; leg++) {{
       const p = GEO.hinges[leg], hx = q[0] + p * cb, hz = q[1] + p * sb, th = q[2] - q[3 + leg];
       const tx = hx + GEO.leg * Math.sin(th), tz = hz - GEO.leg * Math.cos(th);
       ctx.strokeStyle = leg % 2 === 0 ? '#1f4e79' : '#9ecae1'; ctx.lineWidth = leg % 2 === 0 ? 5 : 3;
       ctx.beginPath(); ctx.moveTo(X(hx), Z(hz)); ctx.lineTo(X(tx), Z(tz)); ctx.stroke();
-      if (c[leg]) {{ ctx.fillStyle = '#d62728'; ctx.beginPath(); ctx.arc(X(tx), Z(tz), 4, 0, 2 * Math.PI); ctx.fill(); }}
+      if (c[leg]) {{
+        ctx.fillStyle = '#d62728'; ctx.beginPath(); ctx.arc(X(tx), Z(tz), 4, 0, 2 * Math.PI); ctx.fill();
+        // ground force on the tip, 1 px per 0.5 N
+        const fx = f[4][leg], fz = f[4][6 + leg];
+        ctx.strokeStyle = '#2ca02c'; ctx.lineWidth = 2; ctx.beginPath();
+        ctx.moveTo(X(tx), Z(tz)); ctx.lineTo(X(tx) + 2 * fx, Z(tz) - 2 * fz); ctx.stroke();
+      }}
     }}
     const l = GEO.body[0] / 2, h = GEO.body[1] / 2;
     ctx.fillStyle = 'rgba(80,80,80,0.85)'; ctx.beginPath();
@@ -503,6 +537,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         x_label: "parameter update",
         y_label: "average return",
         series: &[Series {
+            color: None,
             name: "mean".into(),
             points: bars.iter().map(|b| (b.0, b.2)).collect(),
         }],
@@ -515,6 +550,8 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         .iter()
         .filter(|r| r["status"] == "valid")
         .map(|r| Series {
+            // Figure 5-4's colours: the final return above μ + σ green, below μ − σ red.
+            color: Some(outcome_color(r, mean.last().copied(), std.last().copied())),
             name: format!("run {}", r["run"]),
             points: r["updates"]
                 .as_array()
@@ -545,7 +582,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     )?;
     figures.push((
         "runs.svg",
-        "Mean episode return of every valid run after each update (thesis Figure 5-4)",
+        "Mean episode return of every valid run after each update; green: final return above the mean plus one standard deviation, red: below the mean minus one, black: within (thesis Figure 5-4)",
     ));
     let mut names = String::new();
     if let Some(best) = s["best_run"]
@@ -565,10 +602,12 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
                 y_label: "weight",
                 series: &[
                     Series {
+                        color: None,
                         name: "phi_l".into(),
                         points: points(0),
                     },
                     Series {
+                        color: None,
                         name: "phi_t".into(),
                         points: points(half),
                     },
@@ -758,6 +797,77 @@ fn before_after_html(
                 bars: &[],
             },
         )?;
+        // specific resistance P / (m g ẋ), zoomed to [0, 20] as the thesis's plots are
+        let weight = model.total_mass_kg() * model.params().gravity_m_s2;
+        let sr = |t: &Table, label: &str| -> anyhow::Result<Series> {
+            let (p, v) = (t.col("power")?, t.col("x_dot")?);
+            Ok(Series {
+                color: None,
+                name: label.into(),
+                points: t
+                    .rows
+                    .iter()
+                    .map(|r| (r[0], (r[p] / (weight * r[v])).clamp(0.0, 20.0)))
+                    .collect(),
+            })
+        };
+        put(
+            format!("run-{r:03}-specific-resistance.svg"),
+            format!(
+                "Run {r}: specific resistance P/(m g x_dot) before and after, clipped to [0, 20] (Figure 5-7)"
+            ),
+            Chart {
+                title: "Specific resistance",
+                x_label: "t (s)",
+                y_label: "P / (m g x_dot)",
+                series: &[sr(&tb, "before")?, sr(&ta, "after")?],
+                bars: &[],
+            },
+        )?;
+        put(
+            format!("run-{r:03}-voltage.svg"),
+            format!("Run {r}: voltage of leg 1 before and after (Figure 5-12f)"),
+            Chart {
+                title: "Leg 1 voltage",
+                x_label: "t (s)",
+                y_label: "U (V)",
+                series: &pair(&tb, &ta, "t", "u1", "U")?,
+                bars: &[],
+            },
+        )?;
+        let (before_tip, after_tip) = (tip_path(&tb, &model)?, tip_path(&ta, &model)?);
+        let (x0, x1) = range(before_tip.iter().chain(&after_tip).map(|p| p.0));
+        let ground = (0..=200)
+            .map(|i| x0 + (x1 - x0) * f64::from(i) / 200.0)
+            .map(|x| (x, terrain.height(x)))
+            .collect();
+        put(
+            format!("run-{r:03}-tip-path.svg"),
+            format!("Run {r}: path of leg 1's tip over the ground before and after (Figure 5-12e)"),
+            Chart {
+                title: "Leg 1 tip path",
+                x_label: "x (m)",
+                y_label: "z (m)",
+                series: &[
+                    Series {
+                        color: None,
+                        name: "before".into(),
+                        points: before_tip,
+                    },
+                    Series {
+                        color: None,
+                        name: "after".into(),
+                        points: after_tip,
+                    },
+                    Series {
+                        color: Some(RGBColor(139, 107, 61)),
+                        name: "ground".into(),
+                        points: ground,
+                    },
+                ],
+                bars: &[],
+            },
+        )?;
         // Figure 5-9: each state over its observed range (after), the others at their means.
         let mut policy = config.initial_policy()?;
         let params: enac::PolicyParams =
@@ -786,6 +896,7 @@ fn before_after_html(
                             (l.min(row[c]), h.max(row[c]))
                         });
                     Series {
+                        color: None,
                         name: STATE_FEATURES.0[i].to_string(),
                         points: (0..=20)
                             .map(|k| {
