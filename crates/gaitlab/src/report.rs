@@ -616,7 +616,43 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             },
             png,
         )?;
-        figures.push(("parameters.svg", "Policy weights of the best run by feature (thesis Figure 5-8); the numbers are listed below"));
+        figures.push(("parameters.svg", "Policy weights of the best run by feature (thesis Figure 5-8b); the numbers are listed below"));
+        // Figure 5-8a: every run whose final return is above the mean plus one standard deviation
+        let top: Vec<Series> = runs
+            .iter()
+            .filter(|r| {
+                r["status"] == "valid"
+                    && outcome_color(r, mean.last().copied(), std.last().copied())
+                        == RGBColor(44, 160, 44)
+            })
+            .filter_map(|r| {
+                let w = nums(&r["updates"].as_array()?.last()?["weights"]);
+                Some(Series {
+                    color: None,
+                    name: format!("run {}", r["run"]),
+                    points: w
+                        .iter()
+                        .enumerate()
+                        .map(|(k, v)| ((k + 1) as f64, *v))
+                        .collect(),
+                })
+            })
+            .collect();
+        if !top.is_empty() {
+            save(
+                folder,
+                "parameters-top",
+                &Chart {
+                    title: "Policy parameters of the runs above the mean plus one standard deviation",
+                    x_label: "parameter number (phi_l's features, then phi_t's)",
+                    y_label: "weight",
+                    series: &top,
+                    bars: &[],
+                },
+                png,
+            )?;
+            figures.push(("parameters-top.svg", "Final policy weights of every run whose final return is above the mean plus one standard deviation (thesis Figure 5-8a)"));
+        }
         let feature_names =
             enac::FeatureMap::new(config.policy.features, &STATE_FEATURES.0, &STATE_FEATURES.1);
         for (k, n) in feature_names.names().iter().enumerate() {
