@@ -1,32 +1,13 @@
 //! A reduced Experiment 1 end to end (the CI-sized integration test), determinism across
 //! thread counts, and resumption after an interruption.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use serde_json::Value;
 
 mod common;
-use common::{gaitlab, temp_dir};
-
-/// Experiment 1's configuration with short episodes (3.2 s, 4 samples) and a small policy
-/// (order-1 features: 11 per action), so that CI runs it in seconds.
-fn small_config(dir: &Path) -> PathBuf {
-    let exp1 = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../configs/exp1-flat.toml"
-    ))
-    .unwrap();
-    let mut config: toml::Table = toml::from_str(&exp1).unwrap();
-    config["episode"]["duration_s"] = toml::Value::Float(3.2);
-    config["policy"]["features"]["polynomial_order"] = toml::Value::Integer(1);
-    config["policy"]["features"]["fourier_order"] = toml::Value::Integer(1);
-    config["enac"]["max_episodes"] = toml::Value::Integer(40);
-    std::fs::create_dir_all(dir).unwrap();
-    let path = dir.join("small.toml");
-    std::fs::write(&path, toml::to_string(&config).unwrap()).unwrap();
-    path
-}
+use common::{gaitlab, small_config, temp_dir};
 
 fn ok(out: Output) -> String {
     assert!(

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 mod common;
-use common::{gaitlab, temp_dir};
+use common::{gaitlab, small_config, temp_dir};
 
 fn ok(args: &[&str]) -> String {
     let out = gaitlab(args);
@@ -93,17 +93,7 @@ fn simulate_writes_a_report_with_figures_and_animation() {
 fn experiment_writes_a_report_next_to_the_thesis() {
     let dir = temp_dir("report-exp");
     std::fs::create_dir_all(&dir).unwrap();
-    let exp1 = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../configs/exp1-flat.toml"
-    ))
-    .unwrap();
-    let mut config: toml::Table = toml::from_str(&exp1).unwrap();
-    config["episode"]["duration_s"] = toml::Value::Float(3.2);
-    config["policy"]["features"]["polynomial_order"] = toml::Value::Integer(1);
-    config["policy"]["features"]["fourier_order"] = toml::Value::Integer(1);
-    let path = dir.join("small.toml");
-    std::fs::write(&path, toml::to_string(&config).unwrap()).unwrap();
+    let path = small_config(&dir);
     let out = dir.join("run");
     let text = ok(&[
         "experiment",
