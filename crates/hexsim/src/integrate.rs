@@ -122,10 +122,13 @@ pub struct StepReport {
     pub body_clearance_m: f64,
     /// Sub-steps taken (more than one when a touchdown split the step).
     pub substeps: u32,
-    /// Mechanical energy at the start, kinetic plus potential (J).
+    /// Mechanical energy at the start: kinetic, gravitational and stored in the contact
+    /// springs (J).
     pub energy_j: f64,
-    /// Power of the drives and the ground on the robot at the start, `Σ τ φ̇ + Σ F·v_tip` (W):
-    /// with it, `energy_j` must follow `dE/dt = external_power_w` up to the integration error.
+    /// Power of the non-conservative forces at the start (W): the drives `Σ τ φ̇` and the
+    /// contact forces less their spring parts, `Σ (F − F_spring)·v_tip`. With it, `energy_j`
+    /// must follow `dE/dt = external_power_w` up to the integration error (exactly so on flat
+    /// ground; a profile's slope adds a small term).
     pub external_power_w: f64,
 }
 
@@ -328,11 +331,21 @@ impl Env<'_> {
             std::array::from_fn(|i| e.drives[i].power_w(self.model, state.v[phi(i)]));
         let potential = potential_energy_from(self.model, state.q[Z], &e.kin);
         let kinetic = 0.5 * e.mass.quadratic_form(&state.v);
-        let external: f64 = (0..N_LEGS)
-            .map(|i| {
-                e.drives[i].torque_nm * state.v[phi(i)] + e.contact_forces[i].dot(&e.kin[i].tip_vel)
-            })
-            .sum();
+        // The contact springs' stored energy counts as energy, their forces as conservative:
+        // only the drives and the rest of the contact force (damping, the clipped part) do
+        // external work, so that a contact compressed in one step and released in the next
+        // balances exactly.
+        let c = self.model.params().contact;
+        let (mut springs, mut external) = (0.0, 0.0);
+        for (i, k) in e.kin.iter().enumerate() {
+            external += e.drives[i].torque_nm * state.v[phi(i)];
+            let Some(x0) = state.anchors[i] else { continue };
+            let dx = k.tip.x - x0;
+            let dz = self.gap(k).min(0.0);
+            springs += 0.5 * (c.stiffness_x_n_per_m * dx * dx + c.stiffness_z_n_per_m * dz * dz);
+            let spring = Vector2::new(-c.stiffness_x_n_per_m * dx, -c.stiffness_z_n_per_m * dz);
+            external += (e.contact_forces[i] - spring).dot(&k.tip_vel);
+        }
         StepReport {
             t_s: state.t,
             dt_s: dt,
@@ -347,7 +360,7 @@ impl Env<'_> {
                 .terrain
                 .body_clearance(&body_corners(self.model, &state.q, e.pitch)),
             substeps: 0,
-            energy_j: kinetic + potential,
+            energy_j: kinetic + potential + springs,
             external_power_w: external,
         }
     }
