@@ -14,6 +14,7 @@ use std::path::Path;
 
 use anyhow::{Context, bail};
 use hexsim::kinematics::LegKinematics;
+use hexsim::state::NQ;
 use hexsim::{Model, N_LEGS, Vec9};
 use plotters::prelude::*;
 use serde_json::Value;
@@ -21,6 +22,11 @@ use serde_json::Value;
 use crate::config::SimulateConfig;
 use crate::experiment::{ExperimentConfig, STATE_FEATURES};
 use crate::output::RunFolder;
+
+/// The trajectory columns of the generalized coordinates q, in order.
+const Q_COLUMNS: [&str; NQ] = [
+    "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
+];
 
 /// One line of a chart; without a colour it takes the next of the palette.
 struct Series {
@@ -150,22 +156,45 @@ fn save(folder: &RunFolder, name: &str, c: &Chart, png: bool) -> anyhow::Result<
     Ok(())
 }
 
-/// The path of leg 1's tip (x, z) over a trajectory table (Figure 5-12e).
-fn tip_path(t: &Table, model: &Model) -> anyhow::Result<Vec<(f64, f64)>> {
-    let q_cols: Vec<usize> = [
-        "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
-    ]
-    .iter()
-    .map(|c| t.col(c))
-    .collect::<anyhow::Result<_>>()?;
-    Ok(t.rows
-        .iter()
-        .map(|r| {
-            let q = Vec9::from_fn(|k, _| r[q_cols[k]]);
-            let k = LegKinematics::new(model, &q, &Vec9::zeros(), 0);
-            (k.tip.x, k.tip.y)
-        })
-        .collect())
+/// The paths of leg 1's tip (x, z) over trajectory tables, one series each under its label,
+/// and the ground under them (Figure 5-12e).
+fn tip_paths(
+    tables: &[(&str, &Table)],
+    model: &Model,
+    terrain: &hexsim::Terrain,
+) -> anyhow::Result<Vec<Series>> {
+    let mut series = Vec::new();
+    for (label, t) in tables {
+        let q_cols: Vec<usize> = Q_COLUMNS
+            .iter()
+            .map(|c| t.col(c))
+            .collect::<anyhow::Result<_>>()?;
+        let points = t
+            .rows
+            .iter()
+            .map(|r| {
+                let q = Vec9::from_fn(|k, _| r[q_cols[k]]);
+                let k = LegKinematics::new(model, &q, &Vec9::zeros(), 0);
+                (k.tip.x, k.tip.y)
+            })
+            .collect();
+        series.push(Series {
+            color: None,
+            name: label.to_string(),
+            points,
+        });
+    }
+    let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+    let ground = (0..=200)
+        .map(|i| x0 + (x1 - x0) * f64::from(i) / 200.0)
+        .map(|x| (x, terrain.height(x)))
+        .collect();
+    series.push(Series {
+        color: Some(RGBColor(139, 107, 61)),
+        name: "ground".into(),
+        points: ground,
+    });
+    Ok(series)
 }
 
 /// A run's colour by its final mean return against the mean ± standard deviation over runs.
@@ -332,12 +361,6 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     // Leg 1's tip path over the ground (Figure 5-12e).
     let model = Model::new(config.robot)?;
     let terrain = config.terrain.build()?;
-    let tips = tip_path(&t, &model)?;
-    let (x0, x1) = range(tips.iter().map(|p| p.0));
-    let ground: Vec<(f64, f64)> = (0..=200)
-        .map(|i| x0 + (x1 - x0) * f64::from(i) / 200.0)
-        .map(|x| (x, terrain.height(x)))
-        .collect();
     put(
         "tip-path.svg",
         "Path of leg 1's tip (x against z) and the ground, cf. thesis Figure 5-12e",
@@ -345,18 +368,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             title: "Leg 1 tip path",
             x_label: "x (m)",
             y_label: "z (m)",
-            series: &[
-                Series {
-                    color: None,
-                    name: "tip".into(),
-                    points: tips,
-                },
-                Series {
-                    color: None,
-                    name: "ground".into(),
-                    points: ground.clone(),
-                },
-            ],
+            series: &tip_paths(&[("tip", &t)], &model, &terrain)?,
             bars: &[],
         },
     )?;
@@ -403,12 +415,10 @@ fn animation_html(
     terrain: &hexsim::Terrain,
     every: usize,
 ) -> anyhow::Result<String> {
-    let q_cols: Vec<usize> = [
-        "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
-    ]
-    .iter()
-    .map(|c| t.col(c))
-    .collect::<anyhow::Result<_>>()?;
+    let q_cols: Vec<usize> = Q_COLUMNS
+        .iter()
+        .map(|c| t.col(c))
+        .collect::<anyhow::Result<_>>()?;
     let contact_cols: Vec<usize> = (1..=N_LEGS)
         .map(|i| t.col(&format!("contact{i}")))
         .collect::<anyhow::Result<_>>()?;
@@ -871,12 +881,6 @@ fn before_after_html(
                 bars: &[],
             },
         )?;
-        let (before_tip, after_tip) = (tip_path(&tb, &model)?, tip_path(&ta, &model)?);
-        let (x0, x1) = range(before_tip.iter().chain(&after_tip).map(|p| p.0));
-        let ground = (0..=200)
-            .map(|i| x0 + (x1 - x0) * f64::from(i) / 200.0)
-            .map(|x| (x, terrain.height(x)))
-            .collect();
         put(
             format!("run-{r:03}-tip-path.svg"),
             format!("Run {r}: path of leg 1's tip over the ground before and after (Figure 5-12e)"),
@@ -884,23 +888,7 @@ fn before_after_html(
                 title: "Leg 1 tip path",
                 x_label: "x (m)",
                 y_label: "z (m)",
-                series: &[
-                    Series {
-                        color: None,
-                        name: "before".into(),
-                        points: before_tip,
-                    },
-                    Series {
-                        color: None,
-                        name: "after".into(),
-                        points: after_tip,
-                    },
-                    Series {
-                        color: Some(RGBColor(139, 107, 61)),
-                        name: "ground".into(),
-                        points: ground,
-                    },
-                ],
+                series: &tip_paths(&[("before", &tb), ("after", &ta)], &model, &terrain)?,
                 bars: &[],
             },
         )?;
