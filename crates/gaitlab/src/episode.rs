@@ -28,8 +28,8 @@ pub fn start_state(z0: f64, sigma: f64, seed: Option<u64>) -> SimState {
     s
 }
 
-/// Runs `steps` integrator steps, calling `observe(before, report, after)` after each, and
-/// returns the measures (steady-state ones from `settle_s` on).
+/// Simulates `duration_s` from `state`, calling `observe(before, report, after)` after each
+/// integrator step, and returns the measures (steady-state ones from `settle_s` on).
 pub fn run(
     sim: &mut Simulator,
     controller: &mut Controller,
@@ -40,29 +40,35 @@ pub fn run(
 ) -> Result<Measures, SimError> {
     let model: &Model = sim.model;
     let mut acc = Accumulator::new(model, state, settle_s);
-    let steps = (duration_s / sim.integrator.dt_s()).round() as u64;
-    for _ in 0..steps {
-        let before = state.clone();
-        let report = sim.step(state, |t| controller.references(t))?;
-        acc.record(model, &before, &report, state)?;
-        observe(&before, &report, state);
-    }
+    let t_end = state.t + duration_s;
+    sim.advance(
+        state,
+        t_end,
+        |t| controller.references(t),
+        |before, report, after| {
+            acc.record(model, before, report, after)?;
+            observe(before, report, after);
+            Ok(())
+        },
+    )?;
     Ok(acc.finish())
 }
 
 /// A trajectory as `trajectory.csv` text: t, q, q̇, reference angles, voltages, power, contact
-/// flags, body clearance and the ground forces on the tips (N), one row every `interval_s` of
-/// simulated time.
+/// flags, body clearance and the ground forces on the tips (N): a row at every multiple of
+/// `interval_s` of simulated time, whatever the integrator's steps.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     csv: String,
-    every: u64,
+    interval_s: f64,
+    /// Rows written.
     n: u64,
+    next_t: f64,
 }
 
 impl Trajectory {
-    /// A recorder for an integrator step of `dt_s`.
-    pub fn new(interval_s: f64, dt_s: f64) -> Self {
+    /// A recorder of a row every `interval_s` (s).
+    pub fn new(interval_s: f64) -> Self {
         let mut cols = vec!["t".to_string(), "x".into(), "z".into(), "beta".into()];
         let legs = |name: &'static str| (1..=hexsim::N_LEGS).map(move |i| format!("{name}{i}"));
         cols.extend(legs("phi"));
@@ -77,24 +83,38 @@ impl Trajectory {
         cols.extend(legs("fz"));
         Self {
             csv: cols.join(",") + "\n",
-            every: ((interval_s / dt_s).round() as u64).max(1),
+            interval_s,
             n: 0,
+            next_t: 0.0,
         }
     }
 
-    /// Adds the step that started from `s` (every `interval_s`).
-    pub fn record(&mut self, s: &SimState, r: &StepReport) {
-        self.n += 1;
-        if !(self.n - 1).is_multiple_of(self.every) {
-            return;
+    /// Adds the rows due within the step from `before` to `after`: t, q and q̇ interpolated
+    /// linearly to each row's time, the other columns from the step's report (its start).
+    pub fn record(&mut self, before: &SimState, r: &StepReport, after: &SimState) {
+        // a row due a hair after the step's end belongs to the next step
+        while self.next_t < after.t - 1e-12 {
+            let t = self.next_t;
+            let w = ((t - before.t) / (after.t - before.t)).clamp(0.0, 1.0);
+            self.row(
+                t,
+                &before.q.lerp(&after.q, w),
+                &before.v.lerp(&after.v, w),
+                r,
+            );
+            self.n += 1;
+            self.next_t = self.n as f64 * self.interval_s;
         }
+    }
+
+    fn row(&mut self, t: f64, q: &Vec9, v: &Vec9, r: &StepReport) {
         let out = &mut self.csv;
-        write!(out, "{:.6}", s.t).expect("write to String");
+        write!(out, "{t:.6}").expect("write to String");
         for k in 0..NQ {
-            write!(out, ",{:.9}", s.q[k]).expect("write to String");
+            write!(out, ",{:.9}", q[k]).expect("write to String");
         }
         for k in 0..NQ {
-            write!(out, ",{:.9}", s.v[k]).expect("write to String");
+            write!(out, ",{:.9}", v[k]).expect("write to String");
         }
         for x in r.references {
             write!(out, ",{x:.9}").expect("write to String");

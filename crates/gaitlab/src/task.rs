@@ -147,7 +147,6 @@ pub struct HexapodEnv<'a> {
     controller: Controller,
     state: SimState,
     measures: Accumulator,
-    steps_per_sample: u64,
     samples: usize,
     k: usize,
     randomize_start: bool,
@@ -166,8 +165,6 @@ impl<'a> HexapodEnv<'a> {
         randomize_start: bool,
     ) -> Result<Self, SimError> {
         let sim = Simulator::new(model, terrain, settings.integrator)?;
-        let dt = settings.integrator.dt_s();
-        let steps_per_sample = ((1.0 / settings.sample_rate_hz) / dt).round().max(1.0) as u64;
         let samples = ((settings.duration_s * settings.sample_rate_hz).round() as usize).max(1);
         let state = SimState::at_rest(settings.start_height_m);
         let controller = Controller::new(
@@ -179,7 +176,6 @@ impl<'a> HexapodEnv<'a> {
             sim,
             controller,
             state,
-            steps_per_sample,
             samples,
             k: 0,
             randomize_start,
@@ -256,9 +252,7 @@ impl Environment for HexapodEnv<'_> {
             LinearReference::unchecked(0.4, -0.4).expect("finite"),
         );
         self.measures = Accumulator::new(self.sim.model, &self.state, s.gait.cycle_time_s());
-        self.trajectory = self
-            .record_interval_s
-            .map(|i| Trajectory::new(i, s.integrator.dt_s()));
+        self.trajectory = self.record_interval_s.map(Trajectory::new);
         self.k = 0;
         Ok(self.observe())
     }
@@ -275,25 +269,29 @@ impl Environment for HexapodEnv<'_> {
         let weight = model.total_mass_kg() * model.params().gravity_m_s2;
         let (mut time, mut distance, mut energy, mut sr, mut swsr) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let mut touched = false;
-        for _ in 0..self.steps_per_sample {
-            let before = self.state.clone();
-            let controller = &mut self.controller;
-            let report = self
-                .sim
-                .step(&mut self.state, |t| controller.references(t))?;
-            self.measures.record(model, &before, &report, &self.state)?;
-            if let Some(t) = self.trajectory.as_mut() {
-                t.record(&before, &report);
-            }
-            let dt = report.dt_s;
-            let v = before.v[X];
-            time += dt;
-            distance += self.state.q[X] - before.q[X];
-            energy += report.power_w * dt;
-            sr += -report.power_w / (weight * v) * dt;
-            swsr += -report.power_w / (weight * v * v * v) * dt;
-            touched |= report.body_clearance_m <= 0.0;
-        }
+        let t_end = (self.k + 1) as f64 / self.settings.sample_rate_hz;
+        let (measures, trajectory) = (&mut self.measures, &mut self.trajectory);
+        let controller = &mut self.controller;
+        self.sim.advance(
+            &mut self.state,
+            t_end,
+            |t| controller.references(t),
+            |before, report, after| {
+                measures.record(model, before, report, after)?;
+                if let Some(t) = trajectory.as_mut() {
+                    t.record(before, report, after);
+                }
+                let dt = report.dt_s;
+                let v = before.v[X];
+                time += dt;
+                distance += after.q[X] - before.q[X];
+                energy += report.power_w * dt;
+                sr += -report.power_w / (weight * v) * dt;
+                swsr += -report.power_w / (weight * v * v * v) * dt;
+                touched |= report.body_clearance_m <= 0.0;
+                Ok(())
+            },
+        )?;
         let mean_velocity = distance / time;
         let mean_power = energy / time;
         let (mut velocity_term, mut power_term) = (0.0, 0.0);

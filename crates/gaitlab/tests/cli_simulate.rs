@@ -30,11 +30,17 @@ fn simulate_json_has_the_documented_keys() {
         "max_tracking_error",
         "steps",
         "wall_time_s",
+        "steady_power",
+        "body_contact_spans_s",
     ] {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
-    assert_eq!(v["steps"], 3200);
+    // the adaptive default takes fewer steps than a 1 ms grid, and ends on time
+    let steps = v["steps"].as_u64().unwrap();
+    assert!(steps > 0 && steps < 3200, "steps {steps}");
+    assert!((v["duration_s"].as_f64().unwrap() - 3.2).abs() < 1e-9);
     assert_eq!(v["body_touched"], false);
+    assert_eq!(v["body_contact_spans_s"], serde_json::json!([]));
 }
 
 #[test]
@@ -139,7 +145,8 @@ fn bench_reports_speed() {
     );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["real_time_factor"].as_f64().unwrap() > 0.0);
-    assert_eq!(v["steps"], 16000);
+    assert!(v["steps"].as_u64().unwrap() > 0);
+    assert!(v["substeps"].as_u64().unwrap() >= v["steps"].as_u64().unwrap());
     assert!(v["accuracy"].is_null());
 }
 

@@ -36,7 +36,8 @@ fn golden_thesis_walk() {
         "{}",
         m.settled_max_tracking_error
     );
-    assert!(m.steps == 16_000);
+    // the adaptive scheme takes longer steps than the old fixed 1 ms where it can
+    assert!(m.steps < 16_000, "{} steps", m.steps);
     // Steady-state cost of transport about 2.65 (thesis's specific resistance: 3.63; see
     // docs/deviations.md for the difference).
     let cot = m.cost_of_transport.unwrap();
@@ -64,6 +65,50 @@ fn implicit_step_matches_rk4_reference() {
     assert!(dv < 0.005, "velocity error {dv}");
     assert!(dp < 0.01, "power error {dp}");
     assert!(reference.steps == 400_000);
+}
+
+#[test]
+fn adaptive_scheme_is_accurate_at_a_fast_gait() {
+    // (1.4, −0.1): the stroke a learner reaches, legs at over 10 rad/s and hard impacts,
+    // where the old fixed 1 ms step under-read the power by 8.5%. Targets of the benchmark
+    // set: < 0.5% in velocity, < 2% in power, the same body-contact verdict.
+    let mut base = SimulateConfig::default();
+    base.episode.duration_s = 3.2;
+    base.policy.phi_l = 1.4;
+    base.policy.phi_t = -0.1;
+    let ours = run(&base);
+    let reference = run(&SimulateConfig {
+        integrator: Integrator::Rk4 { dt_s: 1e-5 },
+        ..base.clone()
+    });
+    let dv = (ours.mean_velocity - reference.mean_velocity).abs() / reference.mean_velocity;
+    let dp = (ours.mean_power - reference.mean_power).abs() / reference.mean_power;
+    assert!(dv < 0.005, "velocity error {dv}");
+    assert!(dp < 0.02, "power error {dp}");
+    assert_eq!(ours.body_touched, reference.body_touched);
+}
+
+#[test]
+fn the_body_contact_is_located_in_time() {
+    // Over the cliff (1.65, 0.35) the body comes down on the ground every half cycle; the
+    // first contact is found at the same time (to a millisecond) as by RK4 at 10 µs.
+    let mut base = SimulateConfig::default();
+    base.episode.duration_s = 1.6;
+    base.policy.phi_l = 1.65;
+    base.policy.phi_t = 0.35;
+    let ours = run(&base);
+    let reference = run(&SimulateConfig {
+        integrator: Integrator::Rk4 { dt_s: 1e-5 },
+        ..base.clone()
+    });
+    let first = |m: &Measures| m.body_contact_spans_s.first().expect("a body contact")[0];
+    assert!(
+        (first(&ours) - first(&reference)).abs() < 1e-3,
+        "{} vs {}",
+        first(&ours),
+        first(&reference)
+    );
+    assert_eq!(ours.body_contacts, reference.body_contacts);
 }
 
 #[test]

@@ -1,5 +1,6 @@
-//! Time integration: a linearly-implicit Euler step that keeps the arrowhead structure (the
-//! default), and classical RK4 as the reference.
+//! Time integration (thesis Section 4-3 asks for a simulator; the scheme is gaitlab's): an
+//! adaptive linearly-implicit scheme with events (the default), the fixed-step
+//! linearly-implicit Euler step it grew from, and classical RK4 as the reference.
 //!
 //! **Why implicit.** The ground contact (K = 1.5e5 N/m, D = 2200 N s/m at a leg tip) and the
 //! PD's speed damping (`n K_t/R · K_d ≈ 7.6 N m s/rad` on a leg of inertia ≈ 1.8e-3 kg m²) give
@@ -13,12 +14,28 @@
 //! leg) and of the drives (diagonal in φ), and `∂f/∂t` from the moving PD reference. Each
 //! term couples only `x, z, β, φ_i` of one leg, so `M − hD − h²K` is an [`Arrowhead`] and the
 //! solve costs a 3 × 3 factorization. The velocity-product and gravity forces stay explicit.
-//! The step is stable at 1 ms (see the benchmark `gaitlab bench` for its accuracy).
 //!
-//! **Events.** A tip that crosses the ground within a step splits the step at the crossing
-//! (located by linear interpolation of the gap), so the contact starts at the right time with
-//! its anchor `x_0` at the touchdown point (Eq. 2-36). A contact ends when the tip is above
-//! the ground at the start of a step.
+//! **The adaptive scheme** ([`Integrator::Adaptive`], docs/simulator.md). Each step of
+//! length `h` is taken once whole and once as two halves (the second half linearized at the
+//! middle); their difference estimates the local error, and the step is accepted when it is
+//! within the tolerance, else retried shorter (`h` follows the error's square root). An
+//! accepted step keeps the Richardson extrapolation `2 y_{h/2} − y_h`, which is second order,
+//! and whose electrical energy and external work are the midpoint rule. Where a contact's
+//! normal force switched on or off between the start and the middle, the two paths were
+//! linearized in different regimes and the halves are kept instead. Events are located in
+//! time before the step is taken: a free tip's touchdown, a touching tip's lift-off, the
+//! switch of a contact's normal force, and the body's first touch of the ground; the step is
+//! shortened (regula falsi, Illinois variant, on the step length) to end within 5 µs past
+//! the earliest. The step size is proposed in the state ([`SimState::next_dt_s`]), so that a
+//! saved state continues with the same steps.
+//!
+//! **Events of the fixed-step scheme.** A tip that crosses the ground within a step splits
+//! the step at the crossing (located by linear interpolation of the gap), so the contact
+//! starts at the right time with its anchor `x_0` at the touchdown point (Eq. 2-36). While a
+//! tip in contact moves fast the step is cut into three sub-steps.
+//!
+//! **Contacts.** A contact begins when the tip reaches the ground and ends when the tip is
+//! [`LIFT_OFF_GAP_M`] above it (both schemes and RK4).
 
 use nalgebra::{SVector, Vector2};
 use serde::{Deserialize, Serialize};
@@ -34,6 +51,12 @@ use crate::{Model, N_LEGS, Terrain};
 /// Shortest sub-step an event may split off (s); a crossing closer than this starts the
 /// contact at once.
 const MIN_SUBSTEP_S: f64 = 1e-7;
+
+/// A tip in contact lets go of the ground once it is this high above it (m): a contact
+/// begins at zero gap and ends at this one, so that a tip skimming the ground does not
+/// touch down and lift off again at every step (Zeno chatter). The normal force is clipped
+/// at zero, so only the tangential spring-damper acts over this last tenth of a millimetre.
+pub const LIFT_OFF_GAP_M: f64 = 1e-4;
 
 /// Sub-steps after which a step finishes without looking for more touchdowns (a guard:
 /// six touchdowns and the impact refinement need far fewer).
@@ -56,25 +79,75 @@ fn impacting(e: &Evaluation, anchors: &[Option<f64>; N_LEGS]) -> bool {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "scheme", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Integrator {
-    /// Linearly-implicit Euler with touchdown events (module docs); `dt_s` (s).
+    /// Linearly-implicit Euler with step doubling, local extrapolation and step-size control
+    /// (module docs, "The adaptive scheme"); touchdowns, lift-offs and the body's first
+    /// contact located in time. The default.
+    Adaptive {
+        /// Bound on the local error estimate per step: metres or radians for the
+        /// coordinates, and the same times [`VELOCITY_ERROR_SCALE_S`] for the velocities.
+        /// Range (0, 1e-2].
+        #[serde(default = "default_tolerance")]
+        tolerance: f64,
+        /// Longest step (s). Range (0, 0.02].
+        #[serde(default = "default_max_dt")]
+        max_dt_s: f64,
+    },
+    /// Linearly-implicit Euler with touchdown events, a fixed step `dt_s` (s): the scheme of
+    /// the first versions, kept selectable.
     LinearlyImplicit { dt_s: f64 },
     /// Classical fourth-order Runge–Kutta, contacts fixed over a step; `dt_s` (s). Needs
     /// `dt_s` ≲ 1e-4 s; the reference solution uses 1e-5 s.
     Rk4 { dt_s: f64 },
 }
 
+/// The default local error bound of [`Integrator::Adaptive`].
+pub const DEFAULT_TOLERANCE: f64 = 1.5e-5;
+/// The default longest step of [`Integrator::Adaptive`] (s).
+pub const DEFAULT_MAX_DT_S: f64 = 8e-3;
+/// Velocities enter the adaptive scheme's error norm multiplied by this time (s): an error
+/// of 1 m/s counts as one of this many metres.
+pub const VELOCITY_ERROR_SCALE_S: f64 = 3e-4;
+/// Shortest step the adaptive scheme takes (s); a step this short is accepted whatever its
+/// error estimate.
+const MIN_ADAPTIVE_DT_S: f64 = 1e-6;
+
+fn default_tolerance() -> f64 {
+    DEFAULT_TOLERANCE
+}
+fn default_max_dt() -> f64 {
+    DEFAULT_MAX_DT_S
+}
+
 impl Default for Integrator {
     fn default() -> Self {
-        Self::LinearlyImplicit { dt_s: 1e-3 }
+        Self::Adaptive {
+            tolerance: DEFAULT_TOLERANCE,
+            max_dt_s: DEFAULT_MAX_DT_S,
+        }
     }
 }
 
 impl Integrator {
-    /// The step (s).
-    pub fn dt_s(&self) -> f64 {
+    /// The fixed step, or the adaptive scheme's longest one (s).
+    pub fn max_dt_s(&self) -> f64 {
         match *self {
             Self::LinearlyImplicit { dt_s } | Self::Rk4 { dt_s } => dt_s,
+            Self::Adaptive { max_dt_s, .. } => max_dt_s,
         }
+    }
+
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let dt = self.max_dt_s();
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.02) {
+            return Err(SimError::BadStep(dt));
+        }
+        if let Self::Adaptive { tolerance, .. } = *self
+            && !(tolerance.is_finite() && tolerance > 0.0 && tolerance <= 1e-2)
+        {
+            return Err(SimError::BadTolerance(tolerance));
+        }
+        Ok(())
     }
 }
 
@@ -93,8 +166,11 @@ pub enum SimError {
     #[error("singular system matrix at t = {t_s:.6} s")]
     Singular { t_s: f64 },
     /// The integrator's step is not usable.
-    #[error("integrator step dt_s = {0}: expected a positive, finite time in seconds")]
+    #[error("integrator step (dt_s or max_dt_s) = {0}: expected a time in (0, 0.02] seconds")]
     BadStep(f64),
+    /// The adaptive integrator's tolerance is not usable.
+    #[error("integrator tolerance = {0}: expected a number in (0, 0.01]")]
+    BadTolerance(f64),
 }
 
 /// What happened during one step, evaluated at its start.
@@ -112,7 +188,9 @@ pub struct StepReport {
     pub voltages_v: [f64; N_LEGS],
     /// Electrical power of each motor, `U I` (W).
     pub motor_power_w: [f64; N_LEGS],
-    /// Total power: electronics plus the six motors (W).
+    /// Total power over the step, electronics plus the six motors (W): at its start for the
+    /// fixed-step schemes, at its middle for the adaptive one (the midpoint rule that its
+    /// extrapolation amounts to), so that `power_w · dt_s` is the step's electrical energy.
     pub power_w: f64,
     /// Ground force on each tip (N), zero without contact.
     pub contact_forces: [Vector2<f64>; N_LEGS],
@@ -130,6 +208,10 @@ pub struct StepReport {
     /// must follow `dE/dt = external_power_w` up to the integration error (exactly so on flat
     /// ground; a profile's slope adds a small term).
     pub external_power_w: f64,
+    /// The work of those forces over the step (J), where the scheme knows it (the adaptive
+    /// scheme: its midpoint rule); `None`: the energy audit uses the trapezoidal rule on
+    /// `external_power_w` between step starts.
+    pub external_work_j: Option<f64>,
 }
 
 /// Forces, mass matrix and outputs at one `(t, q, q̇)`: the simulator's scratch space,
@@ -148,6 +230,12 @@ struct Evaluation {
     contact_d: [Vector2<f64>; N_LEGS],
     /// `(sin β, cos β)`.
     pitch: (f64, f64),
+}
+
+/// A contact's normal force before the clipping at zero (N), Eq. 2-38: the tip with
+/// kinematics `k` at `gap` above the ground.
+fn raw_normal_force(c: &crate::model::Contact, k: &LegKinematics, gap: f64) -> f64 {
+    -c.damping_z_n_s_per_m * k.tip_vel.y - c.stiffness_z_n_per_m * gap
 }
 
 /// Fills `e` with the forces at `(q, q̇)`, its `kin` already holding the legs' kinematics
@@ -175,10 +263,9 @@ fn evaluate_into(
         e.contact_k[i] = Vector2::zeros();
         e.contact_d[i] = Vector2::zeros();
         let Some(x0) = anchors[i] else { continue };
-        let gap = k.tip.y - terrain.height(k.tip.x);
         let fx = -c.damping_x_n_s_per_m * k.tip_vel.x - c.stiffness_x_n_per_m * (k.tip.x - x0);
-        let fz = -c.damping_z_n_s_per_m * k.tip_vel.y - c.stiffness_z_n_per_m * gap;
-        // The ground pushes, never pulls (NOTES.md): a clipped normal force has no stiffness.
+        let fz = raw_normal_force(&c, k, k.tip.y - terrain.height(k.tip.x));
+        // The ground pushes, never pulls: a clipped normal force has no stiffness.
         let (fz, kz, dz) = if fz > 0.0 {
             (fz, c.stiffness_z_n_per_m, c.damping_z_n_s_per_m)
         } else {
@@ -221,6 +308,28 @@ fn implicit_step(
     Ok((state.q + h * v, v))
 }
 
+/// Which legs' contacts push on the ground (normal force on) at an evaluation: the
+/// linearly-implicit step linearizes a contact differently on each side of that switch.
+fn regime(e: &Evaluation) -> [bool; N_LEGS] {
+    e.contact_k.map(|k| k.y > 0.0)
+}
+
+/// The adaptive scheme's error norm: the largest coordinate difference (m, rad) or
+/// velocity difference times [`VELOCITY_ERROR_SCALE_S`].
+fn error_norm(dq: &Vec9, dv: &Vec9) -> f64 {
+    dq.amax().max(dv.amax() * VELOCITY_ERROR_SCALE_S)
+}
+
+/// The factor on the step after an error estimate `err` (in tolerances): the step-doubling
+/// estimate of Euler's local error grows as h², hence the square root.
+fn growth(err: f64) -> f64 {
+    if err > 0.0 {
+        (0.9 / err.sqrt()).clamp(0.2, 4.0)
+    } else {
+        4.0
+    }
+}
+
 /// One classical RK4 step of `ẋ = f(t, x)` for any dimension.
 pub fn rk4_step<const N: usize>(
     mut f: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
@@ -244,33 +353,36 @@ pub struct Simulator<'a> {
     pub terrain: &'a Terrain,
     pub integrator: Integrator,
     scratch: Evaluation,
+    /// The adaptive scheme's evaluation at the middle of a step.
+    mid: Evaluation,
 }
 
 impl<'a> Simulator<'a> {
-    /// A simulator; the step must be positive and finite.
+    /// A simulator; checks the integrator's settings.
     pub fn new(
         model: &'a Model,
         terrain: &'a Terrain,
         integrator: Integrator,
     ) -> Result<Self, SimError> {
-        let dt = integrator.dt_s();
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(SimError::BadStep(dt));
-        }
+        integrator.validate()?;
         Ok(Self {
             model,
             terrain,
             integrator,
             scratch: Evaluation::default(),
+            mid: Evaluation::default(),
         })
     }
 
-    /// Advances `state` by one step of the integrator; `refs(t)` gives the legs' references
+    /// Advances `state` by one step of the integrator that ends no later than `t_end`
+    /// (a fixed step, or the adaptive scheme's choice); `refs(t)` gives the legs' references
     /// at time `t` (the continuous-time scheduler). Returns what happened in the step, or an
-    /// error if the simulation blew up.
+    /// error if the simulation blew up. Call it until `state.t` reaches `t_end`
+    /// ([`Simulator::advance`] does).
     pub fn step(
         &mut self,
         state: &mut SimState,
+        t_end: f64,
         mut refs: impl FnMut(f64) -> [LegRef; N_LEGS],
     ) -> Result<StepReport, SimError> {
         let env = Env {
@@ -278,16 +390,81 @@ impl<'a> Simulator<'a> {
             terrain: self.terrain,
         };
         let e = &mut self.scratch;
+        let remaining = t_end - state.t;
         let report = match self.integrator {
             Integrator::LinearlyImplicit { dt_s } => {
-                env.implicit_with_events(state, dt_s, &mut refs, e)?
+                env.implicit_with_events(state, dt_s.min(remaining), &mut refs, e)?
             }
-            Integrator::Rk4 { dt_s } => env.rk4(state, dt_s, &mut refs, e)?,
+            Integrator::Rk4 { dt_s } => env.rk4(state, dt_s.min(remaining), &mut refs, e)?,
+            Integrator::Adaptive {
+                tolerance,
+                max_dt_s,
+            } => env.adaptive(
+                state,
+                t_end,
+                Tolerance {
+                    tolerance,
+                    max_dt_s,
+                },
+                &mut refs,
+                e,
+                &mut self.mid,
+            )?,
         };
+        if t_end - state.t < MIN_SUBSTEP_S {
+            state.t = t_end;
+        }
         check(self.model, state)?;
         Ok(report)
     }
+
+    /// Steps `state` to `t_end`, calling `observe(before, report, after)` after every step.
+    pub fn advance(
+        &mut self,
+        state: &mut SimState,
+        t_end: f64,
+        mut refs: impl FnMut(f64) -> [LegRef; N_LEGS],
+        mut observe: impl FnMut(&SimState, &StepReport, &SimState) -> Result<(), SimError>,
+    ) -> Result<(), SimError> {
+        while state.t < t_end {
+            let before = state.clone();
+            let report = self.step(state, t_end, &mut refs)?;
+            observe(&before, &report, state)?;
+        }
+        Ok(())
+    }
 }
+
+/// The adaptive scheme's settings.
+#[derive(Debug, Clone, Copy)]
+struct Tolerance {
+    tolerance: f64,
+    max_dt_s: f64,
+}
+
+/// An event located within a step: where a tip touches down or lifts off, or the body first
+/// reaches the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Event {
+    Touchdown(usize),
+    LiftOff(usize),
+    /// A touching tip's normal force switches off (`on` at the start) or on.
+    Normal {
+        leg: usize,
+        on: bool,
+    },
+    Body,
+}
+
+/// An event predicted within this time (s) happens at once: a touching tip starts its
+/// contact now (its damping force acts at once), a lifting one lets go now.
+const EVENT_RESOLUTION_S: f64 = 5e-6;
+/// Event locations per step before it is taken as it is (a guard).
+const MAX_EVENT_SPLITS: u32 = 8;
+/// Root-finding iterations per event location (a guard; it needs about five).
+const MAX_EVENT_ITERATIONS: u32 = 30;
+/// Attempts per step before the shortest one is accepted (a guard).
+const MAX_ATTEMPTS: u32 = 64;
 
 /// The immutable parts a step works with.
 #[derive(Clone, Copy)]
@@ -301,23 +478,33 @@ impl Env<'_> {
         k.tip.y - self.terrain.height(k.tip.x)
     }
 
+    fn raw_normal_force(&self, k: &LegKinematics) -> f64 {
+        raw_normal_force(&self.model.params().contact, k, self.gap(k))
+    }
+
     /// Contacts by geometry (Eq. 2-38): a tip at or below the ground is in contact, keeping
-    /// its anchor or anchoring where it is now; a tip above the ground is free, unless `held`
-    /// (its touchdown was located earlier in this step: it stays in contact until the step
-    /// ends, so that a tip landing a hair short of the ground is not released and split
-    /// again and again). `kin` are the legs' kinematics in `state`.
+    /// its anchor or anchoring where it is now; a tip above the ground is free. `held`
+    /// overrides the geometry for a leg whose event was located in this step a hair before
+    /// it happened: `Some(true)` keeps it in contact (a tip landing a hair short of the ground
+    /// is not released and split again and again), `Some(false)` frees it. `kin` are the
+    /// legs' kinematics in `state`.
     fn update_contacts(
         &self,
         state: &mut SimState,
         kin: &[LegKinematics; N_LEGS],
-        held: &[bool; N_LEGS],
+        held: &[Option<bool>; N_LEGS],
     ) {
         if !self.model.params().contact.enabled {
             state.anchors = [None; N_LEGS];
             return;
         }
         for ((anchor, k), &held) in state.anchors.iter_mut().zip(kin).zip(held) {
-            if held || self.gap(k) <= 0.0 {
+            let release_at = if anchor.is_some() {
+                LIFT_OFF_GAP_M
+            } else {
+                0.0
+            };
+            if held.unwrap_or_else(|| self.gap(k) <= release_at) {
                 anchor.get_or_insert(k.tip.x);
             } else {
                 *anchor = None;
@@ -331,21 +518,7 @@ impl Env<'_> {
             std::array::from_fn(|i| e.drives[i].power_w(self.model, state.v[phi(i)]));
         let potential = potential_energy_from(self.model, state.q[Z], &e.kin);
         let kinetic = 0.5 * e.mass.quadratic_form(&state.v);
-        // The contact springs' stored energy counts as energy, their forces as conservative:
-        // only the drives and the rest of the contact force (damping, the clipped part) do
-        // external work, so that a contact compressed in one step and released in the next
-        // balances exactly.
-        let c = self.model.params().contact;
-        let (mut springs, mut external) = (0.0, 0.0);
-        for (i, k) in e.kin.iter().enumerate() {
-            external += e.drives[i].torque_nm * state.v[phi(i)];
-            let Some(x0) = state.anchors[i] else { continue };
-            let dx = k.tip.x - x0;
-            let dz = self.gap(k).min(0.0);
-            springs += 0.5 * (c.stiffness_x_n_per_m * dx * dx + c.stiffness_z_n_per_m * dz * dz);
-            let spring = Vector2::new(-c.stiffness_x_n_per_m * dx, -c.stiffness_z_n_per_m * dz);
-            external += (e.contact_forces[i] - spring).dot(&k.tip_vel);
-        }
+        let (springs, external) = self.energy_flows(&state.anchors, &state.v, e);
         StepReport {
             t_s: state.t,
             dt_s: dt,
@@ -362,7 +535,33 @@ impl Env<'_> {
             substeps: 0,
             energy_j: kinetic + potential + springs,
             external_power_w: external,
+            external_work_j: None,
         }
+    }
+
+    /// The energy stored in the contact springs (J) and the power of the non-conservative
+    /// forces (W) at the evaluation `e` with velocities `v`. The springs' stored energy counts
+    /// as energy, their forces as conservative: only the drives and the rest of the contact
+    /// force (damping, the clipped part) do external work, so that a contact compressed in one
+    /// step and released in the next balances exactly.
+    fn energy_flows(
+        &self,
+        anchors: &[Option<f64>; N_LEGS],
+        v: &Vec9,
+        e: &Evaluation,
+    ) -> (f64, f64) {
+        let c = self.model.params().contact;
+        let (mut springs, mut external) = (0.0, 0.0);
+        for (i, k) in e.kin.iter().enumerate() {
+            external += e.drives[i].torque_nm * v[phi(i)];
+            let Some(x0) = anchors[i] else { continue };
+            let dx = k.tip.x - x0;
+            let dz = self.gap(k).min(0.0);
+            springs += 0.5 * (c.stiffness_x_n_per_m * dx * dx + c.stiffness_z_n_per_m * dz * dz);
+            let spring = Vector2::new(-c.stiffness_x_n_per_m * dx, -c.stiffness_z_n_per_m * dz);
+            external += (e.contact_forces[i] - spring).dot(&k.tip_vel);
+        }
+        (springs, external)
     }
 
     /// Updates the contacts of `state` from its kinematics and evaluates the forces there
@@ -372,7 +571,7 @@ impl Env<'_> {
         state: &mut SimState,
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
         e: &mut Evaluation,
-        held: &[bool; N_LEGS],
+        held: &[Option<bool>; N_LEGS],
     ) {
         e.pitch = legs_into(self.model, &state.q, &state.v, &mut e.kin);
         self.update_contacts(state, &e.kin, held);
@@ -395,7 +594,7 @@ impl Env<'_> {
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
         e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
-        let mut held = [false; N_LEGS];
+        let mut held = [None; N_LEGS];
         self.eval(state, refs, e, &held);
         let mut report = self.report(state, e, dt);
         let end = state.t + dt;
@@ -444,7 +643,7 @@ impl Env<'_> {
                         state.t += sub;
                         remaining -= sub;
                     }
-                    held[leg] = true;
+                    held[leg] = Some(true);
                 }
             }
             if remaining <= MIN_SUBSTEP_S {
@@ -455,6 +654,225 @@ impl Env<'_> {
         }
     }
 
+    /// The value whose sign change is `event`, given the legs' kinematics `kin` and the
+    /// body's clearance `body`: positive before the event, zero or negative from it on.
+    fn crossing(&self, event: Event, kin: &[LegKinematics; N_LEGS], body: f64) -> f64 {
+        match event {
+            Event::Touchdown(i) => self.gap(&kin[i]),
+            Event::LiftOff(i) => LIFT_OFF_GAP_M - self.gap(&kin[i]),
+            Event::Normal { leg, on } => {
+                let f = self.raw_normal_force(&kin[leg]);
+                if on { f } else { -f }
+            }
+            Event::Body => body,
+        }
+    }
+
+    /// The legs' kinematics and the body's clearance at `(q, v)`.
+    fn geometry(&self, q: &Vec9, v: &Vec9) -> ([LegKinematics; N_LEGS], f64) {
+        let mut kin = [LegKinematics::default(); N_LEGS];
+        let pitch = legs_into(self.model, q, v, &mut kin);
+        let body = self
+            .terrain
+            .body_clearance(&body_corners(self.model, q, pitch));
+        (kin, body)
+    }
+
+    /// The events that can happen next from `state` (kinematics in `e`) with their crossing
+    /// values there: a free tip's touchdown, a touching tip's lift-off, the body reaching the
+    /// ground.
+    fn pending_events<'s>(
+        &'s self,
+        state: &'s SimState,
+        e: &'s Evaluation,
+        body0: f64,
+    ) -> impl Iterator<Item = (Event, f64)> + 's {
+        let contact = self.model.params().contact.enabled;
+        let legs = (0..N_LEGS)
+            .filter(move |_| contact)
+            .flat_map(move |i| match state.anchors[i] {
+                None => [Some(Event::Touchdown(i)), None],
+                Some(_) => [
+                    Some(Event::LiftOff(i)),
+                    Some(Event::Normal {
+                        leg: i,
+                        on: e.contact_k[i].y > 0.0,
+                    }),
+                ],
+            });
+        legs.flatten()
+            .chain(std::iter::once(Event::Body))
+            .map(move |event| (event, self.crossing(event, &e.kin, body0)))
+            .filter(|&(_, c0)| c0 > 0.0)
+    }
+
+    /// Locates the earliest event within the linearly-implicit Euler step of length `h` from
+    /// `state` (forces in `e`) to `(q1, v1)`: `None` if none happens before its last
+    /// [`EVENT_RESOLUTION_S`], else
+    /// the event and a step length that ends at most [`EVENT_RESOLUTION_S`] past it, found
+    /// by the Illinois variant of regula falsi on the step length. The steps are Euler
+    /// steps, which end where the accepted step ends to the order of the error tolerance.
+    fn locate_event(
+        &self,
+        state: &SimState,
+        e: &Evaluation,
+        (h, q1, v1): (f64, &Vec9, &Vec9),
+        body0: f64,
+    ) -> Result<Option<(Event, f64)>, SimError> {
+        let mut earliest: Option<(Event, f64, f64, f64)> = None;
+        let (kin1, body1) = self.geometry(q1, v1);
+        for (event, c0) in self.pending_events(state, e, body0) {
+            let c1 = self.crossing(event, &kin1, body1);
+            if c1 <= 0.0 {
+                let s = c0 / (c0 - c1);
+                if earliest.is_none_or(|(_, best, _, _)| s < best) {
+                    earliest = Some((event, s, c0, c1));
+                }
+            }
+        }
+        let Some((event, s, c0, c1)) = earliest else {
+            return Ok(None);
+        };
+        if (1.0 - s) * h <= EVENT_RESOLUTION_S {
+            return Ok(None);
+        }
+        // bracket [a, b]: the event has not happened at a, has at b
+        let (mut a, mut ca, mut b, mut cb) = (0.0, c0, h, c1);
+        let mut side = 0i8;
+        for _ in 0..MAX_EVENT_ITERATIONS {
+            if b - a <= EVENT_RESOLUTION_S {
+                break;
+            }
+            let m = (a + (b - a) * ca / (ca - cb))
+                .clamp(a + 0.25 * EVENT_RESOLUTION_S, b - 0.25 * EVENT_RESOLUTION_S);
+            let (qm, vm) = implicit_step(self.model, state, e, m)?;
+            let (kin, body) = self.geometry(&qm, &vm);
+            let cm = self.crossing(event, &kin, body);
+            if cm <= 0.0 {
+                (b, cb) = (m, cm);
+                if side == -1 {
+                    ca *= 0.5;
+                }
+                side = -1;
+            } else {
+                (a, ca) = (m, cm);
+                if side == 1 {
+                    cb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        Ok(Some((event, b)))
+    }
+
+    /// One step of the adaptive scheme (module docs): from `state` towards `t_end`, at most
+    /// `tol.max_dt_s` long, shortened to end just past the earliest event and until the
+    /// error estimate is within the tolerance.
+    fn adaptive(
+        &self,
+        state: &mut SimState,
+        t_end: f64,
+        tol: Tolerance,
+        refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
+        e: &mut Evaluation,
+        mid: &mut Evaluation,
+    ) -> Result<StepReport, SimError> {
+        let mut held = [None; N_LEGS];
+        self.eval(state, refs, e, &held);
+        let mut report = self.report(state, e, 0.0);
+        let remaining = t_end - state.t;
+        // `h_err` is the step the error control allows; `h` may be shorter, to end at an
+        // event or at `t_end`.
+        let mut h_err = state.next_dt_s.unwrap_or(tol.max_dt_s).min(tol.max_dt_s);
+        let mut h = h_err.min(remaining);
+        let (mut attempts, mut splits) = (0, 0);
+        loop {
+            attempts += 1;
+            let (mut q1, mut v1) = implicit_step(self.model, state, e, h)?;
+            if splits < MAX_EVENT_SPLITS
+                && let Some((event, at)) =
+                    self.locate_event(state, e, (h, &q1, &v1), report.body_clearance_m)?
+            {
+                splits += 1;
+                if at > EVENT_RESOLUTION_S {
+                    h = at;
+                    (q1, v1) = implicit_step(self.model, state, e, h)?;
+                } else {
+                    // The event is (all but) now: a tip changes contact at once.
+                    let leg = match event {
+                        Event::Touchdown(i) => Some((i, true)),
+                        Event::LiftOff(i) => Some((i, false)),
+                        Event::Normal { .. } | Event::Body => None,
+                    };
+                    if let Some((i, contact)) = leg {
+                        held[i] = Some(contact);
+                        self.eval(state, refs, e, &held);
+                        continue;
+                    }
+                }
+            }
+            let half = 0.5 * h;
+            let (qh, vh) = implicit_step(self.model, state, e, half)?;
+            let middle = SimState {
+                t: state.t + half,
+                q: qh,
+                v: vh,
+                anchors: state.anchors,
+                next_dt_s: None,
+            };
+            mid.pitch = legs_into(self.model, &qh, &vh, &mut mid.kin);
+            evaluate_into(
+                self.model,
+                self.terrain,
+                mid,
+                &qh,
+                &vh,
+                &state.anchors,
+                refs(middle.t),
+            );
+            let (q2, v2) = implicit_step(self.model, &middle, mid, half)?;
+            let err = error_norm(&(q2 - q1), &(v2 - v1)) / tol.tolerance;
+            if err <= 1.0 || h <= MIN_ADAPTIVE_DT_S || attempts >= MAX_ATTEMPTS {
+                let power = |e: &Evaluation, v: &Vec9| {
+                    self.model.params().electronics_power_w
+                        + (0..N_LEGS)
+                            .map(|i| e.drives[i].power_w(self.model, v[phi(i)]))
+                            .sum::<f64>()
+                };
+                let (p_mid, w_mid) = (
+                    power(mid, &vh),
+                    self.energy_flows(&middle.anchors, &vh, mid).1,
+                );
+                if regime(e) == regime(mid) {
+                    // Richardson extrapolation: second order, and its energy is the
+                    // midpoint rule.
+                    state.q = 2.0 * q2 - q1;
+                    state.v = 2.0 * v2 - v1;
+                    report.power_w = p_mid;
+                    report.external_work_j = Some(h * w_mid);
+                } else {
+                    // A contact's normal force switched on or off within the step: the two
+                    // paths were linearized in different regimes, and their
+                    // extrapolation can create energy (a standing robot hovers). The two
+                    // half steps stand, with their energy.
+                    state.q = q2;
+                    state.v = v2;
+                    report.power_w = 0.5 * (report.power_w + p_mid);
+                    report.external_work_j = Some(half * (report.external_power_w + w_mid));
+                }
+                state.t += h;
+                // a step cut short by an event or `t_end` says little about the next one
+                let next = (h * growth(err)).max(if h < h_err { h_err } else { 0.0 });
+                state.next_dt_s = Some(next.clamp(MIN_ADAPTIVE_DT_S, tol.max_dt_s));
+                report.dt_s = h;
+                report.substeps = attempts;
+                return Ok(report);
+            }
+            h_err = (h * growth(err)).max(MIN_ADAPTIVE_DT_S);
+            h = h_err;
+        }
+    }
+
     fn rk4(
         &self,
         state: &mut SimState,
@@ -462,7 +880,7 @@ impl Env<'_> {
         refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
         e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
-        self.eval(state, refs, e, &[false; N_LEGS]);
+        self.eval(state, refs, e, &[None; N_LEGS]);
         let mut report = self.report(state, e, dt);
         report.substeps = 1;
         let mut x = SVector::<f64, { 2 * NQ }>::zeros();

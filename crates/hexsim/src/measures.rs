@@ -34,17 +34,19 @@ pub struct Accumulator {
     max_tracking_error_rad: f64,
     settled_max_tracking_error_rad: f64,
     sum_sq_tracking: f64,
+    /// Leg-seconds over which the tracking error was summed.
     tracking_samples: f64,
     max_commanded_v: f64,
     saturated_s: f64,
     body_touched: bool,
     last_touching: bool,
-    body_contacts: u32,
+    body_spans: Vec<[f64; 2]>,
     min_body_clearance_m: f64,
     steps: u64,
     substeps: u64,
-    /// Energy audit: the previous step's energy, external power and length.
-    last_energy: Option<(f64, f64, f64)>,
+    /// Energy audit: the previous step's energy, external power, external work (if the
+    /// scheme gave it) and length.
+    last_energy: Option<(f64, f64, Option<f64>, f64)>,
     created_j: f64,
     work_j: f64,
 }
@@ -58,6 +60,10 @@ pub struct Measures {
     pub mean_velocity: f64,
     /// Time-averaged electrical power, electronics plus motors (W).
     pub mean_power: f64,
+    /// Time-averaged electrical power after the first cycle (W): the headline `mean_power`
+    /// includes the start transient, which can dominate it; `null` for an episode shorter
+    /// than a cycle.
+    pub steady_power: Option<f64>,
     /// `P_mean / (m g v_mean)` after the first cycle (dimensionless); `null` when the robot
     /// did not advance.
     pub cost_of_transport: Option<f64>,
@@ -68,7 +74,7 @@ pub struct Measures {
     /// Largest |φ_i − φ_ref,i| over the legs and the episode (rad), the difference taken on
     /// the circle (in (−π, π]).
     pub max_tracking_error: f64,
-    /// Root mean square of φ_i − φ_ref,i (rad).
+    /// Root mean square of φ_i − φ_ref,i over time and legs (rad).
     pub rms_tracking_error: f64,
     /// Largest tracking error after the first cycle (rad): the start transient excluded.
     pub settled_max_tracking_error: f64,
@@ -80,6 +86,10 @@ pub struct Measures {
     pub body_touched: bool,
     /// How many times the body came down onto the ground.
     pub body_contacts: u32,
+    /// When the body touched the ground: `[start, end]` of each contact (s). With the
+    /// adaptive integrator a contact's start is located in time (to 5 µs), not sampled at
+    /// step ends.
+    pub body_contact_spans_s: Vec<[f64; 2]>,
     /// Least clearance between body and ground (m).
     pub min_body_clearance: f64,
     /// Integrator steps.
@@ -117,7 +127,7 @@ impl Accumulator {
             saturated_s: 0.0,
             body_touched: false,
             last_touching: false,
-            body_contacts: 0,
+            body_spans: Vec::new(),
             min_body_clearance_m: f64::INFINITY,
             steps: 0,
             substeps: 0,
@@ -162,8 +172,8 @@ impl Accumulator {
                 self.settled_max_tracking_error_rad =
                     self.settled_max_tracking_error_rad.max(e.abs());
             }
-            self.sum_sq_tracking += e * e;
-            self.tracking_samples += 1.0;
+            self.sum_sq_tracking += e * e * dt;
+            self.tracking_samples += dt;
             let u = report.commanded_v[i].abs();
             self.max_commanded_v = self.max_commanded_v.max(u);
             if u > limit {
@@ -171,8 +181,10 @@ impl Accumulator {
             }
         }
         let touching = report.body_clearance_m <= 0.0;
-        if touching && !self.last_touching {
-            self.body_contacts += 1;
+        match self.body_spans.last_mut() {
+            Some(span) if touching && self.last_touching => span[1] = after.t,
+            _ if touching => self.body_spans.push([report.t_s, after.t]),
+            _ => {}
         }
         self.body_touched |= touching;
         self.min_body_clearance_m = self.min_body_clearance_m.min(report.body_clearance_m);
@@ -182,11 +194,11 @@ impl Accumulator {
         Ok(())
     }
 
-    /// Checks `dE = P_ext dt` between the previous step's start and this one's, the work by
-    /// the trapezoidal rule.
+    /// Checks `dE = W_ext` between the previous step's start and this one's, the work as
+    /// the scheme gave it or else by the trapezoidal rule.
     fn audit_energy(&mut self, report: &StepReport, state: &SimState) -> Result<(), SimError> {
-        if let Some((e0, p0, h)) = self.last_energy {
-            let work = 0.5 * h * (p0 + report.external_power_w);
+        if let Some((e0, p0, w0, h)) = self.last_energy {
+            let work = w0.unwrap_or(0.5 * h * (p0 + report.external_power_w));
             self.created_j += report.energy_j - e0 - work;
             self.work_j += work.abs();
             let limit = CREATED_ENERGY_FLOOR_J.max(CREATED_ENERGY_SHARE * self.work_j);
@@ -201,7 +213,12 @@ impl Accumulator {
                 });
             }
         }
-        self.last_energy = Some((report.energy_j, report.external_power_w, report.dt_s));
+        self.last_energy = Some((
+            report.energy_j,
+            report.external_power_w,
+            report.external_work_j,
+            report.dt_s,
+        ));
         Ok(())
     }
 
@@ -210,6 +227,7 @@ impl Accumulator {
         let duration = self.end_t - self.start_t;
         let mean_velocity = (self.end_x - self.start_x) / duration;
         let weight = self.mass_kg * self.gravity;
+        let steady_power = (self.settled_s > 0.0).then(|| self.settled_energy_j / self.settled_s);
         let (cot, sr) = if self.settled_s > 0.0 {
             let v = self.settled_distance_m / self.settled_s;
             let p = self.settled_energy_j / self.settled_s;
@@ -225,15 +243,19 @@ impl Accumulator {
             duration_s: duration,
             mean_velocity,
             mean_power: self.energy_j / duration,
+            steady_power,
             cost_of_transport: cot,
             specific_resistance: sr,
             max_tracking_error: self.max_tracking_error_rad,
-            rms_tracking_error: (self.sum_sq_tracking / self.tracking_samples.max(1.0)).sqrt(),
+            rms_tracking_error: (self.sum_sq_tracking
+                / self.tracking_samples.max(f64::MIN_POSITIVE))
+            .sqrt(),
             settled_max_tracking_error: self.settled_max_tracking_error_rad,
             max_commanded_voltage: self.max_commanded_v,
             saturated_fraction: self.saturated_s / duration,
             body_touched: self.body_touched,
-            body_contacts: self.body_contacts,
+            body_contacts: self.body_spans.len() as u32,
+            body_contact_spans_s: self.body_spans.clone(),
             min_body_clearance: self.min_body_clearance_m,
             steps: self.steps,
             substeps: self.substeps,

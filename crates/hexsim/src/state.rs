@@ -34,6 +34,11 @@ pub struct SimState {
     pub v: Vec9,
     /// For each leg in ground contact, the tip's x at touchdown, `x_0` of Eq. 2-36 (m).
     pub anchors: [Option<f64>; N_LEGS],
+    /// The adaptive integrator's proposal for its next step (s); `None` at the start of an
+    /// episode (it then tries its longest step). Part of the state so that a run continued
+    /// from a saved state takes the same steps.
+    #[serde(default)]
+    pub next_dt_s: Option<f64>,
 }
 
 impl SimState {
@@ -46,6 +51,7 @@ impl SimState {
             q,
             v: Vec9::zeros(),
             anchors: [None; N_LEGS],
+            next_dt_s: None,
         }
     }
 }

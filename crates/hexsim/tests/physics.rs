@@ -45,7 +45,7 @@ proptest! {
     #[test]
     fn mass_matrix_is_symmetric_positive_definite_and_matches_the_energy(q in coords()) {
         let model = Model::zebro();
-        let state = SimState { t: 0.0, q, v: Vec9::zeros(), anchors: [None; N_LEGS] };
+        let state = SimState { t: 0.0, q, v: Vec9::zeros(), anchors: [None; N_LEGS], next_dt_s: None };
         let m: SMatrix<f64, 9, 9> = mass_matrix(&model, &state).to_dense();
         prop_assert!((m - m.transpose()).norm() < 1e-15);
         let eig = m.symmetric_eigenvalues();
@@ -92,9 +92,7 @@ fn energy_is_conserved_with_drives_damping_and_contact_off() {
     let mut s = tumbling_state();
     let e0 = kinetic_energy(&model, &s) + potential_energy(&model, &s);
     let ke0 = kinetic_energy(&model, &s);
-    for _ in 0..20_000 {
-        sim.step(&mut s, no_refs).unwrap();
-    }
+    sim.advance(&mut s, 2.0, no_refs, |_, _, _| Ok(())).unwrap();
     let e1 = kinetic_energy(&model, &s) + potential_energy(&model, &s);
     assert!(
         (e1 - e0).abs() < 1e-7 * ke0.max(1.0),
@@ -108,18 +106,19 @@ fn horizontal_momentum_is_conserved_in_flight() {
     let model = free_model();
     let terrain = Terrain::flat();
     // RK4 conserves it to round-off; the first-order implicit step to O(h) (1.2e-4 relative
-    // over 1 s at 1 ms here, legs whirling at up to 8 rad/s), because M(q) changes in a step.
+    // over 1 s at 1 ms here, legs whirling at up to 8 rad/s), because M(q) changes in a step;
+    // the adaptive scheme to its tolerance.
     for (integrator, tol) in [
         (Integrator::Rk4 { dt_s: 1e-4 }, 1e-9),
         (Integrator::LinearlyImplicit { dt_s: 1e-3 }, 2e-4),
+        (Integrator::default(), 2e-5),
     ] {
         let mut sim = Simulator::new(&model, &terrain, integrator).unwrap();
         let mut s = tumbling_state();
         let px = |s: &SimState| mass_matrix(&model, s).mul(&s.v)[X];
         let p0 = px(&s);
-        let steps = (1.0 / integrator.dt_s()) as usize;
-        for _ in 0..steps {
-            sim.step(&mut s, no_refs).unwrap();
+        while s.t < 1.0 {
+            sim.step(&mut s, 1.0, no_refs).unwrap();
             assert!(
                 (px(&s) - p0).abs() < tol * p0.abs(),
                 "{integrator:?}: {} vs {p0}",
@@ -139,9 +138,7 @@ fn standing_robot_settles_at_the_static_sink() {
     let terrain = Terrain::flat();
     let mut sim = Simulator::new(&model, &terrain, Integrator::default()).unwrap();
     let mut s = SimState::at_rest(0.15);
-    for _ in 0..2000 {
-        sim.step(&mut s, no_refs).unwrap();
-    }
+    sim.advance(&mut s, 2.0, no_refs, |_, _, _| Ok(())).unwrap();
     let sink = 10.6 * 9.81 / (6.0 * 1.5e5);
     assert!(
         (s.q[Z] - (0.15 - sink)).abs() < 0.01 * sink,

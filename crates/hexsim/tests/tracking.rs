@@ -28,9 +28,12 @@ fn pd_follows_the_ramp_within_the_thesis_bound_except_at_impacts() {
     let mut errors = Vec::new();
     let mut worst: f64 = 0.0;
     let mut max_voltage: f64 = 0.0;
-    for _ in 0..6000 {
+    // sampled every millisecond: the first step from each grid time reports there
+    for k in 1..=6000 {
         let before = s.clone();
-        let r = sim.step(&mut s, ramp).unwrap();
+        let t_end = k as f64 * 1e-3;
+        let r = sim.step(&mut s, t_end, ramp).unwrap();
+        sim.advance(&mut s, t_end, ramp, |_, _, _| Ok(())).unwrap();
         if before.t < 1.0 {
             continue;
         }

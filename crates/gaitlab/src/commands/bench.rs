@@ -1,14 +1,17 @@
 //! `gaitlab bench`: speed and accuracy of the simulator on the thesis's walk (16 s, flat
-//! ground, constant policy φ_l = 0.4, φ_t = −0.4, tripod, τ_f = 0.6 s, τ_Δ = 0.2 s).
+//! ground, constant policy φ_l = 0.4, φ_t = −0.4, tripod, τ_f = 0.6 s, τ_Δ = 0.2 s), and with
+//! `--set` on a benchmark set of gaits spread over what a learner may try (docs/simulator.md).
 
 use std::fmt::Write as _;
+use std::path::PathBuf;
 
 use clap::Args;
-use hexsim::Integrator;
+use hexsim::{Integrator, Measures};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::commands::simulate::simulate;
-use crate::config::SimulateConfig;
+use crate::config::{SimulateConfig, TerrainConfig};
 
 /// Untimed episodes before the timed ones (caches, page faults, frequency scaling).
 const WARM_UP: usize = 3;
@@ -16,10 +19,19 @@ const WARM_UP: usize = 3;
 /// Arguments of `gaitlab bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Timed repetitions of the episode (the median and the best are reported), after three
-    /// untimed warm-up runs.
-    #[arg(long, default_value_t = 21)]
-    pub repeats: usize,
+    /// Timed repetitions of each episode (the median and the best are reported), after three
+    /// untimed warm-up runs; default 21, and 5 with `--set`.
+    #[arg(long)]
+    pub repeats: Option<usize>,
+    /// Run the benchmark set (every gait of [`SET`]) instead of the thesis walk alone.
+    #[arg(long)]
+    pub set: bool,
+    /// Benchmark the adaptive scheme with this tolerance instead of the default one.
+    #[arg(long, conflicts_with = "fixed_dt")]
+    pub tolerance: Option<f64>,
+    /// Benchmark the fixed-step linearly-implicit scheme with this step (s).
+    #[arg(long)]
+    pub fixed_dt: Option<f64>,
     /// Step of the RK4 reference solution (s).
     #[arg(long, default_value_t = 1e-5)]
     pub reference_dt: f64,
@@ -62,24 +74,47 @@ pub struct BenchReport {
     pub accuracy: Option<Accuracy>,
 }
 
-/// Runs `gaitlab bench`.
-pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
-    anyhow::ensure!(args.repeats > 0, "--repeats must be at least 1");
-    let config = SimulateConfig::default();
-    let mut walls = Vec::with_capacity(args.repeats);
-    let mut last = None;
-    for _ in 0..WARM_UP {
-        simulate(&config, false)?;
+/// The integrator under test.
+fn integrator(args: &BenchArgs) -> Integrator {
+    match (args.fixed_dt, args.tolerance) {
+        (Some(dt_s), _) => Integrator::LinearlyImplicit { dt_s },
+        (None, Some(tolerance)) => Integrator::Adaptive {
+            tolerance,
+            max_dt_s: hexsim::integrate::DEFAULT_MAX_DT_S,
+        },
+        (None, None) => Integrator::default(),
     }
-    for _ in 0..args.repeats {
-        let (summary, _) = simulate(&config, false)?;
+}
+
+/// Median and best wall time of `repeats` episodes after the warm-up, and the last
+/// episode's measures.
+fn timed(config: &SimulateConfig, repeats: usize) -> anyhow::Result<(f64, f64, Measures)> {
+    anyhow::ensure!(repeats > 0, "--repeats must be at least 1");
+    for _ in 0..WARM_UP {
+        simulate(config, false)?;
+    }
+    let mut walls = Vec::with_capacity(repeats);
+    let mut last = None;
+    for _ in 0..repeats {
+        let (summary, _) = simulate(config, false)?;
         walls.push(summary.wall_time_s);
-        last = Some(summary);
+        last = Some(summary.measures);
     }
     walls.sort_by(f64::total_cmp);
-    let wall = walls[walls.len() / 2];
-    let best = walls[0];
-    let s = last.expect("repeats > 0");
+    Ok((walls[walls.len() / 2], walls[0], last.expect("repeats > 0")))
+}
+
+/// Runs `gaitlab bench`.
+pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
+    if args.set {
+        return run_set(args);
+    }
+    let config = SimulateConfig {
+        integrator: integrator(args),
+        ..SimulateConfig::default()
+    };
+    config.integrator.validate()?;
+    let (wall, best, s) = timed(&config, args.repeats.unwrap_or(21))?;
     let accuracy = if args.no_reference {
         None
     } else {
@@ -94,25 +129,21 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
             reference_dt_s: args.reference_dt,
             reference_mean_velocity: r.measures.mean_velocity,
             reference_mean_power: r.measures.mean_power,
-            velocity_rel_error: ((s.measures.mean_velocity - r.measures.mean_velocity)
-                / r.measures.mean_velocity)
-                .abs(),
-            power_rel_error: ((s.measures.mean_power - r.measures.mean_power)
-                / r.measures.mean_power)
-                .abs(),
+            velocity_rel_error: rel_error(s.mean_velocity, r.measures.mean_velocity),
+            power_rel_error: rel_error(s.mean_power, r.measures.mean_power),
             reference_wall_time_s: r.wall_time_s,
         })
     };
     let report = BenchReport {
         integrator: config.integrator,
-        simulated_s: s.measures.duration_s,
+        simulated_s: s.duration_s,
         wall_time_s: wall,
         best_wall_time_s: best,
-        real_time_factor: s.measures.duration_s / wall,
-        steps: s.measures.steps,
-        substeps: s.measures.substeps,
-        mean_velocity: s.measures.mean_velocity,
-        mean_power: s.measures.mean_power,
+        real_time_factor: s.duration_s / wall,
+        steps: s.steps,
+        substeps: s.substeps,
+        mean_velocity: s.mean_velocity,
+        mean_power: s.mean_power,
         accuracy,
     };
     if args.json {
@@ -129,7 +160,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
         "wall time        {:.2} ms median, {:.2} ms best of {} (one thread, after {WARM_UP} warm-up runs)",
         1e3 * report.wall_time_s,
         1e3 * report.best_wall_time_s,
-        args.repeats
+        args.repeats.unwrap_or(21)
     )?;
     writeln!(
         out,
@@ -158,5 +189,262 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
             100.0 * a.power_rel_error
         )?;
     }
+    Ok(out)
+}
+
+/// |x − reference| / |reference|.
+fn rel_error(x: f64, reference: f64) -> f64 {
+    ((x - reference) / reference).abs()
+}
+
+/// The ground of a benchmark case.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ground {
+    Flat,
+    /// The Experiment 2 profile, `configs/terrain/exp2-profile.csv`.
+    Exp2,
+}
+
+/// One episode of the benchmark set: a constant policy on a gait and a ground, from the
+/// nominal start or a seeded random one.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Case {
+    pub name: &'static str,
+    pub gait: &'static str,
+    pub phi_l: f64,
+    pub phi_t: f64,
+    pub ground: Ground,
+    pub seed: Option<u64>,
+}
+
+const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) -> Case {
+    Case {
+        name,
+        gait,
+        phi_l,
+        phi_t,
+        ground: Ground::Flat,
+        seed: None,
+    }
+}
+
+/// The benchmark set (docs/simulator.md): the thesis walk, strokes up to the fast and
+/// violent gaits a learner reaches (φ_l to 1.8, φ_t to 0.6), the cliff where the body starts
+/// to touch, the other named gaits, the Experiment 2 ground and a random start.
+pub const SET: &[Case] = &[
+    case("thesis walk", "tripod", 0.4, -0.4),
+    case("long stroke", "tripod", 1.0, -1.0),
+    case("fast", "tripod", 1.2, -0.3),
+    case("faster", "tripod", 1.4, -0.1),
+    case("cliff edge", "tripod", 1.5, 0.2),
+    case("over the cliff", "tripod", 1.65, 0.35),
+    case("fast stroke", "tripod", 1.8, 0.6),
+    case("tetrapod", "tetrapod", 0.4, -0.4),
+    case("ripple", "ripple", 0.4, -0.4),
+    case("wave", "wave", 0.4, -0.4),
+    Case {
+        ground: Ground::Exp2,
+        ..case("Exp. 2 ground", "tripod", 0.4, -0.4)
+    },
+    Case {
+        ground: Ground::Exp2,
+        ..case("Exp. 2 ground, fast", "tripod", 1.2, -0.3)
+    },
+    Case {
+        seed: Some(7),
+        ..case("random start", "tripod", 0.4, -0.4)
+    },
+];
+
+impl Case {
+    /// The case's simulation settings with `integrator`.
+    pub fn config(&self, integrator: Integrator) -> SimulateConfig {
+        let mut c = SimulateConfig {
+            integrator,
+            ..SimulateConfig::default()
+        };
+        c.gait.gait = self.gait.into();
+        c.policy.phi_l = self.phi_l;
+        c.policy.phi_t = self.phi_t;
+        c.episode.seed = self.seed;
+        if self.ground == Ground::Exp2 {
+            c.terrain = TerrainConfig::Profile {
+                file: PathBuf::from(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/../../configs/terrain/exp2-profile.csv"
+                )),
+            };
+        }
+        c
+    }
+}
+
+/// Sample period of the body-contact verdicts (s): the thesis's 1.25 Hz (Table 5-4).
+const VERDICT_PERIOD_S: f64 = 0.8;
+
+/// What the set compares of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Figures {
+    pub mean_velocity: f64,
+    pub mean_power: f64,
+    pub steady_power: Option<f64>,
+    pub cost_of_transport: Option<f64>,
+    /// The 0.8 s sample intervals (the thesis's 1.25 Hz) in which the body touched.
+    pub body_contact_samples: Vec<usize>,
+    pub first_body_contact_s: Option<f64>,
+    pub min_body_clearance_m: f64,
+    pub max_tracking_error: f64,
+    pub steps: u64,
+}
+
+impl From<&Measures> for Figures {
+    fn from(m: &Measures) -> Self {
+        let mut samples: Vec<usize> = m
+            .body_contact_spans_s
+            .iter()
+            .flat_map(|&[a, b]| (a / VERDICT_PERIOD_S) as usize..=((b / VERDICT_PERIOD_S) as usize))
+            .collect();
+        samples.dedup();
+        Self {
+            mean_velocity: m.mean_velocity,
+            mean_power: m.mean_power,
+            steady_power: m.steady_power,
+            cost_of_transport: m.cost_of_transport,
+            body_contact_samples: samples,
+            first_body_contact_s: m.body_contact_spans_s.first().map(|s| s[0]),
+            min_body_clearance_m: m.min_body_clearance,
+            max_tracking_error: m.max_tracking_error,
+            steps: m.steps,
+        }
+    }
+}
+
+/// One case's result.
+#[derive(Debug, Serialize)]
+pub struct CaseResult {
+    pub case: Case,
+    pub scheme: Figures,
+    pub reference: Figures,
+    pub velocity_rel_error: f64,
+    pub power_rel_error: f64,
+    pub steady_power_rel_error: Option<f64>,
+    pub cost_of_transport_rel_error: Option<f64>,
+    pub body_verdicts_equal: bool,
+    /// Median wall time of one episode, one thread (s).
+    pub wall_time_s: f64,
+    pub real_time_factor: f64,
+}
+
+/// What `gaitlab bench --set --json` prints.
+#[derive(Debug, Serialize)]
+pub struct SetReport {
+    pub integrator: Integrator,
+    pub reference: Integrator,
+    pub cases: Vec<CaseResult>,
+    pub max_velocity_rel_error: f64,
+    pub max_power_rel_error: f64,
+    pub max_cost_of_transport_rel_error: f64,
+    pub body_verdicts_equal: bool,
+}
+
+fn run_set(args: &BenchArgs) -> anyhow::Result<String> {
+    let integrator = integrator(args);
+    integrator.validate()?;
+    let reference = Integrator::Rk4 {
+        dt_s: args.reference_dt,
+    };
+    reference.validate()?;
+    // the references in parallel first, then the timed runs one at a time
+    let references: Vec<Measures> = SET
+        .par_iter()
+        .map(|c| Ok(simulate(&c.config(reference), false)?.0.measures))
+        .collect::<anyhow::Result<_>>()?;
+    let mut cases = Vec::with_capacity(SET.len());
+    for (c, r) in SET.iter().zip(&references) {
+        let (wall, _, m) = timed(&c.config(integrator), args.repeats.unwrap_or(5))?;
+        let both = |f: fn(&Measures) -> Option<f64>| f(&m).zip(f(r)).map(|(x, y)| rel_error(x, y));
+        let (scheme, reference) = (Figures::from(&m), Figures::from(r));
+        cases.push(CaseResult {
+            case: *c,
+            velocity_rel_error: rel_error(m.mean_velocity, r.mean_velocity),
+            power_rel_error: rel_error(m.mean_power, r.mean_power),
+            steady_power_rel_error: both(|m| m.steady_power),
+            cost_of_transport_rel_error: both(|m| m.cost_of_transport),
+            body_verdicts_equal: scheme.body_contact_samples == reference.body_contact_samples,
+            scheme,
+            reference,
+            wall_time_s: wall,
+            real_time_factor: m.duration_s / wall,
+        });
+    }
+    let max = |f: fn(&CaseResult) -> f64| cases.iter().map(f).fold(0.0, f64::max);
+    let report = SetReport {
+        integrator,
+        reference,
+        max_velocity_rel_error: max(|c| c.velocity_rel_error),
+        max_power_rel_error: max(|c| {
+            c.power_rel_error
+                .max(c.steady_power_rel_error.unwrap_or(0.0))
+        }),
+        max_cost_of_transport_rel_error: max(|c| c.cost_of_transport_rel_error.unwrap_or(0.0)),
+        body_verdicts_equal: cases.iter().all(|c| c.body_verdicts_equal),
+        cases,
+    };
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&report)? + "\n");
+    }
+    set_table(&report)
+}
+
+fn set_table(report: &SetReport) -> anyhow::Result<String> {
+    let mut out = String::new();
+    writeln!(
+        out,
+        "benchmark set: {:?} against {:?}, 16 s each",
+        report.integrator, report.reference
+    )?;
+    writeln!(
+        out,
+        "{:<22} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>9} {:>8}",
+        "case", "phi_l/phi_t", "v m/s", "dv %", "dP %", "dPss %", "dCoT %", "body", "x real"
+    )?;
+    for c in &report.cases {
+        let pct = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.2}", 100.0 * x));
+        let body = match (
+            c.body_verdicts_equal,
+            c.reference.body_contact_samples.len(),
+        ) {
+            (true, 0) => "none ok".to_string(),
+            (true, n) => format!("{n} ok"),
+            (false, n) => format!("{}/{n} DIFF", c.scheme.body_contact_samples.len()),
+        };
+        writeln!(
+            out,
+            "{:<22} {:>5.2}/{:<5.2} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>9} {:>8.0}",
+            c.case.name,
+            c.case.phi_l,
+            c.case.phi_t,
+            c.scheme.mean_velocity,
+            100.0 * c.velocity_rel_error,
+            100.0 * c.power_rel_error,
+            pct(c.steady_power_rel_error),
+            pct(c.cost_of_transport_rel_error),
+            body,
+            c.real_time_factor
+        )?;
+    }
+    writeln!(
+        out,
+        "largest errors: velocity {:.3}% (target < 0.5%), power {:.3}% (target < 2%), cost of transport {:.3}% (target < 2%); body-contact samples {}",
+        100.0 * report.max_velocity_rel_error,
+        100.0 * report.max_power_rel_error,
+        100.0 * report.max_cost_of_transport_rel_error,
+        if report.body_verdicts_equal {
+            "identical"
+        } else {
+            "DIFFER"
+        }
+    )?;
     Ok(out)
 }

@@ -122,7 +122,7 @@ pub fn simulate(
     let mut sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
     let e = &config.episode;
     let mut state = episode::start_state(e.start_height_m, e.start_sigma, e.seed);
-    let mut csv = record.then(|| Trajectory::new(e.record_interval_s, config.integrator.dt_s()));
+    let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
     let started = Instant::now();
     let measures = episode::run(
         &mut sim,
@@ -130,9 +130,9 @@ pub fn simulate(
         &mut state,
         e.duration_s,
         cycle_time,
-        |before, report, _| {
+        |before, report, after| {
             if let Some(csv) = csv.as_mut() {
-                csv.record(before, report);
+                csv.record(before, report, after);
             }
         },
     )?;
