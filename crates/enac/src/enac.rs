@@ -17,7 +17,14 @@
 //! than unknowns, so that `w` is a determined estimate.
 //!
 //! **The step.** [`StepRule::Fixed`] is the thesis's `α_a w`; [`StepRule::NormalizedKl`]
-//! scales `w` to a fixed divergence between successive policies.
+//! scales `w` to a fixed divergence between successive policies; [`StepRule::TrustRegion`]
+//! to a fixed RMS change of the deterministic action on the visited states (docs/learning.md
+//! says why the thesis's step does not move the policy). A [`Safeguard`] checks every step
+//! (the executor's backtracking line search).
+//!
+//! **The thesis's estimator** (its listing): [`Baseline::RunningMean`], the pseudo-inverse
+//! with Matlab's tolerance ([`Regression::MatlabPinv`]) and `min_episodes` at the angle
+//! criterion's horizon.
 
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
@@ -45,6 +52,21 @@ pub enum Regression {
     PseudoInverse,
     /// Ridge regression with `λ` on the gradient part.
     Ridge { lambda: f64 },
+    /// The pseudo-inverse with Matlab's default tolerance, `max(n) · ε · σ_max` (the
+    /// thesis's listing uses `pinv`).
+    MatlabPinv,
+}
+
+/// The baseline `Ĵ` of the average-reward setting, `R_e = Σ_k (r_k − Ĵ)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Baseline {
+    /// The average reward per step of the previous update's episodes (0 at first).
+    #[default]
+    PreviousUpdate,
+    /// The running mean of the average rewards of this update's episodes so far, the
+    /// current one included (the thesis's listing).
+    RunningMean,
 }
 
 /// How far the policy moves along the natural gradient `w`.
@@ -59,6 +81,62 @@ pub enum StepRule {
     /// scale or on σ (with σ = 0.02 the thesis's fixed α_a moves the policy by
     /// `O(α_a σ² ∂Q/∂a)`, a few milliradians in 20 updates; docs/deviations.md).
     NormalizedKl { kl: f64 },
+    /// A trust region in action space: `w` is scaled so that the deterministic action moves
+    /// by an RMS of `delta_rad` (radians, over the update's visited states and the actions),
+    /// measured with the exact metric of the policy's mean on those states,
+    /// `(1/(N m)) Σ_k Σ_j (∇_ϑ μ_j(s_k) · w)²`. The step no longer depends on σ or on the
+    /// reward's scale; with a [`Safeguard`] δ adapts.
+    TrustRegion { delta_rad: f64 },
+}
+
+/// A check of every step: after the update the deterministic policy is evaluated; if its
+/// return falls by more than the noise, or the evaluation fails (the simulation blew up, the
+/// body touched the ground), the step is halved and tried again (TRPO's backtracking line
+/// search), at most `max_backtracks` times, else the update is undone. With the trust region
+/// δ is halved with each backtrack and with an undone update, and grows by `grow` after a
+/// step accepted at once, up to `max_delta_rad`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Safeguard {
+    /// "The noise": this many standard errors of the mean of the update's episode returns.
+    /// Range [0, 10].
+    pub noise_factor: f64,
+    /// Halvings of a rejected step before the update is undone. Range 0..=10.
+    pub max_backtracks: usize,
+    /// Growth of δ after a step accepted at once. Range [1, 4].
+    pub grow: f64,
+    /// Largest δ (rad); `None`: twice the configured one.
+    pub max_delta_rad: Option<f64>,
+}
+
+impl Default for Safeguard {
+    fn default() -> Self {
+        Self {
+            noise_factor: 1.0,
+            max_backtracks: 3,
+            grow: 1.5,
+            max_delta_rad: None,
+        }
+    }
+}
+
+/// What the executor's evaluation of a policy says: its value (the deterministic return)
+/// and, if it is unacceptable whatever its value, why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    pub value: f64,
+    pub failure: Option<String>,
+}
+
+/// A step the safeguard rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RejectedStep {
+    /// The factor the gradient was tried with.
+    pub step_size: f64,
+    /// The deterministic return it gave (none where the evaluation failed).
+    pub value: Option<f64>,
+    /// Why it was rejected.
+    pub reason: String,
 }
 
 /// eNAC settings; the defaults are the thesis's (Table 5-2, 5-4).
@@ -82,6 +160,10 @@ pub struct EnacConfig {
     pub regression: Regression,
     /// The step along `w`.
     pub step: StepRule,
+    /// The baseline of the average-reward setting.
+    pub baseline: Baseline,
+    /// The check of every step (none: the thesis).
+    pub safeguard: Option<Safeguard>,
 }
 
 impl Default for EnacConfig {
@@ -95,6 +177,8 @@ impl Default for EnacConfig {
             max_episodes: 200,
             regression: Regression::PseudoInverse,
             step: StepRule::Fixed,
+            baseline: Baseline::PreviousUpdate,
+            safeguard: None,
         }
     }
 }
@@ -161,6 +245,18 @@ pub struct UpdateRecord {
     pub step_size: f64,
     /// The average reward per step over the update's episodes (Ĵ of the next update).
     pub mean_reward: f64,
+    /// The trust region's δ (rad) this update used, if the step rule has one.
+    #[serde(default)]
+    pub delta_rad: Option<f64>,
+    /// The δ of the next update (the safeguard adapts it).
+    #[serde(default)]
+    pub next_delta_rad: Option<f64>,
+    /// Steps the safeguard rejected, in the order tried.
+    #[serde(default)]
+    pub rejected: Vec<RejectedStep>,
+    /// The deterministic return after the update, when the safeguard evaluated it.
+    #[serde(default)]
+    pub evaluation: Option<f64>,
 }
 
 impl UpdateRecord {
@@ -234,7 +330,21 @@ pub fn run_episode<E: Environment>(
     Ok(out)
 }
 
-/// The eNAC solver: its settings only (argmin's `Solver` shape: state in, state out).
+/// What [`Enac::estimate`] found: the update's record (its step not yet chosen), the natural
+/// gradient `w`, and the two measures of a step along it that the step rules use.
+#[derive(Debug, Clone)]
+pub struct Estimate {
+    pub record: UpdateRecord,
+    pub w: DVector<f64>,
+    /// `wᵀ F̂ w` per episode, `F̂ = M_ww` (the regression's trajectory Fisher estimate).
+    pub kl_quadratic: f64,
+    /// RMS change of the deterministic action per unit step along `w` over the visited
+    /// states (rad).
+    pub action_rms: f64,
+}
+
+/// The eNAC solver: its settings only; [`Enac::estimate`] reads the policy and returns the
+/// update's estimate, the executor applies it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Enac {
     pub config: EnacConfig,
@@ -269,6 +379,37 @@ impl Enac {
         {
             return Err(format!("step.kl = {kl}: expected a positive divergence"));
         }
+        if let StepRule::TrustRegion { delta_rad } = c.step
+            && !(delta_rad.is_finite() && delta_rad > 0.0 && delta_rad <= 1.0)
+        {
+            return Err(format!(
+                "step.delta_rad = {delta_rad}: expected an RMS action change in (0, 1] rad"
+            ));
+        }
+        if let Some(g) = c.safeguard {
+            if !(0.0..=10.0).contains(&g.noise_factor) {
+                return Err(format!(
+                    "safeguard.noise_factor = {}: expected [0, 10]",
+                    g.noise_factor
+                ));
+            }
+            if g.max_backtracks > 10 {
+                return Err(format!(
+                    "safeguard.max_backtracks = {}: expected 0..=10",
+                    g.max_backtracks
+                ));
+            }
+            if !(1.0..=4.0).contains(&g.grow) {
+                return Err(format!("safeguard.grow = {}: expected [1, 4]", g.grow));
+            }
+            if let Some(d) = g.max_delta_rad
+                && !(d.is_finite() && d > 0.0 && d <= 1.0)
+            {
+                return Err(format!(
+                    "safeguard.max_delta_rad = {d}: expected (0, 1] rad"
+                ));
+            }
+        }
         if let Regression::Ridge { lambda } = c.regression
             && !(lambda.is_finite() && lambda > 0.0)
         {
@@ -282,9 +423,13 @@ impl Enac {
     /// Solves `M x = b` as configured.
     fn solve(&self, m: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
         match self.config.regression {
-            Regression::PseudoInverse => {
+            Regression::PseudoInverse | Regression::MatlabPinv => {
                 let svd = m.clone().svd(true, true);
-                let tol = 1e-10 * svd.singular_values.max();
+                let scale = match self.config.regression {
+                    Regression::MatlabPinv => m.nrows() as f64 * f64::EPSILON,
+                    _ => 1e-10,
+                };
+                let tol = scale * svd.singular_values.max();
                 svd.solve(b, tol).expect("U and V were computed")
             }
             Regression::Ridge { lambda } => {
@@ -301,19 +446,21 @@ impl Enac {
         }
     }
 
-    /// One parameter update (Algorithm 3-3 lines 2-12): episodes with seeds
-    /// `episode_seed(run_seed, update, e)`, the regression after each, the angle criterion,
-    /// then `ϑ ← ϑ + α_a w`. `baseline` is Ĵ for the average-reward setting.
-    /// `on_episode(e, outcome)` is called after every episode.
-    pub fn update<E: Environment>(
+    /// The episodes and the gradient of one parameter update (Algorithm 3-3 lines 2-11):
+    /// episodes with seeds `episode_seed(run_seed, update, e)`, the regression after each,
+    /// the angle criterion. `baseline` is Ĵ of [`Baseline::PreviousUpdate`].
+    /// `on_episode(e, outcome)` is called after every episode. The policy is not changed:
+    /// [`Enac::step_size`] and [`GaussianPolicy::apply_update`] (or the executor's
+    /// safeguard) take the step.
+    pub fn estimate<E: Environment>(
         &self,
         env: &mut E,
-        policy: &mut GaussianPolicy,
+        policy: &GaussianPolicy,
         run_seed: u64,
         update: usize,
         baseline: f64,
         mut on_episode: impl FnMut(usize, &EpisodeOutcome<E::Info>),
-    ) -> Result<UpdateRecord, EnacError<E::Error>> {
+    ) -> Result<Estimate, EnacError<E::Error>> {
         let c = &self.config;
         let n = policy.n_params();
         let min_episodes = c.min_episodes.unwrap_or(n + 2).max(c.angle_horizon + 1);
@@ -321,13 +468,14 @@ impl Enac {
         let mut b = DVector::zeros(n + 1);
         let mut history: Vec<DVector<f64>> = Vec::new();
         let mut episodes = Vec::new();
+        let mut visited = Vec::new();
         let (mut reward_sum, mut steps) = (0.0, 0usize);
         let mut angle_deg = None;
         let mut converged = false;
         let mut x = DVector::zeros(n + 1);
         for e in 0..c.max_episodes {
             let seed = episode_seed(run_seed, update as u64, e as u64);
-            let out =
+            let mut out =
                 run_episode(env, policy, seed, true, c.setting, baseline).map_err(|source| {
                     EnacError::Environment {
                         update,
@@ -335,6 +483,15 @@ impl Enac {
                         source,
                     }
                 })?;
+            if c.baseline == Baseline::RunningMean && c.setting == Setting::AverageReward {
+                let running = (episodes
+                    .iter()
+                    .map(|r: &EpisodeRecord| r.average_reward)
+                    .sum::<f64>()
+                    + out.record.average_reward)
+                    / (episodes.len() + 1) as f64;
+                out.record.target = out.rewards.iter().map(|r| r - running).sum();
+            }
             on_episode(e, &out);
             let mut psi = out.psi.clone().resize_vertically(n + 1, 0.0);
             psi[n] = 1.0;
@@ -343,6 +500,7 @@ impl Enac {
             reward_sum += out.record.average_reward * out.record.steps as f64;
             steps += out.record.steps;
             episodes.push(out.record);
+            visited.extend(out.observations);
             x = self.solve(&m, &b);
             let w = x.rows(0, n).into_owned();
             if e + 1 > c.angle_horizon {
@@ -364,23 +522,50 @@ impl Enac {
         if !w.iter().all(|v| v.is_finite()) {
             return Err(EnacError::NonFinite { update });
         }
-        let step_size = match c.step {
-            StepRule::Fixed => c.learning_rate,
-            StepRule::NormalizedKl { kl } => {
-                let fisher = m.view((0, 0), (n, n));
-                let q = w.dot(&(fisher * &w)) / episodes.len() as f64;
-                if q > 0.0 { (2.0 * kl / q).sqrt() } else { 0.0 }
-            }
-        };
-        policy.apply_update(&w, step_size);
-        Ok(UpdateRecord {
-            episodes,
-            converged,
-            angle_deg,
-            gradient: w.iter().copied().collect(),
-            baseline_value: x[n],
-            step_size,
-            mean_reward: reward_sum / steps.max(1) as f64,
+        let fisher = m.view((0, 0), (n, n));
+        let kl_quadratic = w.dot(&(fisher * &w)) / episodes.len() as f64;
+        let action_rms = (visited
+            .iter()
+            .map(|s| policy.mean_change(s.as_slice(), &w).norm_squared())
+            .sum::<f64>()
+            / (visited.len() * policy.n_actions()).max(1) as f64)
+            .sqrt();
+        Ok(Estimate {
+            record: UpdateRecord {
+                episodes,
+                converged,
+                angle_deg,
+                gradient: w.iter().copied().collect(),
+                baseline_value: x[n],
+                step_size: 0.0,
+                mean_reward: reward_sum / steps.max(1) as f64,
+                delta_rad: None,
+                next_delta_rad: None,
+                rejected: Vec::new(),
+                evaluation: None,
+            },
+            w,
+            kl_quadratic,
+            action_rms,
         })
+    }
+
+    /// The factor of the step along `w` by the step rule; `delta_rad` is the trust region's
+    /// current δ. Zero where the gradient gives no direction.
+    pub fn step_size(&self, estimate: &Estimate, delta_rad: f64) -> f64 {
+        let ratio = |num: f64, den: f64| if den > 0.0 { num / den } else { 0.0 };
+        match self.config.step {
+            StepRule::Fixed => self.config.learning_rate,
+            StepRule::NormalizedKl { kl } => ratio(2.0 * kl, estimate.kl_quadratic).sqrt(),
+            StepRule::TrustRegion { .. } => ratio(delta_rad, estimate.action_rms),
+        }
+    }
+
+    /// The trust region's configured δ (rad), if the step rule has one.
+    pub fn initial_delta(&self) -> Option<f64> {
+        match self.config.step {
+            StepRule::TrustRegion { delta_rad } => Some(delta_rad),
+            _ => None,
+        }
     }
 }

@@ -8,9 +8,11 @@
 //! - [`GaussianPolicy`]: `a ~ N(W φ(s), diag σ²)` with learned standard deviations
 //!   (Eq. 4-32..4-40).
 //! - [`Enac`]: one parameter update of Algorithm 3-3 (Eq. 3-55..3-62) with the stopping
-//!   criterion of Algorithm 4-1, for the discounted and the average-reward settings.
+//!   criterion of Algorithm 4-1, for the discounted and the average-reward settings, and its
+//!   step rules (the thesis's `α_a w`, a KL-normalized step, a trust region in action space).
 //! - [`Executor`]: the loop over updates, with iteration limits, the return criterion of
-//!   Algorithm 4-2, named termination reasons and observers.
+//!   Algorithm 4-2, the [`Safeguard`]'s backtracking line search, named termination reasons
+//!   and observers.
 //! - [`lqr`]: the scalar discounted LQR, a problem with a known optimum, and [`lqr::learn`],
 //!   the validation that eNAC finds its Riccati gain (`cargo run --release --example lqr`).
 
@@ -23,8 +25,8 @@ mod policy;
 mod seeds;
 
 pub use enac::{
-    Enac, EnacConfig, EnacError, EpisodeOutcome, EpisodeRecord, Regression, Setting, StepRule,
-    UpdateRecord, run_episode,
+    Baseline, Enac, EnacConfig, EnacError, EpisodeOutcome, EpisodeRecord, Estimate, Regression,
+    RejectedStep, Safeguard, Setting, StepRule, UpdateRecord, Verdict, run_episode,
 };
 pub use env::{Environment, Transition};
 pub use executor::{Executor, Observer, Termination};

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::{
     Enac, EnacConfig, Environment, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer,
-    Setting, Transition, UpdateRecord,
+    Safeguard, Setting, StepRule, Transition, UpdateRecord, Verdict, run_episode,
 };
 
 /// The regulator (Q = 0.9, R = 0.1, A = B = 1).
@@ -101,17 +101,29 @@ pub struct GainPoint {
 /// The outcome of [`learn`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LqrResult {
+    pub step: LqrStep,
     pub riccati_gain: f64,
     pub learned_gain: f64,
     pub episodes: usize,
     pub history: Vec<GainPoint>,
 }
 
+/// How [`learn`] steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LqrStep {
+    /// The thesis's `α_a w` with α_a = 0.5, 100 episodes per update (with one parameter the
+    /// angle criterion of Algorithm 4-1 cannot discriminate: two scalars are parallel or
+    /// opposite, so the episode count sets the estimate's accuracy).
+    Thesis,
+    /// The trust region in action space (δ = 0.2) with the safeguard (no fall of the
+    /// deterministic return accepted), 10 episodes per update.
+    TrustRegion,
+}
+
 /// Learns the gain with eNAC: policy `u ~ N(θ x, 0.5²)` (σ fixed), θ from −0.5, discounted
-/// setting γ = 0.9, α_a = 0.5, 100 episodes per update (with one parameter the angle
-/// criterion of Algorithm 4-1 cannot discriminate: two scalars are parallel or opposite, so
-/// the episode count sets the estimate's accuracy).
-pub fn learn(updates: usize, seed: u64) -> LqrResult {
+/// setting γ = 0.9, stepping as `step` says.
+pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
     let features = FeatureMap::new(
         FeatureConfig {
             constant: false,
@@ -125,15 +137,36 @@ pub fn learn(updates: usize, seed: u64) -> LqrResult {
     let mut policy =
         GaussianPolicy::new(features, &[0.0], &[0.5], false, 1e-3).expect("valid sigma");
     policy.apply_update(&DVector::from_element(1, -0.5), 1.0);
-    let solver = Enac::new(EnacConfig {
-        setting: Setting::Discounted { gamma: GAMMA },
-        learning_rate: 0.5,
-        min_episodes: Some(100),
-        ..EnacConfig::default()
-    })
-    .expect("valid settings");
-    struct Curve(Vec<GainPoint>, usize);
+    let config = match step {
+        LqrStep::Thesis => EnacConfig {
+            setting: Setting::Discounted { gamma: GAMMA },
+            learning_rate: 0.5,
+            min_episodes: Some(100),
+            ..EnacConfig::default()
+        },
+        LqrStep::TrustRegion => EnacConfig {
+            setting: Setting::Discounted { gamma: GAMMA },
+            min_episodes: Some(10),
+            max_episodes: 10,
+            step: StepRule::TrustRegion { delta_rad: 0.2 },
+            safeguard: Some(Safeguard {
+                noise_factor: 0.0,
+                ..Safeguard::default()
+            }),
+            ..EnacConfig::default()
+        },
+    };
+    let solver = Enac::new(config).expect("valid settings");
+    struct Curve(Vec<GainPoint>, usize, Setting);
     impl Observer<()> for Curve {
+        fn judge(&mut self, p: &GaussianPolicy) -> Verdict {
+            let out = run_episode(&mut Lqr::default(), p, 0, false, self.2, 0.0)
+                .expect("the LQR never fails");
+            Verdict {
+                value: out.record.target,
+                failure: None,
+            }
+        }
         fn on_update(&mut self, _u: usize, r: &UpdateRecord, p: &GaussianPolicy) -> bool {
             self.1 += r.episodes.len();
             self.0.push(GainPoint {
@@ -143,7 +176,7 @@ pub fn learn(updates: usize, seed: u64) -> LqrResult {
             true
         }
     }
-    let mut curve = Curve(Vec::new(), 0);
+    let mut curve = Curve(Vec::new(), 0, config.setting);
     let executor = Executor {
         max_updates: updates,
         return_criterion: None,
@@ -159,6 +192,7 @@ pub fn learn(updates: usize, seed: u64) -> LqrResult {
         )
         .expect("the LQR never fails");
     LqrResult {
+        step,
         riccati_gain: riccati_gain(),
         learned_gain: policy.weights()[0],
         episodes: curve.1,

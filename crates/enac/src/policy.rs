@@ -210,6 +210,16 @@ impl GaussianPolicy {
         g
     }
 
+    /// The change of the deterministic action μ(s) per unit step along the parameter
+    /// direction `w` (its weight part; μ is linear in the weights).
+    pub fn mean_change(&self, s: &[f64], w: &DVector<f64>) -> DVector<f64> {
+        let phi = self.features.eval(s);
+        let d = phi.len();
+        DVector::from_fn(self.n_actions, |j, _| {
+            (0..d).map(|k| w[j * d + k] * phi[k]).sum()
+        })
+    }
+
     /// `ϑ ← ϑ + α w` (Algorithm 3-3, line 12), then the σ floor.
     pub fn apply_update(&mut self, w: &DVector<f64>, alpha: f64) {
         let nw = self.weights.len();
@@ -265,6 +275,17 @@ mod tests {
                 g[k]
             );
         }
+    }
+
+    #[test]
+    fn mean_change_is_the_derivative_of_the_mean() {
+        let p = policy();
+        let s = [0.3, -1.2, 2.0];
+        let w = DVector::from_fn(p.n_params(), |k, _| (k as f64 * 0.7).cos());
+        let mut moved = p.clone();
+        moved.apply_update(&w, 1e-3);
+        let fd = (moved.mean(&s) - p.mean(&s)) / 1e-3;
+        assert!((fd - p.mean_change(&s, &w)).norm() < 1e-9);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{bench, experiment, gait, maxplus, report, simulate};
+use crate::commands::{bench, experiment, gait, landscape, maxplus, report, simulate};
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
 #[derive(Debug, Parser)]
@@ -31,6 +31,10 @@ pub enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Redraw the figures and report.html of a run folder from its saved results.
     Report(report::ReportArgs),
+    /// Evaluate every constant policy (phi_l, phi_t) of a grid on an experiment's task:
+    /// return, velocity, power, cost of transport, body contact; heatmaps and the best
+    /// feasible point.
+    Landscape(landscape::LandscapeArgs),
 }
 
 /// Runs a parsed command line and returns what it prints.
@@ -42,5 +46,6 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
         Command::Bench(args) => bench::run(&args),
         Command::Experiment(args) => experiment::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Landscape(args) => landscape::run(&args),
     }
 }

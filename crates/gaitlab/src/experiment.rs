@@ -7,13 +7,14 @@
 //! episode indices, so results are the same whatever the number of threads and whether a
 //! run was interrupted and resumed.
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use enac::{
     Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer, PolicyParams,
-    UpdateRecord, episode_seed,
+    UpdateRecord, Verdict, episode_seed,
 };
 use hexsim::{Integrator, Model, ModelParams};
 use serde::{Deserialize, Serialize};
@@ -36,6 +37,13 @@ pub struct ExperimentSection {
     pub updates: usize,
     /// Seed of the experiment; run r uses `episode_seed(seed, r, u64::MAX)`.
     pub seed: u64,
+    /// Re-simulate each valid run's final policy with RK4 at 10 µs (about 3 s per run) and
+    /// report whether its return and body-contact verdict hold there.
+    pub reference_check: bool,
+    /// A landscape of constant policies (`gaitlab landscape`'s landscape.json, relative to
+    /// the configuration's folder): the summary reports the fraction of its best feasible
+    /// return reached, and the report draws the runs' paths over it.
+    pub landscape: Option<PathBuf>,
 }
 
 impl Default for ExperimentSection {
@@ -45,6 +53,8 @@ impl Default for ExperimentSection {
             runs: 30,
             updates: 20,
             seed: 1,
+            reference_check: false,
+            landscape: None,
         }
     }
 }
@@ -61,6 +71,9 @@ pub struct TaskEpisodeConfig {
     pub start_height_m: f64,
     /// σ_start of the start velocities (Table 5-2: 0.04).
     pub start_sigma: f64,
+    /// Random shift of each sample time within ± this share of the sample period, drawn per
+    /// episode from its seed; range [0, 0.5); 0: the thesis's fixed rate.
+    pub sample_jitter: f64,
 }
 
 impl Default for TaskEpisodeConfig {
@@ -70,6 +83,7 @@ impl Default for TaskEpisodeConfig {
             sample_rate_hz: 1.25,
             start_height_m: 0.15,
             start_sigma: 0.04,
+            sample_jitter: 0.0,
         }
     }
 }
@@ -129,8 +143,13 @@ impl ExperimentConfig {
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let mut c: Self =
             toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
-        c.terrain
-            .resolve_paths(path.parent().unwrap_or(Path::new(".")));
+        let base = path.parent().unwrap_or(Path::new("."));
+        c.terrain.resolve_paths(base);
+        if let Some(l) = c.experiment.landscape.as_mut()
+            && l.is_relative()
+        {
+            *l = base.join(&*l);
+        }
         Ok(c)
     }
 
@@ -156,6 +175,11 @@ impl ExperimentConfig {
             e.sample_rate_hz
         );
         anyhow::ensure!(
+            (0.0..0.5).contains(&e.sample_jitter),
+            "episode.sample_jitter = {}: expected a share of the sample period in [0, 0.5)",
+            e.sample_jitter
+        );
+        anyhow::ensure!(
             e.start_sigma.is_finite() && e.start_sigma >= 0.0,
             "episode.start_sigma = {}: expected a non-negative standard deviation",
             e.start_sigma
@@ -172,12 +196,13 @@ impl ExperimentConfig {
         Ok(())
     }
 
-    fn task(&self) -> anyhow::Result<TaskSettings> {
+    pub fn task(&self) -> anyhow::Result<TaskSettings> {
         Ok(TaskSettings {
             gait: self.gait.model()?,
             reward: self.reward,
             integrator: self.integrator,
             sample_rate_hz: self.episode.sample_rate_hz,
+            sample_jitter: self.episode.sample_jitter,
             duration_s: self.episode.duration_s,
             start_height_m: self.episode.start_height_m,
             start_sigma: self.episode.start_sigma,
@@ -227,6 +252,9 @@ pub struct UpdateSummary {
     pub weights: Vec<f64>,
     /// Standard deviations after the update.
     pub sigma: Vec<f64>,
+    /// Steps the safeguard rejected in this update (each is in the learner's record).
+    #[serde(default)]
+    pub rejected_steps: usize,
 }
 
 /// How a run ended.
@@ -248,6 +276,11 @@ pub enum RunStatus {
 pub struct Evaluation {
     pub average_return: f64,
     pub mean_velocity: f64,
+    /// Mean electrical power over the episode and after the first cycle (W).
+    #[serde(default)]
+    pub mean_power: f64,
+    #[serde(default)]
+    pub steady_power: Option<f64>,
     pub specific_resistance: Option<f64>,
     pub cost_of_transport: Option<f64>,
     pub body_touched: bool,
@@ -273,6 +306,22 @@ pub struct RunRecord {
     pub learner: Vec<UpdateRecord>,
     /// The policy now.
     pub policy: PolicyParams,
+    /// The final policy re-simulated with the reference integrator, when asked for.
+    #[serde(default)]
+    pub reference_check: Option<ReferenceCheck>,
+}
+
+/// The final deterministic policy of a run re-simulated with the reference integrator
+/// (RK4 at 10 µs): does the learned gait rely on integration error?
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceCheck {
+    pub integrator: Integrator,
+    pub average_return: f64,
+    pub body_touched: bool,
+    /// |return − reference| / |reference|.
+    pub return_rel_error: f64,
+    /// The body-contact verdicts agree.
+    pub body_verdict_agrees: bool,
 }
 
 impl RunRecord {
@@ -283,7 +332,7 @@ impl RunRecord {
 }
 
 /// Evaluates the deterministic policy from the nominal start (Table 5-3).
-fn evaluate(
+pub fn evaluate(
     config: &ExperimentConfig,
     model: &Model,
     terrain: &hexsim::Terrain,
@@ -295,6 +344,8 @@ fn evaluate(
     Ok(Evaluation {
         average_return: out.record.average_reward,
         mean_velocity: m.mean_velocity,
+        mean_power: m.mean_power,
+        steady_power: m.steady_power,
         specific_resistance: m.specific_resistance,
         cost_of_transport: m.cost_of_transport,
         body_touched: m.body_touched,
@@ -303,19 +354,68 @@ fn evaluate(
     })
 }
 
-/// Observer of one run: evaluation, records, checkpoint, progress.
-struct RunObserver<'a, F: FnMut(&RunRecord)> {
+/// The deterministic evaluations of one run, remembered for the last policy evaluated: the
+/// safeguard's accepted trial and the record after the update are the same episode.
+struct Evaluator<'a> {
     config: &'a ExperimentConfig,
     model: &'a Model,
     terrain: &'a hexsim::Terrain,
+    last: RefCell<Option<(PolicyParams, Evaluation)>>,
+}
+
+impl Evaluator<'_> {
+    fn evaluate(&self, policy: &GaussianPolicy) -> anyhow::Result<Evaluation> {
+        let params = policy.params();
+        if let Some((p, e)) = self.last.borrow().as_ref()
+            && *p == params
+        {
+            return Ok(e.clone());
+        }
+        let e = evaluate(self.config, self.model, self.terrain, policy)?;
+        *self.last.borrow_mut() = Some((params, e.clone()));
+        Ok(e)
+    }
+
+    /// The safeguard's verdict: the deterministic return, unacceptable where the simulation
+    /// blew up, the body touched the ground or the action broke φ_t < φ_l.
+    fn verdict(&self, policy: &GaussianPolicy) -> Verdict {
+        match self.evaluate(policy) {
+            Ok(e) => Verdict {
+                value: e.average_return,
+                failure: if e.body_touched {
+                    Some("the body touched the ground".into())
+                } else if e.constraint_violations > 0 {
+                    Some(format!(
+                        "phi_t >= phi_l at {} samples",
+                        e.constraint_violations
+                    ))
+                } else {
+                    None
+                },
+            },
+            Err(err) => Verdict {
+                value: f64::NAN,
+                failure: Some(format!("{err:#}")),
+            },
+        }
+    }
+}
+
+/// Observer of one run: evaluation, records, checkpoint, progress.
+struct RunObserver<'a, F: FnMut(&RunRecord)> {
+    evaluator: &'a Evaluator<'a>,
     record: RunRecord,
     on_checkpoint: F,
     error: Option<anyhow::Error>,
 }
 
 impl<F: FnMut(&RunRecord)> Observer<crate::task::StepInfo> for RunObserver<'_, F> {
+    fn judge(&mut self, policy: &GaussianPolicy) -> Verdict {
+        self.evaluator.verdict(policy)
+    }
+
     fn on_update(&mut self, update: usize, r: &UpdateRecord, policy: &GaussianPolicy) -> bool {
-        let eval = match evaluate(self.config, self.model, self.terrain, policy) {
+        let eval = match self.evaluator.evaluate(policy) {
             Ok(e) => e,
             Err(e) => {
                 self.error = Some(e);
@@ -333,6 +433,7 @@ impl<F: FnMut(&RunRecord)> Observer<crate::task::StepInfo> for RunObserver<'_, F
             converged: r.converged,
             weights: policy.weights().to_vec(),
             sigma: policy.sigma().to_vec(),
+            rejected_steps: r.rejected.len(),
         });
         self.record.learner.push(r.clone());
         self.record.policy = policy.params();
@@ -354,6 +455,12 @@ pub fn run_one(
     let terrain = config.terrain.build()?;
     let mut policy = config.initial_policy()?;
     let seed = config.run_seed(r);
+    let evaluator = Evaluator {
+        config,
+        model: &model,
+        terrain: &terrain,
+        last: RefCell::new(None),
+    };
     let record = match checkpoint {
         // A failed run stays failed; a finished one is only continued to more updates.
         Some(c) if matches!(c.status, RunStatus::Failed { .. }) => return Ok(c),
@@ -374,11 +481,12 @@ pub fn run_one(
             run: r,
             seed,
             status: RunStatus::InProgress,
-            initial: evaluate(config, &model, &terrain, &policy)?,
+            initial: evaluator.evaluate(&policy)?,
             final_evaluation: None,
             updates: Vec::new(),
             learner: Vec::new(),
             policy: policy.params(),
+            reference_check: None,
         },
     };
     let solver = Enac::new(config.enac).map_err(|e| anyhow::anyhow!("enac: {e}"))?;
@@ -389,9 +497,7 @@ pub fn run_one(
     let mut env = HexapodEnv::new(&model, &terrain, config.task()?, true)?;
     let mut history = record.learner.clone();
     let mut observer = RunObserver {
-        config,
-        model: &model,
-        terrain: &terrain,
+        evaluator: &evaluator,
         record,
         on_checkpoint,
         error: None,
@@ -423,8 +529,39 @@ pub fn run_one(
             _ => RunStatus::Valid,
         },
     };
+    if config.experiment.reference_check
+        && record.status == RunStatus::Valid
+        && let Some(ours) = &record.final_evaluation
+    {
+        record.reference_check = Some(reference_check(config, &model, &terrain, &policy, ours)?);
+    }
     (observer.on_checkpoint)(&record);
     Ok(record)
+}
+
+/// The reference integrator of [`ReferenceCheck`].
+pub const REFERENCE_INTEGRATOR: Integrator = Integrator::Rk4 { dt_s: 1e-5 };
+
+/// Re-simulates `policy` (evaluated as `ours`) with [`REFERENCE_INTEGRATOR`].
+fn reference_check(
+    config: &ExperimentConfig,
+    model: &Model,
+    terrain: &hexsim::Terrain,
+    policy: &GaussianPolicy,
+    ours: &Evaluation,
+) -> anyhow::Result<ReferenceCheck> {
+    let reference = ExperimentConfig {
+        integrator: REFERENCE_INTEGRATOR,
+        ..config.clone()
+    };
+    let e = evaluate(&reference, model, terrain, policy).context("reference check")?;
+    Ok(ReferenceCheck {
+        integrator: REFERENCE_INTEGRATOR,
+        average_return: e.average_return,
+        body_touched: e.body_touched,
+        return_rel_error: ((ours.average_return - e.average_return) / e.average_return).abs(),
+        body_verdict_agrees: ours.body_touched == e.body_touched,
+    })
 }
 
 /// Mean and standard deviation of the returns after each update over the valid runs, and the
@@ -451,9 +588,40 @@ pub struct Summary {
     /// The best valid run's relative improvement of its mean return, and its index.
     pub best_improvement: f64,
     pub best_run: Option<usize>,
-    /// Mean episodes per valid run.
+    /// Mean episodes per valid run (the learner's; the deterministic evaluations apart).
     pub episodes_per_run: f64,
+    /// Mean over valid runs of the deterministic return after the last update.
+    pub final_deterministic_return: f64,
+    /// Its improvement over the initial deterministic return.
+    pub deterministic_improvement: f64,
+    /// The landscape's best feasible constant policy's return, if one was given, and the
+    /// share of it the valid runs' final deterministic returns reach on average.
+    pub landscape_best_return: Option<f64>,
+    pub fraction_of_optimum: Option<f64>,
+    /// Learner episodes until a run's deterministic return first reached the thesis's final
+    /// mean return (`thesis.final_mean_return`), mean over the valid runs that reached it,
+    /// and how many did.
+    pub episodes_to_thesis_final: Option<f64>,
+    pub runs_reaching_thesis_final: usize,
+    /// Steps the safeguard rejected, over all valid runs.
+    pub rejected_steps: usize,
+    /// Valid runs re-simulated with the reference integrator, those whose return (within
+    /// 1%) and body-contact verdict held, and the largest return error.
+    pub reference_checked: usize,
+    pub reference_agreeing: usize,
+    pub max_reference_return_error: Option<f64>,
 }
+
+/// What the summary compares the runs with: the thesis's final mean return and the
+/// landscape's best feasible return.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Targets {
+    pub thesis_final_return: Option<f64>,
+    pub landscape_best_return: Option<f64>,
+}
+
+/// A return within this share of the reference's counts as agreeing.
+pub const REFERENCE_RETURN_TOLERANCE: f64 = 0.01;
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
@@ -463,7 +631,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 }
 
 /// The summary of finished runs.
-pub fn summarize(records: &[RunRecord]) -> Summary {
+pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
     let valid: Vec<&RunRecord> = records
         .iter()
         .filter(|r| matches!(r.status, RunStatus::Valid))
@@ -498,6 +666,27 @@ pub fn summarize(records: &[RunRecord]) -> Summary {
         })
         .max_by(|a, b| a.1.total_cmp(&b.1));
     let initial = records.first().map(|r| &r.initial);
+    let initial_return = initial.map_or(f64::NAN, |e| e.average_return);
+    let final_det = mean_det.last().copied().unwrap_or(f64::NAN);
+    let reached: Vec<f64> = targets
+        .thesis_final_return
+        .map(|goal| {
+            valid
+                .iter()
+                .filter_map(|r| {
+                    let mut episodes = 0;
+                    r.updates.iter().find_map(|u| {
+                        episodes += u.episodes;
+                        (u.deterministic_return >= goal).then_some(episodes as f64)
+                    })
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let checks: Vec<&ReferenceCheck> = valid
+        .iter()
+        .filter_map(|r| r.reference_check.as_ref())
+        .collect();
     Summary {
         runs: records.len(),
         valid: valid.len(),
@@ -509,17 +698,38 @@ pub fn summarize(records: &[RunRecord]) -> Summary {
             .iter()
             .filter(|r| matches!(r.status, RunStatus::Failed { .. }))
             .count(),
-        initial_return: initial.map_or(f64::NAN, |e| e.average_return),
+        initial_return,
         initial_velocity: initial.map_or(f64::NAN, |e| e.mean_velocity),
         initial_specific_resistance: initial.and_then(|e| e.specific_resistance),
         mean_return,
         std_return,
-        mean_deterministic_return: mean_det,
+        mean_deterministic_return: mean_det.clone(),
         mean_improvement,
         best_improvement: best.map_or(f64::NAN, |b| b.1),
         best_run: best.map(|b| b.0),
         episodes_per_run: valid.iter().map(|r| r.episodes() as f64).sum::<f64>()
             / valid.len().max(1) as f64,
+        final_deterministic_return: final_det,
+        deterministic_improvement: improvement(initial_return, final_det),
+        landscape_best_return: targets.landscape_best_return,
+        fraction_of_optimum: targets.landscape_best_return.map(|b| final_det / b),
+        episodes_to_thesis_final: (!reached.is_empty())
+            .then(|| reached.iter().sum::<f64>() / reached.len() as f64),
+        runs_reaching_thesis_final: reached.len(),
+        rejected_steps: valid
+            .iter()
+            .flat_map(|r| &r.updates)
+            .map(|u| u.rejected_steps)
+            .sum(),
+        reference_checked: checks.len(),
+        reference_agreeing: checks
+            .iter()
+            .filter(|c| c.body_verdict_agrees && c.return_rel_error <= REFERENCE_RETURN_TOLERANCE)
+            .count(),
+        max_reference_return_error: checks
+            .iter()
+            .map(|c| c.return_rel_error)
+            .max_by(f64::total_cmp),
     }
 }
 
@@ -536,7 +746,7 @@ pub fn record_episode(
     let out = enac::run_episode(&mut env, policy, 0, false, config.enac.setting, 0.0)?;
     let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));
     for (k, (s, a)) in out.observations.iter().zip(&out.actions).enumerate() {
-        let t = k as f64 / config.episode.sample_rate_hz;
+        let t = k.checked_sub(1).map_or(0.0, |j| out.infos[j].t_s);
         let states: Vec<String> = s.iter().map(|x| format!("{x:.6}")).collect();
         samples.push_str(&format!(
             "{t:.4},{:.6},{:.6},{:.6},{}\n",

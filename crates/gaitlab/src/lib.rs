@@ -9,6 +9,7 @@ pub mod config;
 pub mod controller;
 pub mod episode;
 pub mod experiment;
+pub mod landscape;
 pub mod output;
 pub mod report;
 pub mod task;

@@ -61,6 +61,15 @@ impl RunFolder {
         )
     }
 
+    /// Writes a value as compact JSON (for large data files).
+    pub fn write_json_compact(
+        &self,
+        name: &str,
+        value: &impl Serialize,
+    ) -> anyhow::Result<PathBuf> {
+        self.write(name, (serde_json::to_string(value)? + "\n").as_bytes())
+    }
+
     /// Writes a value as TOML.
     pub fn write_toml(&self, name: &str, value: &impl Serialize) -> anyhow::Result<PathBuf> {
         self.write(name, toml::to_string_pretty(value)?.as_bytes())

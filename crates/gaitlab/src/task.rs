@@ -18,6 +18,8 @@ use gait::{GaitModel, LinearReference};
 use hexsim::state::{BETA, X, Z, phi};
 use hexsim::{Accumulator, Integrator, Model, N_LEGS, SimError, SimState, Simulator, Terrain};
 use nalgebra::DVector;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::Controller;
@@ -132,12 +134,34 @@ pub struct TaskSettings {
     pub integrator: Integrator,
     /// Actions per second (Table 5-4: 1.25 Hz; Table 5-6: 3.75 Hz).
     pub sample_rate_hz: f64,
+    /// Each sample time after the first moves by a uniform draw within ± this share of the
+    /// sample period, drawn per episode from its seed (0: the thesis's fixed rate). At a
+    /// rate locked to the gait the samples otherwise repeat the same phases (docs/learning.md).
+    pub sample_jitter: f64,
     /// Episode length (s).
     pub duration_s: f64,
     /// Start height (m), Table 5-3.
     pub start_height_m: f64,
     /// σ of the randomised start velocities (Table 5-2); 0 for the nominal start.
     pub start_sigma: f64,
+}
+
+/// The `samples + 1` boundaries of an episode's sample intervals: `k / rate`, each inner one
+/// moved by `U(−jitter, jitter) / rate` drawn from `seed`, the last at `duration_s`.
+fn sample_times(samples: usize, rate_hz: f64, duration_s: f64, jitter: f64, seed: u64) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5A3F_1E7C_0D2B_9A41);
+    let mut times: Vec<f64> = (0..=samples)
+        .map(|k| {
+            let u: f64 = if jitter > 0.0 && k > 0 && k < samples {
+                rng.random_range(-jitter..jitter)
+            } else {
+                0.0
+            };
+            (k as f64 + u) / rate_hz
+        })
+        .collect();
+    times[samples] = duration_s.max(times[samples - 1]);
+    times
 }
 
 /// The hexapod environment. It borrows the model and the terrain.
@@ -148,6 +172,8 @@ pub struct HexapodEnv<'a> {
     state: SimState,
     measures: Accumulator,
     samples: usize,
+    /// The sample times of this episode: action k is held over `[times[k], times[k+1])`.
+    times: Vec<f64>,
     k: usize,
     randomize_start: bool,
     /// Interval of trajectory rows when recording (s).
@@ -177,6 +203,7 @@ impl<'a> HexapodEnv<'a> {
             controller,
             state,
             samples,
+            times: Vec::new(),
             k: 0,
             randomize_start,
             record_interval_s: None,
@@ -253,6 +280,13 @@ impl Environment for HexapodEnv<'_> {
         );
         self.measures = Accumulator::new(self.sim.model, &self.state, s.gait.cycle_time_s());
         self.trajectory = self.record_interval_s.map(Trajectory::new);
+        self.times = sample_times(
+            self.samples,
+            s.sample_rate_hz,
+            s.duration_s,
+            s.sample_jitter,
+            seed,
+        );
         self.k = 0;
         Ok(self.observe())
     }
@@ -269,7 +303,7 @@ impl Environment for HexapodEnv<'_> {
         let weight = model.total_mass_kg() * model.params().gravity_m_s2;
         let (mut time, mut distance, mut energy, mut sr, mut swsr) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let mut touched = false;
-        let t_end = (self.k + 1) as f64 / self.settings.sample_rate_hz;
+        let t_end = self.times[self.k + 1];
         let (measures, trajectory) = (&mut self.measures, &mut self.trajectory);
         let controller = &mut self.controller;
         self.sim.advance(
@@ -331,5 +365,36 @@ impl Environment for HexapodEnv<'_> {
             truncated: self.k >= self.samples,
             info,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_times_are_seeded_ordered_and_end_on_time() {
+        let fixed = sample_times(20, 1.25, 16.0, 0.0, 5);
+        assert_eq!(fixed, (0..=20).map(|k| k as f64 / 1.25).collect::<Vec<_>>());
+        let a = sample_times(20, 1.25, 16.0, 0.3, 5);
+        assert_eq!(
+            a,
+            sample_times(20, 1.25, 16.0, 0.3, 5),
+            "the seed fixes them"
+        );
+        assert_ne!(
+            a,
+            sample_times(20, 1.25, 16.0, 0.3, 6),
+            "another seed moves them"
+        );
+        assert_eq!((a[0], a[20]), (0.0, 16.0));
+        for (k, w) in a.windows(2).enumerate() {
+            assert!(w[1] > w[0], "ordered at {k}");
+        }
+        // each inner time within ±0.3 periods of its grid time, and not all on it
+        for (k, t) in a.iter().enumerate() {
+            assert!((t - k as f64 / 1.25).abs() <= 0.3 / 1.25 + 1e-12);
+        }
+        assert!(a.iter().zip(&fixed).any(|(x, y)| (x - y).abs() > 0.01));
     }
 }

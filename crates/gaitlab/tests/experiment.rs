@@ -25,7 +25,7 @@ fn results(dir: &Path) -> Value {
 #[test]
 fn reduced_experiment_runs_end_to_end_and_is_reproducible() {
     let base = temp_dir("e2e");
-    let config = small_config(&base);
+    let config = small_config(&base, "thesis/exp1-flat.toml", &[]);
     let one = base.join("jobs1");
     let two = base.join("jobs2");
     let text = ok(gaitlab(&[
@@ -106,7 +106,7 @@ fn reduced_experiment_runs_end_to_end_and_is_reproducible() {
 #[test]
 fn resume_reaches_the_same_results_as_an_uninterrupted_run() {
     let base = temp_dir("resume");
-    let config = small_config(&base);
+    let config = small_config(&base, "thesis/exp1-flat.toml", &[]);
     let c = config.to_str().unwrap();
     let straight = base.join("straight");
     ok(gaitlab(&[
@@ -173,6 +173,48 @@ fn resume_reaches_the_same_results_as_an_uninterrupted_run() {
         killed.to_str().unwrap(),
     ]));
     assert_eq!(results(&straight), results(&killed));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn the_trust_region_learner_with_jittered_samples_is_reproducible() {
+    // gaitlab's own Experiment 1 learner (trust region, safeguard, constant features) with
+    // sample times jittered per episode: the same results with one or two threads, and after
+    // an interruption.
+    let base = temp_dir("trust");
+    let config = small_config(
+        &base,
+        "exp1-flat.toml",
+        &[("episode", "sample_jitter", toml::Value::Float(0.3))],
+    );
+    let c = config.to_str().unwrap();
+    let run = |name: &str, args: &[&str]| {
+        let dir = base.join(name);
+        let mut all = vec![
+            "experiment",
+            c,
+            "--runs",
+            "2",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        all.extend_from_slice(args);
+        ok(gaitlab(&all));
+        results(&dir)
+    };
+    let one = run("jobs1", &["--updates", "3", "--jobs", "1"]);
+    let two = run("jobs2", &["--updates", "3", "--jobs", "2"]);
+    assert_eq!(one, two, "bit-identical whatever --jobs is");
+    run("resumed", &["--updates", "2"]);
+    let resumed = run("resumed", &["--resume", "--updates", "3"]);
+    assert_eq!(one, resumed, "bit-identical after a resume");
+    // it learned: the deterministic return rose
+    let s = &one["summary"];
+    assert!(
+        s["final_deterministic_return"].as_f64().unwrap() > s["initial_return"].as_f64().unwrap()
+    );
+    let runs = one["runs"].as_array().unwrap();
+    assert_eq!(runs[0]["learner"][0]["delta_rad"], 0.1);
     let _ = std::fs::remove_dir_all(&base);
 }
 

@@ -93,7 +93,7 @@ fn simulate_writes_a_report_with_figures_and_animation() {
 fn experiment_writes_a_report_next_to_the_thesis() {
     let dir = temp_dir("report-exp");
     std::fs::create_dir_all(&dir).unwrap();
-    let path = small_config(&dir);
+    let path = small_config(&dir, "thesis/exp1-flat.toml", &[]);
     let out = dir.join("run");
     let text = ok(&[
         "experiment",

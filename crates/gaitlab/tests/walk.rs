@@ -89,6 +89,19 @@ fn adaptive_scheme_is_accurate_at_a_fast_gait() {
 }
 
 #[test]
+fn a_violent_start_balances_its_energy() {
+    // (1.5, −0.35): the two tripods stall each other at the voltage limit in the start
+    // transient; RK4 at 10 µs balances the energy there, and so must the default scheme (an
+    // extrapolation across the voltage limit once created 10 J and failed the audit).
+    let mut c = SimulateConfig::default();
+    c.episode.duration_s = 1.6;
+    c.policy.phi_l = 1.5;
+    c.policy.phi_t = -0.35;
+    let m = run(&c);
+    assert!(m.energy_created_j < 1.0, "created {} J", m.energy_created_j);
+}
+
+#[test]
 fn the_body_contact_is_located_in_time() {
     // Over the cliff (1.65, 0.35) the body comes down on the ground every half cycle; the
     // first contact is found at the same time (to a millisecond) as by RK4 at 10 µs.

@@ -21,8 +21,8 @@
 //! within the tolerance, else retried shorter (`h` follows the error's square root). An
 //! accepted step keeps the Richardson extrapolation `2 y_{h/2} − y_h`, which is second order,
 //! and whose electrical energy and external work are the midpoint rule. Where a contact's
-//! normal force switched on or off between the start and the middle, the two paths were
-//! linearized in different regimes and the halves are kept instead. Events are located in
+//! normal force or a drive's voltage limit switched between the start and the middle, the
+//! two paths were linearized in different regimes and the halves are kept instead. Events are located in
 //! time before the step is taken: a free tip's touchdown, a touching tip's lift-off, the
 //! switch of a contact's normal force, and the body's first touch of the ground; the step is
 //! shortened (regula falsi, Illinois variant, on the step length) to end within 5 µs past
@@ -308,10 +308,16 @@ fn implicit_step(
     Ok((state.q + h * v, v))
 }
 
-/// Which legs' contacts push on the ground (normal force on) at an evaluation: the
-/// linearly-implicit step linearizes a contact differently on each side of that switch.
-fn regime(e: &Evaluation) -> [bool; N_LEGS] {
-    e.contact_k.map(|k| k.y > 0.0)
+/// The piecewise-smooth regime of each leg at an evaluation: whether its contact pushes on
+/// the ground (normal force on) and whether its drive is at the voltage limit. The
+/// linearly-implicit step linearizes each regime differently (no stiffness or damping of a
+/// clipped force), so a step whose middle is in another regime than its start is not
+/// extrapolated: across a switch the extrapolation can create energy.
+fn regime(e: &Evaluation) -> [(bool, bool); N_LEGS] {
+    std::array::from_fn(|i| {
+        let d = &e.drives[i];
+        (e.contact_k[i].y > 0.0, d.commanded_v != d.voltage_v)
+    })
 }
 
 /// The adaptive scheme's error norm: the largest coordinate difference (m, rad) or
@@ -456,11 +462,14 @@ enum Event {
     Body,
 }
 
+/// A normal-force switch or body touch predicted within this time (s) is taken as now.
+const NORMAL_EVENT_RESOLUTION_S: f64 = 5e-5;
 /// An event predicted within this time (s) happens at once: a touching tip starts its
 /// contact now (its damping force acts at once), a lifting one lets go now.
 const EVENT_RESOLUTION_S: f64 = 5e-6;
-/// Event locations per step before it is taken as it is (a guard).
-const MAX_EVENT_SPLITS: u32 = 8;
+/// Event locations per step (a guard against a loop; a step needs a few). A step that used
+/// them up is an error, never a silently missed contact.
+const MAX_EVENT_SPLITS: u32 = 64;
 /// Root-finding iterations per event location (a guard; it needs about five).
 const MAX_EVENT_ITERATIONS: u32 = 30;
 /// Attempts per step before the shortest one is accepted (a guard).
@@ -725,6 +734,13 @@ impl Env<'_> {
             let c1 = self.crossing(event, &kin1, body1);
             if c1 <= 0.0 {
                 let s = c0 / (c0 - c1);
+                // A normal force that fades out approaches zero only asymptotically (Zeno):
+                // within a coarser resolution it counts as switched, and the step takes it
+                // as a switch of regime; so does the body's touch, which only is recorded.
+                let passive = matches!(event, Event::Normal { .. } | Event::Body);
+                if passive && s * h < NORMAL_EVENT_RESOLUTION_S {
+                    continue;
+                }
                 if earliest.is_none_or(|(_, best, _, _)| s < best) {
                     earliest = Some((event, s, c0, c1));
                 }
@@ -789,11 +805,19 @@ impl Env<'_> {
         loop {
             attempts += 1;
             let (mut q1, mut v1) = implicit_step(self.model, state, e, h)?;
-            if splits < MAX_EVENT_SPLITS
-                && let Some((event, at)) =
-                    self.locate_event(state, e, (h, &q1, &v1), report.body_clearance_m)?
+            if let Some((event, at)) =
+                self.locate_event(state, e, (h, &q1, &v1), report.body_clearance_m)?
             {
                 splits += 1;
+                if splits > MAX_EVENT_SPLITS {
+                    return Err(SimError::BlowUp {
+                        t_s: state.t,
+                        reason: format!(
+                            "{MAX_EVENT_SPLITS} events located in one step without end ({event:?} the last)"
+                        ),
+                        state: Box::new(state.clone()),
+                    });
+                }
                 if at > EVENT_RESOLUTION_S {
                     h = at;
                     (q1, v1) = implicit_step(self.model, state, e, h)?;
@@ -804,7 +828,10 @@ impl Env<'_> {
                         Event::LiftOff(i) => Some((i, false)),
                         Event::Normal { .. } | Event::Body => None,
                     };
-                    if let Some((i, contact)) = leg {
+                    // (once per leg and step: a second flip would undo the first)
+                    if let Some((i, contact)) = leg
+                        && held[i].is_none()
+                    {
                         held[i] = Some(contact);
                         self.eval(state, refs, e, &held);
                         continue;
@@ -851,8 +878,8 @@ impl Env<'_> {
                     report.power_w = p_mid;
                     report.external_work_j = Some(h * w_mid);
                 } else {
-                    // A contact's normal force switched on or off within the step: the two
-                    // paths were linearized in different regimes, and their
+                    // A contact's normal force or a drive's voltage limit switched within the
+                    // step: the two paths were linearized in different regimes, and their
                     // extrapolation can create energy (a standing robot hovers). The two
                     // half steps stand, with their energy.
                     state.q = q2;

@@ -240,6 +240,7 @@ pub const SET: &[Case] = &[
     case("cliff edge", "tripod", 1.5, 0.2),
     case("over the cliff", "tripod", 1.65, 0.35),
     case("fast stroke", "tripod", 1.8, 0.6),
+    case("stalled start", "tripod", 1.5, -0.35),
     case("tetrapod", "tetrapod", 0.4, -0.4),
     case("ripple", "ripple", 0.4, -0.4),
     case("wave", "wave", 0.4, -0.4),

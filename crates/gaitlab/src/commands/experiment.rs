@@ -12,9 +12,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::experiment::{
-    ExperimentConfig, RunRecord, RunStatus, Summary, chosen_runs, record_episode, run_one,
-    summarize,
+    ExperimentConfig, REFERENCE_RETURN_TOLERANCE, RunRecord, RunStatus, Summary, Targets,
+    chosen_runs, record_episode, run_one, summarize,
 };
+use crate::landscape::Landscape;
 use crate::output::{RunFolder, code_version};
 
 /// Arguments of `gaitlab experiment`; flags override the configuration's fields.
@@ -194,7 +195,25 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     let records = run_experiment(&config, &folder, args.jobs, &progress)?;
     progress.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let summary = summarize(&records);
+    let landscape = config
+        .experiment
+        .landscape
+        .as_deref()
+        .map(Landscape::load)
+        .transpose()?;
+    if let Some(l) = &landscape {
+        folder.write_json_compact("landscape.json", l)?;
+    }
+    let summary = summarize(
+        &records,
+        Targets {
+            thesis_final_return: config.thesis.get("final_mean_return").copied(),
+            landscape_best_return: landscape
+                .as_ref()
+                .and_then(|l| l.best.as_ref())
+                .and_then(|b| b.average_return),
+        },
+    );
     folder.write_json(
         "results.json",
         &Results {
@@ -328,10 +347,51 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
+        "deterministic      {:.4} -> {:.4} ({:+.1}%), the policy itself from the nominal start",
+        s.initial_return,
+        s.final_deterministic_return,
+        100.0 * s.deterministic_improvement
+    )?;
+    if let (Some(best), Some(f)) = (s.landscape_best_return, s.fraction_of_optimum) {
+        writeln!(
+            out,
+            "landscape optimum  {best:.4} (best feasible constant policy); the runs reach {:.1}% of it",
+            100.0 * f
+        )?;
+    }
+    writeln!(
+        out,
         "episodes per run   {:.0}{}",
         s.episodes_per_run,
         thesis("episodes_per_run")
     )?;
+    if let Some(goal) = config.thesis.get("final_mean_return") {
+        match s.episodes_to_thesis_final {
+            Some(e) => writeln!(
+                out,
+                "thesis's final     {goal} passed after {e:.0} episodes on average ({} of {} valid runs)",
+                s.runs_reaching_thesis_final, s.valid
+            )?,
+            None => writeln!(out, "thesis's final     {goal} not reached by any run")?,
+        }
+    }
+    if s.rejected_steps > 0 {
+        writeln!(
+            out,
+            "safeguard          {} steps rejected and retried shorter",
+            s.rejected_steps
+        )?;
+    }
+    if s.reference_checked > 0 {
+        writeln!(
+            out,
+            "RK4 check          {} of {} final policies hold at RK4 10 us (return within {:.0}%, same body contact); largest return error {:.3}%",
+            s.reference_agreeing,
+            s.reference_checked,
+            100.0 * REFERENCE_RETURN_TOLERANCE,
+            100.0 * s.max_reference_return_error.unwrap_or(0.0)
+        )?;
+    }
     writeln!(
         out,
         "report             {}",

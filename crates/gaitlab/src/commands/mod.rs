@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod experiment;
 pub mod gait;
+pub mod landscape;
 pub mod maxplus;
 pub mod report;
 pub mod simulate;

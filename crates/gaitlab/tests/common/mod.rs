@@ -18,23 +18,35 @@ pub fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// Experiment 1's configuration with short episodes (3.2 s, 4 samples) and a small policy
-/// (order-1 features: 11 per action), written to `dir/small.toml`, so that CI runs it in
-/// seconds.
+/// An experiment configuration of `configs/` (`name`, e.g. "thesis/exp1-flat.toml") with
+/// short episodes (3.2 s, 4 samples), a small policy (order-1 features: 11 per action, where
+/// it has state features), no landscape and no RK4 check, and `changes` applied
+/// (`[section, key, value]`), written to `dir/small.toml`, so that CI runs it in seconds.
 #[allow(dead_code)] // not every test file that includes this module uses it
-pub fn small_config(dir: &Path) -> PathBuf {
-    let exp1 = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../configs/exp1-flat.toml"
-    ))
-    .unwrap();
-    let mut config: toml::Table = toml::from_str(&exp1).unwrap();
+pub fn small_config(dir: &Path, name: &str, changes: &[(&str, &str, toml::Value)]) -> PathBuf {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../configs")
+        .join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut config: toml::Table = toml::from_str(&text).unwrap();
     config["episode"]["duration_s"] = toml::Value::Float(3.2);
-    config["policy"]["features"]["polynomial_order"] = toml::Value::Integer(1);
-    config["policy"]["features"]["fourier_order"] = toml::Value::Integer(1);
-    config["enac"]["max_episodes"] = toml::Value::Integer(40);
+    let features = config["policy"]["features"].as_table_mut().unwrap();
+    if features["polynomial_order"].as_integer() != Some(0) {
+        features["polynomial_order"] = toml::Value::Integer(1);
+        features["fourier_order"] = toml::Value::Integer(1);
+        config["enac"]["max_episodes"] = toml::Value::Integer(40);
+    }
+    let experiment = config["experiment"].as_table_mut().unwrap();
+    experiment.remove("landscape");
+    experiment.insert("reference_check".into(), toml::Value::Boolean(false));
+    for (section, key, value) in changes {
+        config[*section]
+            .as_table_mut()
+            .unwrap()
+            .insert((*key).into(), value.clone());
+    }
     std::fs::create_dir_all(dir).unwrap();
-    let path = dir.join("small.toml");
-    std::fs::write(&path, toml::to_string(&config).unwrap()).unwrap();
-    path
+    let out = dir.join("small.toml");
+    std::fs::write(&out, toml::to_string(&config).unwrap()).unwrap();
+    out
 }

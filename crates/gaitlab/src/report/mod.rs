@@ -23,6 +23,8 @@ use crate::config::SimulateConfig;
 use crate::experiment::{ExperimentConfig, STATE_FEATURES};
 use crate::output::RunFolder;
 
+pub mod landscape;
+
 /// The trajectory columns of the generalized coordinates q, in order.
 const Q_COLUMNS: [&str; NQ] = [
     "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
@@ -70,7 +72,7 @@ struct Chart<'a> {
 
 /// DejaVu Sans (its licence is `assets/DejaVuSans-LICENSE.txt`), embedded so that text is laid
 /// out and rasterized without system fonts.
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 fn register_font() -> anyhow::Result<()> {
     static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
@@ -536,6 +538,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     };
     let (mean, std) = (nums(&s["mean_return"]), nums(&s["std_return"]));
     let mut figures = Vec::new();
+    let mut landscape_figure: Option<(String, String)> = None;
     let bars: Vec<(f64, f64, f64, f64)> = mean
         .iter()
         .zip(&std)
@@ -669,6 +672,34 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             write!(names, "{}: {}; ", k + 1, html_escape(n))?;
         }
     }
+    if dir.join("landscape.json").exists() {
+        let land = crate::landscape::Landscape::load(&dir.join("landscape.json"))?;
+        let paths: Vec<landscape::Path> = runs
+            .iter()
+            .filter(|r| r["status"] == "valid")
+            .map(|r| {
+                let mut points = vec![(config.policy.phi_l, config.policy.phi_t)];
+                for u in r["updates"].as_array().into_iter().flatten() {
+                    let w = nums(&u["weights"]);
+                    // the constant feature of each action comes first in its weights
+                    points.push((w[0], w[w.len() / 2]));
+                }
+                landscape::Path {
+                    label: format!("run {}", r["run"]),
+                    points,
+                }
+            })
+            .collect();
+        let shown = &paths[..paths.len().min(6)];
+        let name = landscape::save(folder, &land, &landscape::MEASURES[0], shown, png)?;
+        let caption = format!(
+            "{} ({} of the {} valid runs drawn)",
+            landscape::caption(&landscape::MEASURES[0]),
+            shown.len(),
+            paths.len()
+        );
+        landscape_figure = Some((name, caption));
+    }
     let mut rows = String::new();
     let ours = |k: &str| s.get(k).and_then(Value::as_f64);
     let first_last = |v: &[f64]| (v.first().copied(), v.last().copied());
@@ -711,6 +742,31 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             "episodes_per_run",
         ),
         ("valid runs", ours("valid"), "valid_runs"),
+        (
+            "deterministic return after the last update",
+            ours("final_deterministic_return"),
+            "final_deterministic_return",
+        ),
+        (
+            "share of the landscape's best feasible return",
+            ours("fraction_of_optimum"),
+            "fraction_of_optimum",
+        ),
+        (
+            "episodes until the thesis's final mean return",
+            ours("episodes_to_thesis_final"),
+            "episodes_to_thesis_final",
+        ),
+        (
+            "final policies holding at RK4 10 µs",
+            ours("reference_agreeing"),
+            "reference_agreeing",
+        ),
+        (
+            "steps the safeguard rejected",
+            ours("rejected_steps"),
+            "rejected_steps",
+        ),
     ];
     for (label, value, key) in lines {
         let thesis = config.thesis.get(key).copied();
@@ -727,8 +783,12 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         )?;
     }
     let before_after = before_after_html(folder, &config, &results, png)?;
+    let landscape_html = landscape_figure.map_or(String::new(), |(name, caption)| {
+        figures_html(&[(name.as_str(), caption.as_str())])
+    });
+    let rejected = rejected_steps_html(&runs)?;
     let body = format!(
-        "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<p>Features: {names}</p>\n{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
+        "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{landscape_html}{figs}<p>Features: {names}</p>\n{rejected}{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
         name = html_escape(&config.experiment.name),
         runs = config.experiment.runs,
         updates = config.experiment.updates,
@@ -740,6 +800,31 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         page(&format!("gaitlab: {}", config.experiment.name), &body).as_bytes(),
     )?;
     Ok(())
+}
+
+/// The steps the safeguard rejected, a row per update that had any (empty without any).
+fn rejected_steps_html(runs: &[Value]) -> anyhow::Result<String> {
+    let mut rows = String::new();
+    for r in runs {
+        for (u, l) in r["learner"].as_array().into_iter().flatten().enumerate() {
+            for x in l["rejected"].as_array().into_iter().flatten() {
+                writeln!(
+                    rows,
+                    "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td></tr>",
+                    r["run"],
+                    u + 1,
+                    x["step_size"].as_f64().unwrap_or(f64::NAN),
+                    html_escape(x["reason"].as_str().unwrap_or(""))
+                )?;
+            }
+        }
+    }
+    if rows.is_empty() {
+        return Ok(String::new());
+    }
+    Ok(format!(
+        "<h2>Steps the safeguard rejected</h2><p>Each was halved and tried again (the update is undone after the last halving); the step size multiplies the natural gradient.</p><table><tr><th>run</th><th>update</th><th>step size</th><th>why</th></tr>{rows}</table>\n"
+    ))
 }
 
 /// The before / after section for each run `gaitlab experiment` recorded in `episodes/`:

@@ -1,0 +1,189 @@
+//! The landscape figure: a heatmap of one measure of every constant policy of a
+//! [`Landscape`], the body-contact region and φ_t ≥ φ_l marked, the best feasible point
+//! circled, and the paths that learning runs took over it.
+
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+
+use super::{COLORS, register_font};
+use crate::landscape::{Landscape, Point};
+use crate::output::RunFolder;
+
+/// A path of constants `(φ_l, φ_t)`, update by update, under a label.
+pub struct Path {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Which measure a heatmap shows.
+pub struct Measure {
+    pub name: &'static str,
+    pub file: &'static str,
+    pub value: fn(&Point) -> Option<f64>,
+}
+
+/// The measures drawn by `gaitlab landscape`.
+pub const MEASURES: [Measure; 3] = [
+    Measure {
+        name: "average return",
+        file: "landscape-return",
+        value: |p| p.average_return,
+    },
+    Measure {
+        name: "mean velocity (m/s)",
+        file: "landscape-velocity",
+        value: |p| p.mean_velocity,
+    },
+    Measure {
+        name: "steady cost of transport",
+        file: "landscape-cot",
+        value: |p| p.cost_of_transport,
+    },
+];
+
+const SIZE: (u32, u32) = (760, 620);
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    l: &Landscape,
+    m: &Measure,
+    paths: &[Path],
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    // the colour scale spans the allowed policies that keep the body off the ground
+    let values: Vec<f64> = l
+        .points
+        .iter()
+        .filter(|p| !p.body_touched && p.phi_t < p.phi_l)
+        .filter_map(m.value)
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (dl, dt) = (0.5 * l.phi_l.step(), 0.5 * l.phi_t.step());
+    let caption = format!(
+        "{} of constant policies: {lo:.3} (dark) to {hi:.3} (yellow) without body contact",
+        m.name
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (l.phi_l.start - dl)..(l.phi_l.end + dl),
+            (l.phi_t.start - dt)..(l.phi_t.end + dt),
+        )?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("lift-off angle phi_l (rad)")
+        .y_desc("touchdown angle phi_t (rad)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    chart.draw_series(l.points.iter().map(|p| {
+        let cell = [(p.phi_l - dl, p.phi_t - dt), (p.phi_l + dl, p.phi_t + dt)];
+        let color = match (m.value)(p) {
+            _ if p.phi_t >= p.phi_l => RGBColor(215, 215, 215),
+            Some(v) if v.is_finite() && hi > lo => {
+                ViridisRGB::get_color_normalized(v.clamp(lo, hi), lo, hi)
+            }
+            Some(_) => ViridisRGB::get_color(0.5),
+            None => WHITE,
+        };
+        Rectangle::new(cell, color.filled())
+    }))?;
+    // body contact: a cross; a failed simulation: a red cross
+    chart.draw_series(
+        l.points
+            .iter()
+            .filter(|p| p.body_touched || p.error.is_some())
+            .map(|p| {
+                let color = if p.error.is_some() { RED } else { BLACK };
+                Cross::new((p.phi_l, p.phi_t), 3, color.stroke_width(1))
+            }),
+    )?;
+    if let Some(b) = &l.best {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (b.phi_l, b.phi_t),
+                7,
+                RED.stroke_width(3),
+            )))?
+            .label(format!(
+                "best feasible ({:.2}, {:.2}): return {:.3}",
+                b.phi_l,
+                b.phi_t,
+                b.average_return.unwrap_or(f64::NAN)
+            ))
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.stroke_width(3)));
+    }
+    for (i, path) in paths.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(
+                path.points.iter().copied(),
+                color.stroke_width(2),
+            ))?
+            .label(path.label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        chart.draw_series(
+            path.points
+                .iter()
+                .map(|&p| Circle::new(p, 3, color.filled())),
+        )?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Writes `<measure file>.svg` (and `.png` with `png`) into the folder.
+pub fn save(
+    folder: &RunFolder,
+    l: &Landscape,
+    m: &Measure,
+    paths: &[Path],
+    png: bool,
+) -> anyhow::Result<String> {
+    register_font()?;
+    let mut svg = String::new();
+    draw(
+        SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
+        l,
+        m,
+        paths,
+    )?;
+    let name = format!("{}.svg", m.file);
+    folder.write(&name, svg.as_bytes())?;
+    if png {
+        let tmp = folder.path().join(format!("{}.png.tmp.png", m.file));
+        draw(
+            BitMapBackend::new(&tmp, SIZE).into_drawing_area(),
+            l,
+            m,
+            paths,
+        )?;
+        std::fs::rename(&tmp, folder.path().join(format!("{}.png", m.file)))?;
+    }
+    Ok(name)
+}
+
+/// The caption of a landscape figure.
+pub fn caption(m: &Measure) -> String {
+    format!(
+        "The {} of every constant policy (φ_l, φ_t) of the grid, one deterministic episode each from the nominal start; grey: φ_t ≥ φ_l (not allowed), crosses: the body touched the ground, red circle: the best feasible policy, lines: the runs' constants update by update",
+        m.name
+    )
+}

@@ -1,0 +1,126 @@
+//! `gaitlab landscape`: each point is the episode `gaitlab simulate` runs for that constant
+//! policy, and the landscape shipped in configs/ is the current simulator's.
+
+use std::path::Path;
+
+use gaitlab::commands::simulate::simulate;
+use gaitlab::config::SimulateConfig;
+use gaitlab::experiment::ExperimentConfig;
+use gaitlab::landscape::{Landscape, point};
+use hexsim::Model;
+use serde_json::Value;
+
+mod common;
+use common::{gaitlab, temp_dir};
+
+fn exp1() -> ExperimentConfig {
+    ExperimentConfig::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/exp1-flat.toml"),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_landscape_point_is_the_simulated_episode() {
+    let config = exp1();
+    let model = Model::new(config.robot).unwrap();
+    let terrain = config.terrain.build().unwrap();
+    for (phi_l, phi_t) in [(0.4, -0.4), (1.4, -0.1)] {
+        let p = point(&config, &model, &terrain, phi_l, phi_t).unwrap();
+        let mut sim = SimulateConfig::default();
+        sim.policy.phi_l = phi_l;
+        sim.policy.phi_t = phi_t;
+        let m = simulate(&sim, false).unwrap().0.measures;
+        // The task holds the action over 0.8 s samples, so its steps end on the sample
+        // times; the episode is the same to the integrator's tolerance.
+        let v = p.mean_velocity.unwrap();
+        assert!(
+            (v - m.mean_velocity).abs() < 1e-3 * m.mean_velocity,
+            "{v} vs {}",
+            m.mean_velocity
+        );
+        let power = p.mean_power.unwrap();
+        assert!(
+            (power - m.mean_power).abs() < 1e-3 * m.mean_power,
+            "{power} vs {}",
+            m.mean_power
+        );
+        assert_eq!(p.body_touched, m.body_touched);
+        // velocity reward, x_dot_max = 0.5 m / τ_g: the return is v / 0.5 m/s, less penalties
+        assert!((p.average_return.unwrap() - v / 0.5).abs() < 0.02);
+    }
+}
+
+#[test]
+fn the_shipped_landscape_is_the_current_simulators() {
+    let config = exp1();
+    let shipped = Landscape::load(config.experiment.landscape.as_ref().unwrap()).unwrap();
+    let model = Model::new(config.robot).unwrap();
+    let terrain = config.terrain.build().unwrap();
+    let best = shipped.best.clone().unwrap();
+    // its best point and a corner, recomputed bit for bit (else: rerun
+    // `gaitlab landscape configs/exp1-flat.toml` and copy its landscape.json there)
+    for p in [best, shipped.points[0].clone()] {
+        let now = point(&config, &model, &terrain, p.phi_l, p.phi_t).unwrap();
+        assert_eq!(now, p);
+    }
+    assert!(
+        shipped.points.iter().all(|p| p.error.is_none()),
+        "no point fails"
+    );
+}
+
+#[test]
+fn the_landscape_command_writes_its_files_and_best_point() {
+    let dir = temp_dir("landscape");
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/exp1-flat.toml");
+    let out = gaitlab(&[
+        "landscape",
+        config,
+        "--phi-l",
+        "0.4:1.2:3",
+        "--phi-t",
+        "-0.8:0.0:3",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("best feasible      phi_l 1.200, phi_t 0.000"),
+        "{text}"
+    );
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("landscape.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["points"].as_array().unwrap().len(), 9);
+    let csv = std::fs::read_to_string(dir.join("landscape.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 10);
+    for f in [
+        "landscape-return.svg",
+        "landscape-velocity.svg",
+        "landscape-cot.svg",
+    ] {
+        assert!(
+            std::fs::read_to_string(dir.join(f))
+                .unwrap()
+                .starts_with("<svg"),
+            "{f}"
+        );
+    }
+    let bad = gaitlab(&[
+        "landscape",
+        config,
+        "--phi-l",
+        "0.4:1.2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--phi-l"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
