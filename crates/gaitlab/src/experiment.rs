@@ -40,6 +40,10 @@ pub struct ExperimentSection {
     /// Re-simulate each valid run's final policy with RK4 at 10 µs (about 3 s per run) and
     /// report whether its return and body-contact verdict hold there.
     pub reference_check: bool,
+    /// The safeguard rejects a step whose deterministic episode brings the body closer to the
+    /// ground than this (m), not only one that touches: on rough ground the lowest point of
+    /// a fast gait differs between integrators by millimetres. Range [0, 0.05].
+    pub body_margin_m: f64,
     /// A landscape of constant policies (`gaitlab landscape`'s landscape.json, relative to
     /// the configuration's folder): the summary reports the fraction of its best feasible
     /// return reached, and the report draws the runs' paths over it.
@@ -54,6 +58,7 @@ impl Default for ExperimentSection {
             updates: 20,
             seed: 1,
             reference_check: false,
+            body_margin_m: 0.0,
             landscape: None,
         }
     }
@@ -175,6 +180,11 @@ impl ExperimentConfig {
             e.sample_rate_hz
         );
         anyhow::ensure!(
+            (0.0..=0.05).contains(&self.experiment.body_margin_m),
+            "experiment.body_margin_m = {}: expected [0, 0.05] m",
+            self.experiment.body_margin_m
+        );
+        anyhow::ensure!(
             (0.0..0.5).contains(&e.sample_jitter),
             "episode.sample_jitter = {}: expected a share of the sample period in [0, 0.5)",
             e.sample_jitter
@@ -284,6 +294,9 @@ pub struct Evaluation {
     pub specific_resistance: Option<f64>,
     pub cost_of_transport: Option<f64>,
     pub body_touched: bool,
+    /// Least clearance between body and ground (m).
+    #[serde(default)]
+    pub min_body_clearance_m: f64,
     /// Samples at which the action had φ_t ≥ φ_l.
     pub constraint_violations: usize,
     /// The actions (φ_l, φ_t) of the episode.
@@ -349,6 +362,7 @@ pub fn evaluate(
         specific_resistance: m.specific_resistance,
         cost_of_transport: m.cost_of_transport,
         body_touched: m.body_touched,
+        min_body_clearance_m: m.min_body_clearance,
         constraint_violations: out.infos.iter().filter(|i| i.constraint_violated).count(),
         actions: out.actions.iter().map(|a| [a[0], a[1]]).collect(),
     })
@@ -384,6 +398,12 @@ impl Evaluator<'_> {
                 value: e.average_return,
                 failure: if e.body_touched {
                     Some("the body touched the ground".into())
+                } else if e.min_body_clearance_m < self.config.experiment.body_margin_m {
+                    Some(format!(
+                        "the body came within {:.1} mm of the ground (margin {:.1} mm)",
+                        1e3 * e.min_body_clearance_m,
+                        1e3 * self.config.experiment.body_margin_m
+                    ))
                 } else if e.constraint_violations > 0 {
                     Some(format!(
                         "phi_t >= phi_l at {} samples",

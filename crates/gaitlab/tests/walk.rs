@@ -11,6 +11,24 @@ fn run(config: &SimulateConfig) -> Measures {
     simulate(config, false).expect("the walk runs").0.measures
 }
 
+/// The episode with the default integrator and with the RK4 reference at 10 µs.
+fn with_reference(config: &SimulateConfig) -> (Measures, Measures) {
+    let reference = SimulateConfig {
+        integrator: Integrator::Rk4 { dt_s: 1e-5 },
+        ..config.clone()
+    };
+    (run(config), run(&reference))
+}
+
+/// Relative errors of mean velocity and power.
+fn errors(ours: &Measures, reference: &Measures) -> (f64, f64) {
+    let rel = |a: f64, b: f64| (a - b).abs() / b;
+    (
+        rel(ours.mean_velocity, reference.mean_velocity),
+        rel(ours.mean_power, reference.mean_power),
+    )
+}
+
 #[test]
 fn golden_thesis_walk() {
     let m = run(&SimulateConfig::default());
@@ -55,13 +73,8 @@ fn implicit_step_matches_rk4_reference() {
         },
         ..Default::default()
     };
-    let fast = run(&base);
-    let reference = run(&SimulateConfig {
-        integrator: Integrator::Rk4 { dt_s: 1e-5 },
-        ..base.clone()
-    });
-    let dv = (fast.mean_velocity - reference.mean_velocity).abs() / reference.mean_velocity;
-    let dp = (fast.mean_power - reference.mean_power).abs() / reference.mean_power;
+    let (fast, reference) = with_reference(&base);
+    let (dv, dp) = errors(&fast, &reference);
     assert!(dv < 0.005, "velocity error {dv}");
     assert!(dp < 0.01, "power error {dp}");
     assert!(reference.steps == 400_000);
@@ -76,13 +89,8 @@ fn adaptive_scheme_is_accurate_at_a_fast_gait() {
     base.episode.duration_s = 3.2;
     base.policy.phi_l = 1.4;
     base.policy.phi_t = -0.1;
-    let ours = run(&base);
-    let reference = run(&SimulateConfig {
-        integrator: Integrator::Rk4 { dt_s: 1e-5 },
-        ..base.clone()
-    });
-    let dv = (ours.mean_velocity - reference.mean_velocity).abs() / reference.mean_velocity;
-    let dp = (ours.mean_power - reference.mean_power).abs() / reference.mean_power;
+    let (ours, reference) = with_reference(&base);
+    let (dv, dp) = errors(&ours, &reference);
     assert!(dv < 0.005, "velocity error {dv}");
     assert!(dp < 0.02, "power error {dp}");
     assert_eq!(ours.body_touched, reference.body_touched);
@@ -109,11 +117,7 @@ fn the_body_contact_is_located_in_time() {
     base.episode.duration_s = 1.6;
     base.policy.phi_l = 1.65;
     base.policy.phi_t = 0.35;
-    let ours = run(&base);
-    let reference = run(&SimulateConfig {
-        integrator: Integrator::Rk4 { dt_s: 1e-5 },
-        ..base.clone()
-    });
+    let (ours, reference) = with_reference(&base);
     let first = |m: &Measures| m.body_contact_spans_s.first().expect("a body contact")[0];
     assert!(
         (first(&ours) - first(&reference)).abs() < 1e-3,
