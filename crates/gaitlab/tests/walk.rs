@@ -129,6 +129,56 @@ fn the_body_contact_is_located_in_time() {
 }
 
 #[test]
+fn friction_limits_the_tangential_force_and_only_dissipates() {
+    // (1.4, −0.1) with Coulomb friction μ = 0.6: at the start of every step each tip's
+    // tangential force is within μ times its normal force (the sliding anchor follows), the
+    // slip removes energy, never adds it, and the gait is the one RK4 at 10 µs finds.
+    let mut c = SimulateConfig::default();
+    c.episode.duration_s = 3.2;
+    c.policy.phi_l = 1.4;
+    c.policy.phi_t = -0.1;
+    c.robot.contact.friction = Some(0.6);
+    let model = c.model().unwrap();
+    let terrain = c.terrain.build().unwrap();
+    let mut controller = gaitlab::controller::Controller::new(
+        c.gait.model().unwrap(),
+        c.policy.reference().unwrap(),
+    );
+    let mut sim = hexsim::Simulator::new(&model, &terrain, c.integrator).unwrap();
+    let mut state = gaitlab::episode::start_state(0.15, 0.04, None);
+    let (mut sliding, mut worst) = (0, 0.0f64);
+    let m = gaitlab::episode::run(
+        &mut sim,
+        &mut controller,
+        &mut state,
+        3.2,
+        1.6,
+        |_, r, _| {
+            for f in r.contact_forces {
+                worst = worst.max(f.x.abs() - 0.6 * f.y);
+                if f.y > 0.0 && f.x.abs() >= 0.6 * f.y * (1.0 - 1e-12) {
+                    sliding += 1;
+                }
+            }
+        },
+    )
+    .unwrap();
+    assert!(
+        worst <= 1e-9,
+        "a tangential force beyond the limit by {worst} N"
+    );
+    assert!(sliding > 0, "the tips do slide at the limit");
+    assert!(m.energy_created_j < 1.0, "created {} J", m.energy_created_j);
+    let (ours, reference) = with_reference(&c);
+    assert_eq!(ours.mean_velocity, m.mean_velocity);
+    let (dv, dp) = errors(&ours, &reference);
+    assert!(dv < 0.015 && dp < 0.02, "velocity {dv}, power {dp}");
+    // and it is another gait than with unlimited traction
+    c.robot.contact.friction = None;
+    assert!((run(&c).mean_power - ours.mean_power).abs() > 0.05 * ours.mean_power);
+}
+
+#[test]
 fn same_config_and_seed_give_identical_results() {
     let mut c = SimulateConfig::default();
     c.episode.duration_s = 3.2;

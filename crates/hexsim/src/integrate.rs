@@ -232,6 +232,12 @@ struct Evaluation {
     pitch: (f64, f64),
 }
 
+/// A contact's tangential spring-damper force before any friction limit (N), Eq. 2-36: the
+/// tip with kinematics `k` anchored at `x0`.
+fn tangential_force(c: &crate::model::Contact, k: &LegKinematics, x0: f64) -> f64 {
+    -c.damping_x_n_s_per_m * k.tip_vel.x - c.stiffness_x_n_per_m * (k.tip.x - x0)
+}
+
 /// A contact's normal force before the clipping at zero (N), Eq. 2-38: the tip with
 /// kinematics `k` at `gap` above the ground.
 fn raw_normal_force(c: &crate::model::Contact, k: &LegKinematics, gap: f64) -> f64 {
@@ -263,7 +269,7 @@ fn evaluate_into(
         e.contact_k[i] = Vector2::zeros();
         e.contact_d[i] = Vector2::zeros();
         let Some(x0) = anchors[i] else { continue };
-        let fx = -c.damping_x_n_s_per_m * k.tip_vel.x - c.stiffness_x_n_per_m * (k.tip.x - x0);
+        let fx = tangential_force(&c, k, x0);
         let fz = raw_normal_force(&c, k, k.tip.y - terrain.height(k.tip.x));
         // The ground pushes, never pulls: a clipped normal force has no stiffness.
         let (fz, kz, dz) = if fz > 0.0 {
@@ -271,11 +277,17 @@ fn evaluate_into(
         } else {
             (0.0, 0.0, 0.0)
         };
+        // A tip at the friction limit slides: its force is μ f_z, with no tangential
+        // stiffness or damping.
+        let (fx, kx, dx) = match c.friction {
+            Some(mu) if fx.abs() > mu * fz => (mu * fz * fx.signum(), 0.0, 0.0),
+            _ => (fx, c.stiffness_x_n_per_m, c.damping_x_n_s_per_m),
+        };
         let f = Vector2::new(fx, fz);
         add_point_force(&mut e.force, i, k, l, f);
         e.contact_forces[i] = f;
-        e.contact_k[i] = Vector2::new(c.stiffness_x_n_per_m, kz);
-        e.contact_d[i] = Vector2::new(c.damping_x_n_s_per_m, dz);
+        e.contact_k[i] = Vector2::new(kx, kz);
+        e.contact_d[i] = Vector2::new(dx, dz);
     }
 }
 
@@ -309,14 +321,19 @@ fn implicit_step(
 }
 
 /// The piecewise-smooth regime of each leg at an evaluation: whether its contact pushes on
-/// the ground (normal force on) and whether its drive is at the voltage limit. The
+/// the ground (normal force on), whether it sticks (tangential spring on; off while sliding
+/// at the friction limit, and when free) and whether its drive is at the voltage limit. The
 /// linearly-implicit step linearizes each regime differently (no stiffness or damping of a
 /// clipped force), so a step whose middle is in another regime than its start is not
 /// extrapolated: across a switch the extrapolation can create energy.
-fn regime(e: &Evaluation) -> [(bool, bool); N_LEGS] {
+fn regime(e: &Evaluation) -> [(bool, bool, bool); N_LEGS] {
     std::array::from_fn(|i| {
         let d = &e.drives[i];
-        (e.contact_k[i].y > 0.0, d.commanded_v != d.voltage_v)
+        (
+            e.contact_k[i].y > 0.0,
+            e.contact_k[i].x > 0.0,
+            d.commanded_v != d.voltage_v,
+        )
     })
 }
 
@@ -448,8 +465,8 @@ struct Tolerance {
     max_dt_s: f64,
 }
 
-/// An event located within a step: where a tip touches down or lifts off, or the body first
-/// reaches the ground.
+/// An event located within a step: where a tip touches down or lifts off, its normal force
+/// or its slip switches, or the body first reaches the ground.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Event {
     Touchdown(usize),
@@ -458,6 +475,12 @@ enum Event {
     Normal {
         leg: usize,
         on: bool,
+    },
+    /// A touching tip starts to slide at the friction limit (`sticking` at the start) or
+    /// sticks again.
+    Slip {
+        leg: usize,
+        sticking: bool,
     },
     Body,
 }
@@ -507,16 +530,28 @@ impl Env<'_> {
             state.anchors = [None; N_LEGS];
             return;
         }
+        let c = self.model.params().contact;
         for ((anchor, k), &held) in state.anchors.iter_mut().zip(kin).zip(held) {
             let release_at = if anchor.is_some() {
                 LIFT_OFF_GAP_M
             } else {
                 0.0
             };
-            if held.unwrap_or_else(|| self.gap(k) <= release_at) {
-                anchor.get_or_insert(k.tip.x);
-            } else {
+            if !held.unwrap_or_else(|| self.gap(k) <= release_at) {
                 *anchor = None;
+                continue;
+            }
+            let x0 = anchor.get_or_insert(k.tip.x);
+            // Sliding: the anchor follows the tip so that the spring holds at most the
+            // friction limit (its stored energy only ever drops: the slip dissipates), and
+            // sticking resumes from there without a jump (no chatter). The force itself is
+            // limited in `evaluate_into`.
+            if let Some(mu) = c.friction {
+                let limit = mu * self.raw_normal_force(k).max(0.0);
+                let spring = c.stiffness_x_n_per_m * (*x0 - k.tip.x);
+                if spring.abs() > limit {
+                    *x0 = k.tip.x + limit * spring.signum() / c.stiffness_x_n_per_m;
+                }
             }
         }
     }
@@ -665,7 +700,13 @@ impl Env<'_> {
 
     /// The value whose sign change is `event`, given the legs' kinematics `kin` and the
     /// body's clearance `body`: positive before the event, zero or negative from it on.
-    fn crossing(&self, event: Event, kin: &[LegKinematics; N_LEGS], body: f64) -> f64 {
+    fn crossing(
+        &self,
+        event: Event,
+        kin: &[LegKinematics; N_LEGS],
+        anchors: &[Option<f64>; N_LEGS],
+        body: f64,
+    ) -> f64 {
         match event {
             Event::Touchdown(i) => self.gap(&kin[i]),
             Event::LiftOff(i) => LIFT_OFF_GAP_M - self.gap(&kin[i]),
@@ -673,8 +714,22 @@ impl Env<'_> {
                 let f = self.raw_normal_force(&kin[leg]);
                 if on { f } else { -f }
             }
+            Event::Slip { leg, sticking } => {
+                let margin =
+                    self.friction_margin(&kin[leg], anchors[leg].unwrap_or(kin[leg].tip.x));
+                if sticking { margin } else { -margin }
+            }
             Event::Body => body,
         }
+    }
+
+    /// How far a touching tip's tangential force is within the friction limit (N):
+    /// `μ f_z − |f_x|` (positive while it sticks); infinite without friction.
+    fn friction_margin(&self, k: &LegKinematics, x0: f64) -> f64 {
+        let c = self.model.params().contact;
+        c.friction.map_or(f64::INFINITY, |mu| {
+            mu * self.raw_normal_force(k).max(0.0) - tangential_force(&c, k, x0).abs()
+        })
     }
 
     /// The legs' kinematics and the body's clearance at `(q, v)`.
@@ -709,9 +764,17 @@ impl Env<'_> {
                     }),
                 ],
             });
+        let friction = contact && self.model.params().contact.friction.is_some();
+        let slips = (0..N_LEGS)
+            .filter(move |&i| friction && state.anchors[i].is_some())
+            .map(move |i| Event::Slip {
+                leg: i,
+                sticking: e.contact_k[i].x > 0.0,
+            });
         legs.flatten()
+            .chain(slips)
             .chain(std::iter::once(Event::Body))
-            .map(move |event| (event, self.crossing(event, &e.kin, body0)))
+            .map(move |event| (event, self.crossing(event, &e.kin, &state.anchors, body0)))
             .filter(|&(_, c0)| c0 > 0.0)
     }
 
@@ -731,13 +794,16 @@ impl Env<'_> {
         let mut earliest: Option<(Event, f64, f64, f64)> = None;
         let (kin1, body1) = self.geometry(q1, v1);
         for (event, c0) in self.pending_events(state, e, body0) {
-            let c1 = self.crossing(event, &kin1, body1);
+            let c1 = self.crossing(event, &kin1, &state.anchors, body1);
             if c1 <= 0.0 {
                 let s = c0 / (c0 - c1);
                 // A normal force that fades out approaches zero only asymptotically (Zeno):
                 // within a coarser resolution it counts as switched, and the step takes it
                 // as a switch of regime; so does the body's touch, which only is recorded.
-                let passive = matches!(event, Event::Normal { .. } | Event::Body);
+                let passive = matches!(
+                    event,
+                    Event::Normal { .. } | Event::Slip { .. } | Event::Body
+                );
                 if passive && s * h < NORMAL_EVENT_RESOLUTION_S {
                     continue;
                 }
@@ -763,7 +829,7 @@ impl Env<'_> {
                 .clamp(a + 0.25 * EVENT_RESOLUTION_S, b - 0.25 * EVENT_RESOLUTION_S);
             let (qm, vm) = implicit_step(self.model, state, e, m)?;
             let (kin, body) = self.geometry(&qm, &vm);
-            let cm = self.crossing(event, &kin, body);
+            let cm = self.crossing(event, &kin, &state.anchors, body);
             if cm <= 0.0 {
                 (b, cb) = (m, cm);
                 if side == -1 {
@@ -826,7 +892,7 @@ impl Env<'_> {
                     let leg = match event {
                         Event::Touchdown(i) => Some((i, true)),
                         Event::LiftOff(i) => Some((i, false)),
-                        Event::Normal { .. } | Event::Body => None,
+                        Event::Normal { .. } | Event::Slip { .. } | Event::Body => None,
                     };
                     // (once per leg and step: a second flip would undo the first)
                     if let Some((i, contact)) = leg

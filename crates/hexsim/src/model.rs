@@ -140,6 +140,10 @@ pub struct Contact {
     pub damping_x_n_s_per_m: f64,
     /// Vertical damping K_d,g,z (N s/m), Table 4-5.
     pub damping_z_n_s_per_m: f64,
+    /// Coulomb friction coefficient μ: the tangential force is at most μ times the normal
+    /// force, and a tip pushed past it slides (its anchor follows). `None`: no limit, the
+    /// thesis's spring-damper alone. Range (0, 10].
+    pub friction: Option<f64>,
 }
 
 impl Default for Contact {
@@ -150,6 +154,7 @@ impl Default for Contact {
             stiffness_z_n_per_m: 1.5e5,
             damping_x_n_s_per_m: 100.0,
             damping_z_n_s_per_m: 2200.0,
+            friction: None,
         }
     }
 }
@@ -314,6 +319,15 @@ impl Model {
                 });
             }
         }
+        if let Some(value) = params.contact.friction
+            && !(value.is_finite() && value > 0.0 && value <= 10.0)
+        {
+            return Err(ParamError {
+                field: "contact.friction",
+                value,
+                expected: "a friction coefficient in (0, 10]",
+            });
+        }
         for value in params.legs.hinge_offsets_m {
             if !value.is_finite() {
                 return Err(ParamError {
@@ -425,6 +439,14 @@ mod tests {
             Model::new(p).unwrap_err().field,
             "contact.damping_z_n_s_per_m"
         );
+        for bad in [0.0, -0.5, f64::NAN, 11.0] {
+            let mut p = ModelParams::zebro();
+            p.contact.friction = Some(bad);
+            assert_eq!(Model::new(p).unwrap_err().field, "contact.friction");
+        }
+        let mut p = ModelParams::zebro();
+        p.contact.friction = Some(0.6);
+        assert!(Model::new(p).is_ok());
     }
 
     #[test]

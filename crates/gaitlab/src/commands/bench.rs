@@ -216,6 +216,8 @@ pub struct Case {
     pub phi_t: f64,
     pub ground: Ground,
     pub seed: Option<u64>,
+    /// Coulomb friction μ at the tips; `None`: the thesis's unlimited spring-damper.
+    pub friction: Option<f64>,
 }
 
 const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) -> Case {
@@ -226,12 +228,14 @@ const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) ->
         phi_t,
         ground: Ground::Flat,
         seed: None,
+        friction: None,
     }
 }
 
 /// The benchmark set (docs/simulator.md): the thesis walk, strokes up to the fast and
 /// violent gaits a learner reaches (φ_l to 1.8, φ_t to 0.6), the cliff where the body starts
-/// to touch, the other named gaits, the Experiment 2 ground and a random start.
+/// to touch, the other named gaits, the Experiment 2 ground, a random start, and the walk and
+/// fast gaits again with Coulomb friction μ = 0.6.
 pub const SET: &[Case] = &[
     case("thesis walk", "tripod", 0.4, -0.4),
     case("long stroke", "tripod", 1.0, -1.0),
@@ -256,6 +260,22 @@ pub const SET: &[Case] = &[
         seed: Some(7),
         ..case("random start", "tripod", 0.4, -0.4)
     },
+    Case {
+        friction: Some(0.6),
+        ..case("thesis walk, mu 0.6", "tripod", 0.4, -0.4)
+    },
+    Case {
+        friction: Some(0.6),
+        ..case("faster, mu 0.6", "tripod", 1.4, -0.1)
+    },
+    Case {
+        friction: Some(0.6),
+        ..case("cliff edge, mu 0.6", "tripod", 1.5, 0.2)
+    },
+    Case {
+        friction: Some(0.6),
+        ..case("fast stroke, mu 0.6", "tripod", 1.8, 0.6)
+    },
 ];
 
 impl Case {
@@ -269,6 +289,7 @@ impl Case {
         c.policy.phi_l = self.phi_l;
         c.policy.phi_t = self.phi_t;
         c.episode.seed = self.seed;
+        c.robot.contact.friction = self.friction;
         if self.ground == Ground::Exp2 {
             c.terrain = TerrainConfig::Profile {
                 file: PathBuf::from(concat!(
