@@ -490,6 +490,8 @@ const NORMAL_EVENT_RESOLUTION_S: f64 = 5e-5;
 /// An event predicted within this time (s) happens at once: a touching tip starts its
 /// contact now (its damping force acts at once), a lifting one lets go now.
 const EVENT_RESOLUTION_S: f64 = 5e-6;
+/// Events that can be pending at once: three per touching leg and the body.
+const MAX_PENDING: usize = 3 * N_LEGS + 1;
 /// Event locations per step (a guard against a loop; a step needs a few). A step that used
 /// them up is an error, never a silently missed contact.
 const MAX_EVENT_SPLITS: u32 = 64;
@@ -742,40 +744,36 @@ impl Env<'_> {
         (kin, body)
     }
 
-    /// The events that can happen next from `state` (kinematics in `e`) with their crossing
-    /// values there: a free tip's touchdown, a touching tip's lift-off, the body reaching the
-    /// ground.
-    fn pending_events<'s>(
-        &'s self,
-        state: &'s SimState,
-        e: &'s Evaluation,
-        body0: f64,
-    ) -> impl Iterator<Item = (Event, f64)> + 's {
-        let contact = self.model.params().contact.enabled;
-        let legs = (0..N_LEGS)
-            .filter(move |_| contact)
-            .flat_map(move |i| match state.anchors[i] {
-                None => [Some(Event::Touchdown(i)), None],
-                Some(_) => [
-                    Some(Event::LiftOff(i)),
-                    Some(Event::Normal {
-                        leg: i,
-                        on: e.contact_k[i].y > 0.0,
-                    }),
-                ],
-            });
-        let friction = contact && self.model.params().contact.friction.is_some();
-        let slips = (0..N_LEGS)
-            .filter(move |&i| friction && state.anchors[i].is_some())
-            .map(move |i| Event::Slip {
+    /// The events that can happen next from `state` (kinematics in `e`): a free tip's
+    /// touchdown, a touching tip's lift-off, normal-force switch and (with friction) slip
+    /// switch, the body reaching the ground.
+    fn pending_events(&self, state: &SimState, e: &Evaluation) -> ([Event; MAX_PENDING], usize) {
+        let c = &self.model.params().contact;
+        let mut out = [Event::Body; MAX_PENDING];
+        let mut n = 0;
+        let mut push = |event| {
+            out[n] = event;
+            n += 1;
+        };
+        for (i, anchor) in state.anchors.iter().enumerate().filter(|_| c.enabled) {
+            if anchor.is_none() {
+                push(Event::Touchdown(i));
+                continue;
+            }
+            push(Event::LiftOff(i));
+            push(Event::Normal {
                 leg: i,
-                sticking: e.contact_k[i].x > 0.0,
+                on: e.contact_k[i].y > 0.0,
             });
-        legs.flatten()
-            .chain(slips)
-            .chain(std::iter::once(Event::Body))
-            .map(move |event| (event, self.crossing(event, &e.kin, &state.anchors, body0)))
-            .filter(|&(_, c0)| c0 > 0.0)
+            if c.friction.is_some() {
+                push(Event::Slip {
+                    leg: i,
+                    sticking: e.contact_k[i].x > 0.0,
+                });
+            }
+        }
+        push(Event::Body);
+        (out, n)
     }
 
     /// Locates the earliest event within the linearly-implicit Euler step of length `h` from
@@ -793,7 +791,12 @@ impl Env<'_> {
     ) -> Result<Option<(Event, f64)>, SimError> {
         let mut earliest: Option<(Event, f64, f64, f64)> = None;
         let (kin1, body1) = self.geometry(q1, v1);
-        for (event, c0) in self.pending_events(state, e, body0) {
+        let (pending, n) = self.pending_events(state, e);
+        for &event in &pending[..n] {
+            let c0 = self.crossing(event, &e.kin, &state.anchors, body0);
+            if c0 <= 0.0 {
+                continue;
+            }
             let c1 = self.crossing(event, &kin1, &state.anchors, body1);
             if c1 <= 0.0 {
                 let s = c0 / (c0 - c1);
