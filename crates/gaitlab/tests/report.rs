@@ -230,3 +230,42 @@ fn report_renders_in_a_browser_and_the_animation_advances() {
     assert_ne!(a, b, "the animation advances");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_experiment_with_a_landscape_draws_the_runs_over_it() {
+    let dir = temp_dir("report-landscape");
+    let landscape =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/landscape/exp1-flat.json");
+    let path = small_config(
+        &dir,
+        "exp1-flat.toml",
+        &[(
+            "experiment",
+            "landscape",
+            toml::Value::String(landscape.to_string_lossy().into_owned()),
+        )],
+    );
+    let out = dir.join("run");
+    let text = ok(&[
+        "experiment",
+        path.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--updates",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(text.contains("landscape optimum  0.8770"), "{text}");
+    check_report(&out, &["landscape-return.svg", "returns.svg"]);
+    let svg = std::fs::read_to_string(out.join("landscape-return.svg")).unwrap();
+    assert!(
+        svg.contains("run 0") && svg.contains("run 1"),
+        "both runs' paths"
+    );
+    assert!(svg.contains("best feasible (1.65, 0.30)"));
+    // the landscape travels with the folder: the report redraws without the configs/ file
+    assert!(out.join("landscape.json").exists());
+    ok(&["report", out.to_str().unwrap()]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -128,6 +128,16 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
     Ok((config, folder))
 }
 
+/// The name of a run's status in tables and logs.
+fn status_name(status: &RunStatus) -> &'static str {
+    match status {
+        RunStatus::Valid => "valid",
+        RunStatus::Discarded { .. } => "discarded",
+        RunStatus::Failed { .. } => "failed",
+        RunStatus::InProgress => "in_progress",
+    }
+}
+
 /// Runs all runs of an experiment in parallel; returns the records in run order.
 pub fn run_experiment(
     config: &ExperimentConfig,
@@ -170,6 +180,15 @@ pub fn run_experiment(
                             u.update + 1,
                             u.mean_return
                         ));
+                    } else if progress.is_hidden() {
+                        // not a terminal (a log, CI): a line per finished run instead of the bar
+                        eprintln!(
+                            "run {r} finished ({}): {} updates, {} episodes, deterministic return {:.4}",
+                            status_name(&rec.status),
+                            rec.updates.len(),
+                            rec.episodes(),
+                            rec.updates.last().map_or(f64::NAN, |u| u.deterministic_return)
+                        );
                     }
                 })?;
                 written?;
@@ -227,12 +246,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
         "run,status,update,mean_return,deterministic_return,deterministic_velocity,episodes,angle_deg,converged\n",
     );
     for r in &records {
-        let status = match r.status {
-            RunStatus::Valid => "valid",
-            RunStatus::Discarded { .. } => "discarded",
-            RunStatus::Failed { .. } => "failed",
-            RunStatus::InProgress => "in_progress",
-        };
+        let status = status_name(&r.status);
         for u in &r.updates {
             writeln!(
                 returns,
