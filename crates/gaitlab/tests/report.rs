@@ -16,6 +16,23 @@ fn ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// Runs the experiment `config` with 2 runs of 2 updates into `dir/run`; returns the folder
+/// and what it printed.
+fn small_experiment(config: &Path, dir: &Path) -> (std::path::PathBuf, String) {
+    let out = dir.join("run");
+    let text = ok(&[
+        "experiment",
+        config.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--updates",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    (out, text)
+}
+
 /// The `src` and `href` targets of a page.
 fn references(html: &str) -> Vec<String> {
     let mut out = Vec::new();
@@ -94,17 +111,7 @@ fn experiment_writes_a_report_next_to_the_thesis() {
     let dir = temp_dir("report-exp");
     std::fs::create_dir_all(&dir).unwrap();
     let path = small_config(&dir, "thesis/exp1-flat.toml", &[]);
-    let out = dir.join("run");
-    let text = ok(&[
-        "experiment",
-        path.to_str().unwrap(),
-        "--runs",
-        "2",
-        "--updates",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (out, text) = small_experiment(&path, &dir);
     assert!(text.contains("report.html"));
     check_report(&out, &["returns.svg", "runs.svg", "parameters.svg"]);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
@@ -245,17 +252,7 @@ fn an_experiment_with_a_landscape_draws_the_runs_over_it() {
             toml::Value::String(landscape.to_string_lossy().into_owned()),
         )],
     );
-    let out = dir.join("run");
-    let text = ok(&[
-        "experiment",
-        path.to_str().unwrap(),
-        "--runs",
-        "2",
-        "--updates",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (out, text) = small_experiment(&path, &dir);
     assert!(text.contains("landscape optimum  0.8770"), "{text}");
     check_report(&out, &["landscape-return.svg", "returns.svg"]);
     let svg = std::fs::read_to_string(out.join("landscape-return.svg")).unwrap();
