@@ -171,8 +171,9 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     assert!(m.energy_created_j < 1.0, "created {} J", m.energy_created_j);
     let (ours, reference) = with_reference(&c);
     assert_eq!(ours.mean_velocity, m.mean_velocity);
+    // (within the benchmark set's targets: friction has its own, tighter tolerance)
     let (dv, dp) = errors(&ours, &reference);
-    assert!(dv < 0.015 && dp < 0.02, "velocity {dv}, power {dp}");
+    assert!(dv < 0.005 && dp < 0.02, "velocity {dv}, power {dp}");
     // and it is another gait than with unlimited traction
     c.robot.contact.friction = None;
     assert!((run(&c).mean_power - ours.mean_power).abs() > 0.05 * ours.mean_power);

@@ -83,11 +83,18 @@ pub enum Integrator {
     /// (module docs, "The adaptive scheme"); touchdowns, lift-offs and the body's first
     /// contact located in time. The default.
     Adaptive {
-        /// Bound on the local error estimate per step: metres or radians for the
+        /// Bound on the local error estimate per step (without a friction limit): metres or
+        /// radians for the
         /// coordinates, and the same times [`VELOCITY_ERROR_SCALE_S`] for the velocities.
         /// Range (0, 1e-2].
         #[serde(default = "default_tolerance")]
         tolerance: f64,
+        /// The bound used instead of `tolerance` where the contact has a friction limit
+        /// (`[robot.contact] friction`): its stick-slip switches make the scheme fall back
+        /// to first order across them, and the default `tolerance` leaves the fast gaits'
+        /// velocity 0.7–1.2% off (docs/simulator.md). Range (0, 1e-2].
+        #[serde(default = "default_friction_tolerance")]
+        friction_tolerance: f64,
         /// Longest step (s). Range (0, 0.02].
         #[serde(default = "default_max_dt")]
         max_dt_s: f64,
@@ -102,6 +109,8 @@ pub enum Integrator {
 
 /// The default local error bound of [`Integrator::Adaptive`].
 pub const DEFAULT_TOLERANCE: f64 = 1.5e-5;
+/// The default local error bound of [`Integrator::Adaptive`] with a friction limit.
+pub const DEFAULT_FRICTION_TOLERANCE: f64 = 3e-6;
 /// The default longest step of [`Integrator::Adaptive`] (s).
 pub const DEFAULT_MAX_DT_S: f64 = 8e-3;
 /// Velocities enter the adaptive scheme's error norm multiplied by this time (s): an error
@@ -114,6 +123,9 @@ const MIN_ADAPTIVE_DT_S: f64 = 1e-6;
 fn default_tolerance() -> f64 {
     DEFAULT_TOLERANCE
 }
+fn default_friction_tolerance() -> f64 {
+    DEFAULT_FRICTION_TOLERANCE
+}
 fn default_max_dt() -> f64 {
     DEFAULT_MAX_DT_S
 }
@@ -122,6 +134,7 @@ impl Default for Integrator {
     fn default() -> Self {
         Self::Adaptive {
             tolerance: DEFAULT_TOLERANCE,
+            friction_tolerance: DEFAULT_FRICTION_TOLERANCE,
             max_dt_s: DEFAULT_MAX_DT_S,
         }
     }
@@ -142,10 +155,20 @@ impl Integrator {
         if !(dt.is_finite() && dt > 0.0 && dt <= 0.02) {
             return Err(SimError::BadStep(dt));
         }
-        if let Self::Adaptive { tolerance, .. } = *self
-            && !(tolerance.is_finite() && tolerance > 0.0 && tolerance <= 1e-2)
+        if let Self::Adaptive {
+            tolerance,
+            friction_tolerance,
+            ..
+        } = *self
         {
-            return Err(SimError::BadTolerance(tolerance));
+            for (field, value) in [
+                ("tolerance", tolerance),
+                ("friction_tolerance", friction_tolerance),
+            ] {
+                if !(value.is_finite() && value > 0.0 && value <= 1e-2) {
+                    return Err(SimError::BadTolerance { field, value });
+                }
+            }
         }
         Ok(())
     }
@@ -169,8 +192,8 @@ pub enum SimError {
     #[error("integrator step (dt_s or max_dt_s) = {0}: expected a time in (0, 0.02] seconds")]
     BadStep(f64),
     /// The adaptive integrator's tolerance is not usable.
-    #[error("integrator tolerance = {0}: expected a number in (0, 0.01]")]
-    BadTolerance(f64),
+    #[error("integrator {field} = {value}: expected a number in (0, 0.01]")]
+    BadTolerance { field: &'static str, value: f64 },
 }
 
 /// What happened during one step, evaluated at its start.
@@ -325,15 +348,13 @@ fn implicit_step(
 /// at the friction limit, and when free) and whether its drive is at the voltage limit. The
 /// linearly-implicit step linearizes each regime differently (no stiffness or damping of a
 /// clipped force), so a step whose middle is in another regime than its start is not
-/// extrapolated: across a switch the extrapolation can create energy.
-fn regime(e: &Evaluation) -> [(bool, bool, bool); N_LEGS] {
-    std::array::from_fn(|i| {
+/// extrapolated: across a switch the extrapolation can create energy. Three bits per leg.
+fn regime(e: &Evaluation) -> u32 {
+    (0..N_LEGS).fold(0, |bits, i| {
         let d = &e.drives[i];
-        (
-            e.contact_k[i].y > 0.0,
-            e.contact_k[i].x > 0.0,
-            d.commanded_v != d.voltage_v,
-        )
+        bits | u32::from(e.contact_k[i].y > 0.0) << (3 * i)
+            | u32::from(e.contact_k[i].x > 0.0) << (3 * i + 1)
+            | u32::from(d.commanded_v != d.voltage_v) << (3 * i + 2)
     })
 }
 
@@ -421,12 +442,17 @@ impl<'a> Simulator<'a> {
             Integrator::Rk4 { dt_s } => env.rk4(state, dt_s.min(remaining), &mut refs, e)?,
             Integrator::Adaptive {
                 tolerance,
+                friction_tolerance,
                 max_dt_s,
             } => env.adaptive(
                 state,
                 t_end,
                 Tolerance {
-                    tolerance,
+                    tolerance: if self.model.params().contact.friction.is_some() {
+                        friction_tolerance
+                    } else {
+                        tolerance
+                    },
                     max_dt_s,
                 },
                 &mut refs,
@@ -483,6 +509,14 @@ enum Event {
         sticking: bool,
     },
     Body,
+}
+
+/// An event located within a step: the event, the step length that ends just past it, and
+/// the linearly-implicit Euler step's end `(q, q̇)` there.
+struct Located {
+    event: Event,
+    h: f64,
+    end: (Vec9, Vec9),
 }
 
 /// A normal-force switch or body touch predicted within this time (s) is taken as now.
@@ -779,8 +813,9 @@ impl Env<'_> {
     /// Locates the earliest event within the linearly-implicit Euler step of length `h` from
     /// `state` (forces in `e`) to `(q1, v1)`: `None` if none happens before its last
     /// [`EVENT_RESOLUTION_S`], else
-    /// the event and a step length that ends at most [`EVENT_RESOLUTION_S`] past it, found
-    /// by the Illinois variant of regula falsi on the step length. The steps are Euler
+    /// the event, a step length that ends at most [`EVENT_RESOLUTION_S`] past it, found
+    /// by the Illinois variant of regula falsi on the step length, and the Euler step's end
+    /// there. The steps are Euler
     /// steps, which end where the accepted step ends to the order of the error tolerance.
     fn locate_event(
         &self,
@@ -788,7 +823,7 @@ impl Env<'_> {
         e: &Evaluation,
         (h, q1, v1): (f64, &Vec9, &Vec9),
         body0: f64,
-    ) -> Result<Option<(Event, f64)>, SimError> {
+    ) -> Result<Option<Located>, SimError> {
         let mut earliest: Option<(Event, f64, f64, f64)> = None;
         let (kin1, body1) = self.geometry(q1, v1);
         let (pending, n) = self.pending_events(state, e);
@@ -823,6 +858,7 @@ impl Env<'_> {
         }
         // bracket [a, b]: the event has not happened at a, has at b
         let (mut a, mut ca, mut b, mut cb) = (0.0, c0, h, c1);
+        let mut at_b = (*q1, *v1);
         let mut side = 0i8;
         for _ in 0..MAX_EVENT_ITERATIONS {
             if b - a <= EVENT_RESOLUTION_S {
@@ -834,7 +870,7 @@ impl Env<'_> {
             let (kin, body) = self.geometry(&qm, &vm);
             let cm = self.crossing(event, &kin, &state.anchors, body);
             if cm <= 0.0 {
-                (b, cb) = (m, cm);
+                (b, cb, at_b) = (m, cm, (qm, vm));
                 if side == -1 {
                     ca *= 0.5;
                 }
@@ -847,7 +883,11 @@ impl Env<'_> {
                 side = 1;
             }
         }
-        Ok(Some((event, b)))
+        Ok(Some(Located {
+            event,
+            h: b,
+            end: at_b,
+        }))
     }
 
     /// One step of the adaptive scheme (module docs): from `state` towards `t_end`, at most
@@ -874,7 +914,7 @@ impl Env<'_> {
         loop {
             attempts += 1;
             let (mut q1, mut v1) = implicit_step(self.model, state, e, h)?;
-            if let Some((event, at)) =
+            if let Some(Located { event, h: at, end }) =
                 self.locate_event(state, e, (h, &q1, &v1), report.body_clearance_m)?
             {
                 splits += 1;
@@ -889,7 +929,7 @@ impl Env<'_> {
                 }
                 if at > EVENT_RESOLUTION_S {
                     h = at;
-                    (q1, v1) = implicit_step(self.model, state, e, h)?;
+                    (q1, v1) = end;
                 } else {
                     // The event is (all but) now: a tip changes contact at once.
                     let leg = match event {
@@ -1082,6 +1122,18 @@ mod tests {
         }
         let t = 5.0_f64;
         assert!((x.x - t.cos()).abs() < 1e-8 && (x.y + t.sin()).abs() < 1e-8);
+    }
+
+    #[test]
+    fn each_tolerance_is_checked_by_name() {
+        let bad = Integrator::Adaptive {
+            tolerance: DEFAULT_TOLERANCE,
+            friction_tolerance: 0.0,
+            max_dt_s: DEFAULT_MAX_DT_S,
+        };
+        let msg = bad.validate().unwrap_err().to_string();
+        assert!(msg.contains("friction_tolerance = 0"), "{msg}");
+        assert!(Integrator::default().validate().is_ok());
     }
 
     #[test]

@@ -26,7 +26,8 @@ pub struct BenchArgs {
     /// Run the benchmark set (every gait of [`SET`]) instead of the thesis walk alone.
     #[arg(long)]
     pub set: bool,
-    /// Benchmark the adaptive scheme with this tolerance instead of the default one.
+    /// Benchmark the adaptive scheme with this tolerance (with and without friction) instead
+    /// of the default ones.
     #[arg(long, conflicts_with = "fixed_dt")]
     pub tolerance: Option<f64>,
     /// Benchmark the fixed-step linearly-implicit scheme with this step (s).
@@ -80,6 +81,7 @@ fn integrator(args: &BenchArgs) -> Integrator {
         (Some(dt_s), _) => Integrator::LinearlyImplicit { dt_s },
         (None, Some(tolerance)) => Integrator::Adaptive {
             tolerance,
+            friction_tolerance: tolerance,
             max_dt_s: hexsim::integrate::DEFAULT_MAX_DT_S,
         },
         (None, None) => Integrator::default(),
