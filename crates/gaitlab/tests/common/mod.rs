@@ -36,6 +36,10 @@ pub fn small_config(dir: &Path, name: &str, changes: &[(&str, &str, toml::Value)
         features["fourier_order"] = toml::Value::Integer(1);
         config["enac"]["max_episodes"] = toml::Value::Integer(40);
     }
+    if let Some(file) = config["terrain"].get("file").and_then(|f| f.as_str()) {
+        let absolute = path.parent().unwrap().join(file);
+        config["terrain"]["file"] = toml::Value::String(absolute.to_str().unwrap().into());
+    }
     let experiment = config["experiment"].as_table_mut().unwrap();
     experiment.remove("landscape");
     experiment.insert("reference_check".into(), toml::Value::Boolean(false));
