@@ -1,15 +1,8 @@
-//! gaitlab: learning optimal gait parameters for the hexapod Zebro (Knobel 2011), and the
-//! command line that runs it. The library crates underneath are `maxplus` (max-plus
-//! algebra), `gait` (the Switching Max-Plus-linear gait scheduler), `hexsim` (the robot) and
-//! `enac` (the learner); this crate ties them into experiments and the `gaitlab` binary.
+//! gaitlab: the command line of the gait-learning project (Knobel 2011): its commands, the
+//! run folders they write and the reports drawn from them. The task itself — scenario,
+//! controller, episodes, rewards, experiments — is the `gaittask` library.
 
 pub mod cli;
-pub mod commands;
-pub mod config;
-pub mod controller;
-pub mod episode;
-pub mod experiment;
-pub mod landscape;
-pub mod output;
-pub mod report;
-pub mod task;
+mod commands;
+mod output;
+mod report;

@@ -10,8 +10,8 @@ use hexsim::{Integrator, Measures};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::commands::simulate::simulate;
-use crate::config::{SimulateConfig, TerrainConfig};
+use gaittask::config::{SimulateConfig, TerrainConfig};
+use gaittask::simulate;
 
 /// Untimed episodes before the timed ones (caches, page faults, frequency scaling).
 const WARM_UP: usize = 3;

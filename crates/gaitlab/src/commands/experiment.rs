@@ -11,12 +11,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::experiment::{
+use crate::output::{RunFolder, code_version};
+use gaittask::experiment::{
     ExperimentConfig, REFERENCE_RETURN_TOLERANCE, RunRecord, RunStatus, Summary, Targets,
     chosen_runs, record_episode, run_one, summarize,
 };
-use crate::landscape::Landscape;
-use crate::output::{RunFolder, code_version};
+use gaittask::landscape::Landscape;
 
 /// Arguments of `gaitlab experiment`; flags override the configuration's fields.
 #[derive(Debug, Args)]

@@ -1,6 +1,6 @@
 //! `gaitlab landscape`: the return, velocity, power, cost of transport and body contact of
 //! every constant policy on a grid of (φ_l, φ_t), in parallel, with heatmaps and the best
-//! feasible point (crate::landscape).
+//! feasible point (gaittask::landscape).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -8,10 +8,10 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::experiment::ExperimentConfig;
-use crate::landscape::{Axis, compute};
 use crate::output::{Meta, RunFolder, code_version};
 use crate::report::landscape::{MEASURES, save};
+use gaittask::experiment::ExperimentConfig;
+use gaittask::landscape::{Axis, compute};
 
 /// Arguments of `gaitlab landscape`.
 #[derive(Debug, Args)]

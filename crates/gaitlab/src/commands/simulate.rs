@@ -2,16 +2,11 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::time::Instant;
 
-use anyhow::Context;
 use clap::Args;
-use hexsim::{Measures, Simulator};
-use serde::Serialize;
+use gaittask::config::{SimulateConfig, TerrainConfig};
+use gaittask::simulate;
 
-use crate::config::{SimulateConfig, TerrainConfig};
-use crate::controller::Controller;
-use crate::episode::{self, Trajectory};
 use crate::output::{Meta, RunFolder, code_version};
 
 /// Arguments of `gaitlab simulate`; flags override the configuration file's fields.
@@ -92,59 +87,6 @@ impl SimulateArgs {
         c.validate()?;
         Ok(c)
     }
-}
-
-/// What `gaitlab simulate --json` prints.
-#[derive(Debug, Serialize)]
-pub struct Summary {
-    #[serde(flatten)]
-    pub measures: Measures,
-    /// Cycle time of the gait (s); the first cycle is skipped by the steady-state measures.
-    pub cycle_time: f64,
-    /// Wall-clock time of the simulation (s).
-    pub wall_time_s: f64,
-    /// Simulated seconds per wall-clock second.
-    pub real_time_factor: f64,
-    pub seed: Option<u64>,
-}
-
-/// Runs the episode of a resolved configuration; returns the summary and, when `record`,
-/// the trajectory CSV.
-pub fn simulate(
-    config: &SimulateConfig,
-    record: bool,
-) -> anyhow::Result<(Summary, Option<String>)> {
-    let model = config.model()?;
-    let terrain = config.terrain.build()?;
-    let gait = config.gait.model()?;
-    let cycle_time = gait.cycle_time_s();
-    let mut controller = Controller::new(gait, config.policy.reference()?);
-    let mut sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
-    let e = &config.episode;
-    let mut state = episode::start_state(e.start_height_m, e.start_sigma, e.seed);
-    let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
-    let started = Instant::now();
-    let measures = episode::run(
-        &mut sim,
-        &mut controller,
-        &mut state,
-        e.duration_s,
-        cycle_time,
-        |before, report, after| {
-            if let Some(csv) = csv.as_mut() {
-                csv.record(before, report, after);
-            }
-        },
-    )?;
-    let wall = started.elapsed().as_secs_f64();
-    let summary = Summary {
-        real_time_factor: measures.duration_s / wall,
-        measures,
-        cycle_time,
-        wall_time_s: wall,
-        seed: e.seed,
-    };
-    Ok((summary, csv.map(Trajectory::into_csv)))
 }
 
 /// Runs `gaitlab simulate`.

@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
 use super::{COLORS, register_font};
-use crate::landscape::{Landscape, Point};
 use crate::output::RunFolder;
+use gaittask::landscape::{Landscape, Point};
 
 /// A path of constants `(φ_l, φ_t)`, update by update, under a label.
 pub struct Path {

@@ -19,9 +19,9 @@ use hexsim::{Model, N_LEGS, Vec9};
 use plotters::prelude::*;
 use serde_json::Value;
 
-use crate::config::SimulateConfig;
-use crate::experiment::{ExperimentConfig, STATE_FEATURES};
 use crate::output::RunFolder;
+use gaittask::config::SimulateConfig;
+use gaittask::experiment::{ExperimentConfig, STATE_FEATURES};
 
 pub mod landscape;
 
@@ -673,7 +673,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         }
     }
     if dir.join("landscape.json").exists() {
-        let land = crate::landscape::Landscape::load(&dir.join("landscape.json"))?;
+        let land = gaittask::landscape::Landscape::load(&dir.join("landscape.json"))?;
         let paths: Vec<landscape::Path> = runs
             .iter()
             .filter(|r| r["status"] == "valid")

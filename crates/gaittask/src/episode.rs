@@ -2,13 +2,18 @@
 //! (Table 5-3), and the measures are accumulated.
 
 use std::fmt::Write as _;
+use std::time::Instant;
 
+use anyhow::Context;
 use hexsim::state::{BETA, NQ, X, Z, phi};
 use hexsim::{Accumulator, Measures, Model, SimError, SimState, Simulator, StepReport, Vec9};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
+use serde::Serialize;
+
+use crate::config::SimulateConfig;
 use crate::controller::Controller;
 
 /// The start state of Table 5-3: height `z0` (m), everything else zero; with a seed, the
@@ -140,4 +145,57 @@ impl Trajectory {
     pub fn into_csv(self) -> String {
         self.csv
     }
+}
+
+/// One simulated episode's figures (what `gaitlab simulate --json` prints).
+#[derive(Debug, Serialize)]
+pub struct EpisodeSummary {
+    #[serde(flatten)]
+    pub measures: Measures,
+    /// Cycle time of the gait (s); the first cycle is skipped by the steady-state measures.
+    pub cycle_time: f64,
+    /// Wall-clock time of the simulation (s).
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    pub seed: Option<u64>,
+}
+
+/// Runs the episode of a resolved configuration; returns the summary and, when `record`,
+/// the trajectory CSV.
+pub fn simulate(
+    config: &SimulateConfig,
+    record: bool,
+) -> anyhow::Result<(EpisodeSummary, Option<String>)> {
+    let model = config.model()?;
+    let terrain = config.terrain.build()?;
+    let gait = config.gait.model()?;
+    let cycle_time = gait.cycle_time_s();
+    let mut controller = Controller::new(gait, config.policy.reference()?);
+    let mut sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
+    let e = &config.episode;
+    let mut state = start_state(e.start_height_m, e.start_sigma, e.seed);
+    let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
+    let started = Instant::now();
+    let measures = run(
+        &mut sim,
+        &mut controller,
+        &mut state,
+        e.duration_s,
+        cycle_time,
+        |before, report, after| {
+            if let Some(csv) = csv.as_mut() {
+                csv.record(before, report, after);
+            }
+        },
+    )?;
+    let wall = started.elapsed().as_secs_f64();
+    let summary = EpisodeSummary {
+        real_time_factor: measures.duration_s / wall,
+        measures,
+        cycle_time,
+        wall_time_s: wall,
+        seed: e.seed,
+    };
+    Ok((summary, csv.map(Trajectory::into_csv)))
 }

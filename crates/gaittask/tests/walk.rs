@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use gaitlab::commands::simulate::simulate;
-use gaitlab::config::{SimulateConfig, TerrainConfig};
+use gaittask::config::{SimulateConfig, TerrainConfig};
+use gaittask::simulate;
 use hexsim::{Integrator, Measures, ModelParams};
 
 fn run(config: &SimulateConfig) -> Measures {
@@ -67,7 +67,7 @@ fn implicit_step_matches_rk4_reference() {
     // 4 s: the start transient (stalled legs, a slipped turn, hard impacts) and 1.5 cycles of
     // walking, against RK4 at 10 us. Targets: < 0.5% in velocity, < 1% in power.
     let base = SimulateConfig {
-        episode: gaitlab::config::EpisodeConfig {
+        episode: gaittask::config::EpisodeConfig {
             duration_s: 4.0,
             ..Default::default()
         },
@@ -140,14 +140,14 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     c.robot.contact.friction = Some(0.6);
     let model = c.model().unwrap();
     let terrain = c.terrain.build().unwrap();
-    let mut controller = gaitlab::controller::Controller::new(
+    let mut controller = gaittask::controller::Controller::new(
         c.gait.model().unwrap(),
         c.policy.reference().unwrap(),
     );
     let mut sim = hexsim::Simulator::new(&model, &terrain, c.integrator).unwrap();
-    let mut state = gaitlab::episode::start_state(0.15, 0.04, None);
+    let mut state = gaittask::episode::start_state(0.15, 0.04, None);
     let (mut sliding, mut worst) = (0, 0.0f64);
-    let m = gaitlab::episode::run(
+    let m = gaittask::episode::run(
         &mut sim,
         &mut controller,
         &mut state,

@@ -1,0 +1,23 @@
+//! gaittask: the gait-learning task of the hexapod Zebro (Knobel 2011) as a library, without
+//! a command line. It ties the crates underneath — `gait` (the Switching Max-Plus-linear
+//! scheduler), `hexsim` (the robot) and `enac` (the learner) — into what an experiment needs:
+//!
+//! - [`config`]: the scenario (robot, gait, terrain, episode, integrator) and its validation;
+//! - [`controller`]: the scheduler and reference generator that drive the legs (Section 4-3);
+//! - [`episode`]: one simulated episode and its measures, and [`simulate()`] for a constant
+//!   policy;
+//! - [`task`]: the learning environment (Eq. 4-9 state, [φ_l, φ_t] actions, Eq. 4-17..4-19
+//!   rewards);
+//! - [`experiment`]: independent learning runs, their records and summary (Chapter 5);
+//! - [`landscape`]: the return of every constant policy of a grid.
+//!
+//! The `gaitlab` crate adds the command line, the run folders and the reports.
+
+pub mod config;
+pub mod controller;
+pub mod episode;
+pub mod experiment;
+pub mod landscape;
+pub mod task;
+
+pub use episode::{EpisodeSummary, simulate};
