@@ -20,7 +20,7 @@
 //! scales `w` to a fixed divergence between successive policies; [`StepRule::TrustRegion`]
 //! to a fixed RMS change of the deterministic action on the visited states (docs/learning.md
 //! says why the thesis's step does not move the policy). A [`Safeguard`] checks every step
-//! (the executor's backtracking line search).
+//! (a backtracking line search in [`Enac`]'s update).
 //!
 //! **The thesis's estimator** (its listing): [`Baseline::RunningMean`], the pseudo-inverse
 //! with Matlab's tolerance ([`Regression::MatlabPinv`]) and `min_episodes` at the angle
@@ -30,8 +30,8 @@ use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
+use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
 use crate::{Environment, GaussianPolicy, episode_seed};
 
 /// The return setting (Section 3-1).
@@ -120,14 +120,6 @@ impl Default for Safeguard {
     }
 }
 
-/// What the executor's evaluation of a policy says: its value (the deterministic return)
-/// and, if it is unacceptable whatever its value, why.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Verdict {
-    pub value: f64,
-    pub failure: Option<String>,
-}
-
 /// A step the safeguard rejected.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RejectedStep {
@@ -181,22 +173,6 @@ impl Default for EnacConfig {
             safeguard: None,
         }
     }
-}
-
-/// Why an update failed.
-#[derive(Debug, Error)]
-pub enum EnacError<E: std::error::Error + 'static> {
-    #[error("episode {episode} of update {update}: {source}")]
-    Environment {
-        update: usize,
-        episode: usize,
-        #[source]
-        source: E,
-    },
-    #[error("update {update}: the gradient estimate is not finite")]
-    NonFinite { update: usize },
-    #[error("invalid eNAC setting: {0}")]
-    Config(String),
 }
 
 /// One episode's summary.
@@ -259,12 +235,29 @@ pub struct UpdateRecord {
     pub evaluation: Option<f64>,
 }
 
-impl UpdateRecord {
-    /// Mean of the episodes' average rewards.
-    pub fn mean_return(&self) -> f64 {
-        self.episodes.iter().map(|e| e.average_reward).sum::<f64>()
-            / self.episodes.len().max(1) as f64
+impl UpdateStats for UpdateRecord {
+    fn episode_returns(&self) -> Vec<f64> {
+        self.episodes.iter().map(|e| e.average_reward).collect()
     }
+    fn converged(&self) -> bool {
+        self.converged
+    }
+    fn angle_deg(&self) -> Option<f64> {
+        self.angle_deg
+    }
+    fn rejected_steps(&self) -> usize {
+        self.rejected.len()
+    }
+}
+
+/// The deterministic policy's episode from `env.reset(seed)`: the mean action at every
+/// step, nothing explored (its average reward does not depend on the return setting).
+pub fn run_deterministic<E: Environment>(
+    env: &mut E,
+    policy: &GaussianPolicy,
+    seed: u64,
+) -> Result<EpisodeOutcome<E::Info>, E::Error> {
+    run_episode(env, policy, seed, false, Setting::AverageReward, 0.0)
 }
 
 /// Runs one episode from `env.reset(seed)`; with `explore`, actions are drawn from the
@@ -347,81 +340,85 @@ pub struct Estimate {
 /// update's estimate, the executor applies it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Enac {
-    pub config: EnacConfig,
+    config: EnacConfig,
 }
 
 impl Enac {
     /// A solver; checks the settings.
-    pub fn new(config: EnacConfig) -> Result<Self, String> {
+    pub fn new(config: EnacConfig) -> Result<Self, ConfigError> {
         let c = &config;
+        let bad = |field, value: &dyn std::fmt::Display, expected| {
+            Err(ConfigError {
+                field,
+                value: value.to_string(),
+                expected,
+            })
+        };
         if !(c.learning_rate.is_finite() && c.learning_rate > 0.0) {
-            return Err(format!(
-                "learning_rate = {}: expected a positive number",
-                c.learning_rate
-            ));
+            return bad("learning_rate", &c.learning_rate, "a positive number");
         }
         if !(c.angle_threshold_deg > 0.0 && c.angle_threshold_deg <= 180.0) {
-            return Err(format!(
-                "angle_threshold_deg = {}: expected (0, 180] degrees",
-                c.angle_threshold_deg
-            ));
+            return bad(
+                "angle_threshold_deg",
+                &c.angle_threshold_deg,
+                "(0, 180] degrees",
+            );
         }
-        if c.angle_horizon == 0 || c.max_episodes == 0 {
-            return Err("angle_horizon and max_episodes must be at least 1".into());
+        if c.angle_horizon == 0 {
+            return bad("angle_horizon", &c.angle_horizon, "at least 1");
+        }
+        if c.max_episodes == 0 {
+            return bad("max_episodes", &c.max_episodes, "at least 1");
         }
         if let Setting::Discounted { gamma } = c.setting
             && !(gamma > 0.0 && gamma <= 1.0)
         {
-            return Err(format!("setting.gamma = {gamma}: expected (0, 1]"));
+            return bad("setting.gamma", &gamma, "(0, 1]");
         }
         if let StepRule::NormalizedKl { kl } = c.step
             && !(kl.is_finite() && kl > 0.0)
         {
-            return Err(format!("step.kl = {kl}: expected a positive divergence"));
+            return bad("step.kl", &kl, "a positive divergence");
         }
         if let StepRule::TrustRegion { delta_rad } = c.step
             && !(delta_rad.is_finite() && delta_rad > 0.0 && delta_rad <= 1.0)
         {
-            return Err(format!(
-                "step.delta_rad = {delta_rad}: expected an RMS action change in (0, 1] rad"
-            ));
+            return bad(
+                "step.delta_rad",
+                &delta_rad,
+                "an RMS action change in (0, 1] rad",
+            );
         }
         if let Some(g) = c.safeguard {
             if !(0.0..=10.0).contains(&g.noise_factor) {
-                return Err(format!(
-                    "safeguard.noise_factor = {}: expected [0, 10]",
-                    g.noise_factor
-                ));
+                return bad("safeguard.noise_factor", &g.noise_factor, "[0, 10]");
             }
             if g.max_backtracks > 10 {
-                return Err(format!(
-                    "safeguard.max_backtracks = {}: expected 0..=10",
-                    g.max_backtracks
-                ));
+                return bad("safeguard.max_backtracks", &g.max_backtracks, "0..=10");
             }
             if !(1.0..=4.0).contains(&g.grow) {
-                return Err(format!("safeguard.grow = {}: expected [1, 4]", g.grow));
+                return bad("safeguard.grow", &g.grow, "[1, 4]");
             }
             if let Some(d) = g.max_delta_rad
                 && !(d.is_finite() && d > 0.0 && d <= 1.0)
             {
-                return Err(format!(
-                    "safeguard.max_delta_rad = {d}: expected (0, 1] rad"
-                ));
+                return bad("safeguard.max_delta_rad", &d, "(0, 1] rad");
             }
         }
         if let Regression::Ridge { lambda } = c.regression
             && !(lambda.is_finite() && lambda > 0.0)
         {
-            return Err(format!(
-                "regression.lambda = {lambda}: expected a positive number"
-            ));
+            return bad("regression.lambda", &lambda, "a positive number");
         }
         Ok(Self { config })
     }
 
-    /// Solves `M x = b` as configured.
-    fn solve(&self, m: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+    /// The settings.
+    pub fn config(&self) -> &EnacConfig {
+        &self.config
+    }
+
+    fn solve(&self, m: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
         match self.config.regression {
             Regression::PseudoInverse | Regression::MatlabPinv => {
                 let svd = m.clone().svd(true, true);
@@ -430,7 +427,7 @@ impl Enac {
                     _ => 1e-10,
                 };
                 let tol = scale * svd.singular_values.max();
-                svd.solve(b, tol).expect("U and V were computed")
+                Some(svd.solve(b, tol).expect("U and V were computed"))
             }
             Regression::Ridge { lambda } => {
                 let mut a = m.clone();
@@ -439,8 +436,8 @@ impl Enac {
                     a[(i, i)] += lambda;
                 }
                 match a.clone().cholesky() {
-                    Some(c) => c.solve(b),
-                    None => a.lu().solve(b).unwrap_or_else(|| DVector::zeros(n)),
+                    Some(c) => Some(c.solve(b)),
+                    None => a.lu().solve(b),
                 }
             }
         }
@@ -460,7 +457,7 @@ impl Enac {
         update: usize,
         baseline: f64,
         mut on_episode: impl FnMut(usize, &EpisodeOutcome<E::Info>),
-    ) -> Result<Estimate, EnacError<E::Error>> {
+    ) -> Result<Estimate, LearnError<E::Error>> {
         let c = &self.config;
         let n = policy.n_params();
         let min_episodes = c.min_episodes.unwrap_or(n + 2).max(c.angle_horizon + 1);
@@ -477,7 +474,7 @@ impl Enac {
             let seed = episode_seed(run_seed, update as u64, e as u64);
             let mut out =
                 run_episode(env, policy, seed, true, c.setting, baseline).map_err(|source| {
-                    EnacError::Environment {
+                    LearnError::Environment {
                         update,
                         episode: e,
                         source,
@@ -501,7 +498,7 @@ impl Enac {
             steps += out.record.steps;
             episodes.push(out.record);
             visited.extend(out.observations);
-            x = self.solve(&m, &b);
+            x = self.solve(&m, &b).ok_or(LearnError::Singular { update })?;
             let w = x.rows(0, n).into_owned();
             if e + 1 > c.angle_horizon {
                 let old = &history[e - c.angle_horizon];
@@ -520,7 +517,7 @@ impl Enac {
         }
         let w = history.last().expect("at least one episode").clone();
         if !w.iter().all(|v| v.is_finite()) {
-            return Err(EnacError::NonFinite { update });
+            return Err(LearnError::NonFinite { update });
         }
         let fisher = m.view((0, 0), (n, n));
         let kl_quadratic = w.dot(&(fisher * &w)) / episodes.len() as f64;
@@ -568,4 +565,136 @@ impl Enac {
             _ => None,
         }
     }
+}
+
+impl Learner for Enac {
+    type Record = UpdateRecord;
+
+    /// One eNAC update: the estimate (the baseline is the previous update's average reward
+    /// per step), the step rule's step along `w`, and, with a [`Safeguard`], the line search
+    /// that takes the first acceptable step (the trust region's δ carried in the records).
+    fn update<E: Environment>(
+        &self,
+        env: &mut E,
+        policy: &mut GaussianPolicy,
+        step: Step,
+        previous: Option<&UpdateRecord>,
+        observer: &mut impl Observer<E::Info, UpdateRecord>,
+    ) -> Result<UpdateRecord, LearnError<E::Error>> {
+        let baseline = previous.map_or(0.0, |r| r.mean_reward);
+        let delta = previous.map_or(self.initial_delta(), |r| r.next_delta_rad);
+        let current = previous.and_then(|r| r.evaluation);
+        let Step { run_seed, update } = step;
+        let mut estimate = self.estimate(env, policy, run_seed, update, baseline, |e, out| {
+            observer.on_episode(update, e, out);
+        })?;
+        let full = self.step_size(&estimate, delta.unwrap_or(0.0));
+        let mut record = std::mem::replace(&mut estimate.record, UpdateRecord::empty());
+        record.delta_rad = delta;
+        match self.config.safeguard {
+            None => {
+                policy.apply_update(&estimate.w, full);
+                record.step_size = full;
+                record.next_delta_rad = delta;
+            }
+            Some(guard) => {
+                let current = current.unwrap_or_else(|| observer.judge(policy).value);
+                line_search(
+                    guard,
+                    policy,
+                    &estimate.w,
+                    (full, delta, current),
+                    &mut record,
+                    &mut |p| observer.judge(p),
+                );
+            }
+        }
+        Ok(record)
+    }
+}
+
+impl UpdateRecord {
+    fn empty() -> Self {
+        Self {
+            episodes: Vec::new(),
+            converged: false,
+            angle_deg: None,
+            gradient: Vec::new(),
+            baseline_value: 0.0,
+            step_size: 0.0,
+            mean_reward: 0.0,
+            delta_rad: None,
+            next_delta_rad: None,
+            rejected: Vec::new(),
+            evaluation: None,
+        }
+    }
+}
+
+/// Standard error of the mean of the episodes' average rewards.
+fn standard_error(episodes: &[EpisodeRecord]) -> f64 {
+    let n = episodes.len() as f64;
+    if n < 2.0 {
+        return 0.0;
+    }
+    let mean = episodes.iter().map(|e| e.average_reward).sum::<f64>() / n;
+    let var = episodes
+        .iter()
+        .map(|e| (e.average_reward - mean).powi(2))
+        .sum::<f64>()
+        / (n - 1.0);
+    (var / n).sqrt()
+}
+
+/// The safeguard's backtracking line search along `w` from the step `full` (trust region
+/// δ `delta`), the policy's current deterministic return being `current`: the first step
+/// whose evaluation is acceptable and does not fall by more than the noise is taken, each
+/// rejected one halved and recorded; none acceptable leaves the policy as it was.
+fn line_search(
+    guard: Safeguard,
+    policy: &mut GaussianPolicy,
+    w: &DVector<f64>,
+    (full, delta, current): (f64, Option<f64>, f64),
+    record: &mut UpdateRecord,
+    evaluate: &mut impl FnMut(&GaussianPolicy) -> Verdict,
+) {
+    let noise = guard.noise_factor * standard_error(&record.episodes);
+    let mut size = full;
+    for halvings in 0..=guard.max_backtracks {
+        let mut trial = policy.clone();
+        trial.apply_update(w, size);
+        let verdict = evaluate(&trial);
+        let reason = verdict.failure.or_else(|| {
+            (verdict.value < current - noise).then(|| {
+                format!(
+                    "the return fell from {current:.4} to {:.4}, by more than the noise {noise:.4}",
+                    verdict.value
+                )
+            })
+        });
+        match reason {
+            None => {
+                *policy = trial;
+                record.step_size = size;
+                record.evaluation = Some(verdict.value);
+                record.next_delta_rad = delta.map(|d| {
+                    if halvings == 0 {
+                        (d * guard.grow).min(guard.max_delta_rad.unwrap_or(f64::INFINITY))
+                    } else {
+                        d * 0.5f64.powi(halvings as i32)
+                    }
+                });
+                return;
+            }
+            Some(reason) => record.rejected.push(RejectedStep {
+                step_size: size,
+                value: verdict.value.is_finite().then_some(verdict.value),
+                reason,
+            }),
+        }
+        size *= 0.5;
+    }
+    record.step_size = 0.0;
+    record.evaluation = Some(current);
+    record.next_delta_rad = delta.map(|d| 0.5 * d);
 }

@@ -10,9 +10,11 @@
 //! - [`Enac`]: one parameter update of Algorithm 3-3 (Eq. 3-55..3-62) with the stopping
 //!   criterion of Algorithm 4-1, for the discounted and the average-reward settings, and its
 //!   step rules (the thesis's `α_a w`, a KL-normalized step, a trust region in action space).
-//! - [`Executor`]: the loop over updates, with iteration limits, the return criterion of
-//!   Algorithm 4-2, the [`Safeguard`]'s backtracking line search, named termination reasons
-//!   and observers.
+//! - [`Learner`]: the seam for a policy-search method — one update from the previous
+//!   update's record — with [`UpdateStats`] that every record gives; [`Enac`] implements it,
+//!   with the [`Safeguard`]'s backtracking line search.
+//! - [`Executor`]: the loop over any learner's updates, with iteration limits, the return
+//!   criterion of Algorithm 4-2, named termination reasons and observers.
 //! - [`lqr`]: the scalar discounted LQR, a problem with a known optimum, and [`lqr::learn`],
 //!   the validation that eNAC finds its Riccati gain (`cargo run --release --example lqr`).
 
@@ -20,16 +22,18 @@ mod enac;
 mod env;
 mod executor;
 mod features;
+mod learner;
 pub mod lqr;
 mod policy;
 mod seeds;
 
 pub use enac::{
-    Baseline, Enac, EnacConfig, EnacError, EpisodeOutcome, EpisodeRecord, Estimate, Regression,
-    RejectedStep, Safeguard, Setting, StepRule, UpdateRecord, Verdict, run_episode,
+    Baseline, Enac, EnacConfig, EpisodeOutcome, EpisodeRecord, Estimate, Regression, RejectedStep,
+    Safeguard, Setting, StepRule, UpdateRecord, run_deterministic, run_episode,
 };
 pub use env::{Environment, Transition};
-pub use executor::{Executor, Observer, Termination};
+pub use executor::{Executor, Termination};
 pub use features::{FeatureConfig, FeatureMap};
+pub use learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
 pub use policy::{GaussianPolicy, PolicyError, PolicyParams};
 pub use seeds::episode_seed;

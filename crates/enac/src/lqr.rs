@@ -158,7 +158,7 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
     };
     let solver = Enac::new(config).expect("valid settings");
     struct Curve(Vec<GainPoint>, usize, Setting);
-    impl Observer<()> for Curve {
+    impl Observer<(), UpdateRecord> for Curve {
         fn judge(&mut self, p: &GaussianPolicy) -> Verdict {
             let out = run_episode(&mut Lqr::default(), p, 0, false, self.2, 0.0)
                 .expect("the LQR never fails");

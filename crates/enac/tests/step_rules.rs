@@ -51,7 +51,7 @@ fn policy() -> GaussianPolicy {
 
 /// The mean action after each update, and the judge of the trial steps.
 struct Means<J: FnMut(&GaussianPolicy) -> Verdict>(Vec<[f64; 2]>, Vec<UpdateRecord>, J);
-impl<J: FnMut(&GaussianPolicy) -> Verdict> Observer<()> for Means<J> {
+impl<J: FnMut(&GaussianPolicy) -> Verdict> Observer<(), UpdateRecord> for Means<J> {
     fn judge(&mut self, p: &GaussianPolicy) -> Verdict {
         (self.2)(p)
     }

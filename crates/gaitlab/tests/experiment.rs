@@ -223,15 +223,29 @@ fn bad_experiment_configs_are_clear_errors() {
     let base = temp_dir("bad");
     std::fs::create_dir_all(&base).unwrap();
     let path = base.join("bad.toml");
-    std::fs::write(&path, "[enac]\nlearning_rat = 0.1\n").unwrap();
-    let out = gaitlab(&[
-        "experiment",
-        path.to_str().unwrap(),
-        "--out",
-        base.join("x").to_str().unwrap(),
-    ]);
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("learning_rat"));
+    for (text, expected) in [
+        (
+            "[learner]\nkind = \"enac\"\nlearning_rat = 0.1\n",
+            "learning_rat",
+        ),
+        ("[learner]\nkind = \"enacc\"\n", "enacc"),
+        (
+            "[learner]\nkind = \"enac\"\nlearning_rate = -1.0\n",
+            "learner.learning_rate = -1",
+        ),
+        ("[enac]\nlearning_rate = 0.1\n", "enac"),
+    ] {
+        std::fs::write(&path, text).unwrap();
+        let out = gaitlab(&[
+            "experiment",
+            path.to_str().unwrap(),
+            "--out",
+            base.join("x").to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expected), "{text}: {err}");
+    }
     std::fs::write(&path, "[policy]\nphi_l = -0.4\nphi_t = 0.4\n").unwrap();
     let out = gaitlab(&[
         "experiment",

@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use enac::{
-    Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer, PolicyParams,
-    UpdateRecord, Verdict, episode_seed,
+    Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Learner, Observer,
+    PolicyParams, UpdateRecord, UpdateStats, Verdict, episode_seed,
 };
 use hexsim::{Integrator, Model, ModelParams};
 use serde::{Deserialize, Serialize};
@@ -123,6 +123,24 @@ impl Default for PolicyConfig {
     }
 }
 
+/// The learner and its settings: `[learner] kind = "enac"` and eNAC's fields
+/// ([`enac::EnacConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum LearnerConfig {
+    /// The episodic Natural Actor-Critic (Chapter 3).
+    Enac(EnacConfig),
+}
+
+impl Default for LearnerConfig {
+    fn default() -> Self {
+        Self::Enac(EnacConfig::default())
+    }
+}
+
+/// The update records of the learners [`LearnerConfig`] offers.
+pub type LearnerRecord = UpdateRecord;
+
 /// Everything `gaitlab experiment` needs; `configs/exp1-flat.toml` and
 /// `configs/exp2-rough.toml` hold the thesis's settings.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -135,7 +153,7 @@ pub struct ExperimentConfig {
     pub episode: TaskEpisodeConfig,
     pub reward: RewardConfig,
     pub policy: PolicyConfig,
-    pub enac: EnacConfig,
+    pub learner: LearnerConfig,
     pub integrator: Integrator,
     /// The thesis's figures for this experiment (NOTES.md), reported next to ours.
     pub thesis: BTreeMap<String, f64>,
@@ -200,7 +218,11 @@ impl ExperimentConfig {
             self.policy.phi_t,
             self.policy.phi_l
         );
-        Enac::new(self.enac).map_err(|e| anyhow::anyhow!("enac: {e}"))?;
+        match self.learner {
+            LearnerConfig::Enac(c) => {
+                Enac::new(c).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+            }
+        }
         Model::new(self.robot).context("robot")?;
         self.gait.model()?;
         Ok(())
@@ -303,9 +325,10 @@ pub struct Evaluation {
     pub actions: Vec<[f64; 2]>,
 }
 
-/// A run's record; also its checkpoint.
+/// A run's record; also its checkpoint. `R` is the learner's update record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
+#[serde(bound(deserialize = "R: serde::de::DeserializeOwned"))]
+pub struct RunRecord<R = LearnerRecord> {
     pub run: usize,
     pub seed: u64,
     #[serde(flatten)]
@@ -315,8 +338,9 @@ pub struct RunRecord {
     /// After the last update (for finished runs).
     pub final_evaluation: Option<Evaluation>,
     pub updates: Vec<UpdateSummary>,
-    /// The learner's records (baseline, gradients), needed to resume.
-    pub learner: Vec<UpdateRecord>,
+    /// The learner's records (for eNAC: baseline, gradients, trust region), needed to
+    /// resume.
+    pub learner: Vec<R>,
     /// The policy now.
     pub policy: PolicyParams,
     /// The final policy re-simulated with the reference integrator, when asked for.
@@ -337,7 +361,7 @@ pub struct ReferenceCheck {
     pub body_verdict_agrees: bool,
 }
 
-impl RunRecord {
+impl<R> RunRecord<R> {
     /// Episodes used so far.
     pub fn episodes(&self) -> usize {
         self.updates.iter().map(|u| u.episodes).sum()
@@ -352,7 +376,7 @@ pub fn evaluate(
     policy: &GaussianPolicy,
 ) -> anyhow::Result<Evaluation> {
     let mut env = HexapodEnv::new(model, terrain, config.task()?, false)?;
-    let out = enac::run_episode(&mut env, policy, 0, false, config.enac.setting, 0.0)?;
+    let out = enac::run_deterministic(&mut env, policy, 0)?;
     let m = env.measures();
     Ok(Evaluation {
         average_return: out.record.average_reward,
@@ -422,19 +446,21 @@ impl Evaluator<'_> {
 }
 
 /// Observer of one run: evaluation, records, checkpoint, progress.
-struct RunObserver<'a, F: FnMut(&RunRecord)> {
+struct RunObserver<'a, R, F: FnMut(&RunRecord<R>)> {
     evaluator: &'a Evaluator<'a>,
-    record: RunRecord,
+    record: RunRecord<R>,
     on_checkpoint: F,
     error: Option<anyhow::Error>,
 }
 
-impl<F: FnMut(&RunRecord)> Observer<crate::task::StepInfo> for RunObserver<'_, F> {
+impl<R: UpdateStats + Clone, F: FnMut(&RunRecord<R>)> Observer<crate::task::StepInfo, R>
+    for RunObserver<'_, R, F>
+{
     fn judge(&mut self, policy: &GaussianPolicy) -> Verdict {
         self.evaluator.verdict(policy)
     }
 
-    fn on_update(&mut self, update: usize, r: &UpdateRecord, policy: &GaussianPolicy) -> bool {
+    fn on_update(&mut self, update: usize, r: &R, policy: &GaussianPolicy) -> bool {
         let eval = match self.evaluator.evaluate(policy) {
             Ok(e) => e,
             Err(e) => {
@@ -444,16 +470,16 @@ impl<F: FnMut(&RunRecord)> Observer<crate::task::StepInfo> for RunObserver<'_, F
         };
         self.record.updates.push(UpdateSummary {
             update,
-            episode_returns: r.episodes.iter().map(|e| e.average_reward).collect(),
+            episodes: r.episode_returns().len(),
+            episode_returns: r.episode_returns(),
             mean_return: r.mean_return(),
             deterministic_return: eval.average_return,
             deterministic_velocity: eval.mean_velocity,
-            episodes: r.episodes.len(),
-            angle_deg: r.angle_deg,
-            converged: r.converged,
+            angle_deg: r.angle_deg(),
+            converged: r.converged(),
             weights: policy.weights().to_vec(),
             sigma: policy.sigma().to_vec(),
-            rejected_steps: r.rejected.len(),
+            rejected_steps: r.rejected_steps(),
         });
         self.record.learner.push(r.clone());
         self.record.policy = policy.params();
@@ -471,6 +497,22 @@ pub fn run_one(
     checkpoint: Option<RunRecord>,
     on_checkpoint: impl FnMut(&RunRecord),
 ) -> anyhow::Result<RunRecord> {
+    match config.learner {
+        LearnerConfig::Enac(c) => {
+            let learner = Enac::new(c).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+            run_with(&learner, config, r, checkpoint, on_checkpoint)
+        }
+    }
+}
+
+/// [`run_one`] with `learner`.
+fn run_with<L: Learner>(
+    learner: &L,
+    config: &ExperimentConfig,
+    r: usize,
+    checkpoint: Option<RunRecord<L::Record>>,
+    on_checkpoint: impl FnMut(&RunRecord<L::Record>),
+) -> anyhow::Result<RunRecord<L::Record>> {
     let model = Model::new(config.robot)?;
     let terrain = config.terrain.build()?;
     let mut policy = config.initial_policy()?;
@@ -509,7 +551,6 @@ pub fn run_one(
             reference_check: None,
         },
     };
-    let solver = Enac::new(config.enac).map_err(|e| anyhow::anyhow!("enac: {e}"))?;
     let executor = Executor {
         max_updates: config.experiment.updates,
         return_criterion: None,
@@ -523,7 +564,7 @@ pub fn run_one(
         error: None,
     };
     let outcome = executor.run(
-        &solver,
+        learner,
         &mut env,
         &mut policy,
         seed,
@@ -763,7 +804,7 @@ pub fn record_episode(
     let model = Model::new(config.robot)?;
     let terrain = config.terrain.build()?;
     let mut env = HexapodEnv::new(&model, &terrain, config.task()?, false)?.recording(0.02);
-    let out = enac::run_episode(&mut env, policy, 0, false, config.enac.setting, 0.0)?;
+    let out = enac::run_deterministic(&mut env, policy, 0)?;
     let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));
     for (k, (s, a)) in out.observations.iter().zip(&out.actions).enumerate() {
         let t = k.checked_sub(1).map_or(0.0, |j| out.infos[j].t_s);

@@ -34,7 +34,7 @@ pub fn small_config(dir: &Path, name: &str, changes: &[(&str, &str, toml::Value)
     if features["polynomial_order"].as_integer() != Some(0) {
         features["polynomial_order"] = toml::Value::Integer(1);
         features["fourier_order"] = toml::Value::Integer(1);
-        config["enac"]["max_episodes"] = toml::Value::Integer(40);
+        config["learner"]["max_episodes"] = toml::Value::Integer(40);
     }
     if let Some(file) = config["terrain"].get("file").and_then(|f| f.as_str()) {
         let absolute = path.parent().unwrap().join(file);
