@@ -20,7 +20,8 @@ use hexsim::{Integrator, Model, ModelParams};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{GaitConfig, TerrainConfig};
-use crate::task::{HexapodEnv, PERIODIC, RewardConfig, STATE_NAMES, TaskSettings};
+use crate::reward::RewardConfig;
+use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, TaskSettings};
 
 /// The task's state names and periodicity, for labelling features.
 pub const STATE_FEATURES: ([&str; 8], [bool; 8]) = (STATE_NAMES, PERIODIC);

@@ -6,8 +6,8 @@
 //! - [`controller`]: the scheduler and reference generator that drive the legs (Section 4-3);
 //! - [`episode`]: one simulated episode and its measures, and [`simulate()`] for a constant
 //!   policy;
-//! - [`task`]: the learning environment (Eq. 4-9 state, [φ_l, φ_t] actions, Eq. 4-17..4-19
-//!   rewards);
+//! - [`task`]: the learning environment (Eq. 4-9 state, [φ_l, φ_t] actions);
+//! - [`reward`]: the rewards (Eq. 4-17, 4-21, 4-22), pure functions of a sample interval;
 //! - [`experiment`]: independent learning runs, their records and summary (Chapter 5);
 //! - [`landscape`]: the return of every constant policy of a grid.
 //!
@@ -18,6 +18,7 @@ pub mod controller;
 pub mod episode;
 pub mod experiment;
 pub mod landscape;
+pub mod reward;
 pub mod task;
 
 pub use episode::{EpisodeSummary, simulate};

@@ -7,16 +7,17 @@
 //!   `φ` are the periodic states.
 //! - Action (Eq. 4-10): `[φ_l, φ_t]`, held until the next sample (zero-order hold); as in the
 //!   thesis both angles of every leg change whenever the policy acts.
-//! - Reward (Section 4-1-3): the weighted average of velocity and power (Eq. 4-17, Table 4-1),
-//!   the specific resistance (Eq. 4-21) or the speed-weighted specific resistance (Eq. 4-22),
-//!   each with its body-contact penalty, averaged over the sample interval (Eq. 5-1).
+//! - Reward (Section 4-1-3): a pure function ([`crate::reward`]) of the sample interval's
+//!   record ([`hexsim::Interval`]), its terms in the step's info.
 
 use std::f64::consts::TAU;
 
 use enac::{Environment, Transition};
 use gait::{GaitModel, LinearReference};
 use hexsim::state::{BETA, X, Z, phi};
-use hexsim::{Accumulator, Integrator, Model, N_LEGS, SimError, SimState, Simulator, Terrain};
+use hexsim::{
+    Accumulator, Integrator, Interval, Model, N_LEGS, SimError, SimState, Simulator, Terrain,
+};
 use nalgebra::DVector;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::Controller;
 use crate::episode::{Trajectory, start_state};
+use crate::reward::RewardConfig;
 
 /// Names of the observed states, in order (Eq. 4-9).
 pub const STATE_NAMES: [&str; 8] = [
@@ -38,72 +40,6 @@ pub const STATE_NAMES: [&str; 8] = [
 ];
 /// Which observed states are periodic (angles): the virtual leg and the gait phase.
 pub const PERIODIC: [bool; 8] = [false, false, true, false, false, false, false, true];
-
-/// The reward function (Section 4-1-3, Table 4-1).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RewardConfig {
-    /// `α (ẋ − ẋ_min)/(ẋ_max − ẋ_min) + (1 − α)(P_max − P)/(P_max − P_min)` (Eq. 4-17).
-    WeightedAverage {
-        /// Weight of the velocity α (Table 5-4: 1).
-        alpha: f64,
-        /// ẋ_min (m/s), Table 4-1: 0.
-        #[serde(default)]
-        x_dot_min: f64,
-        /// ẋ_max (m/s); absent: 0.5 m / τ_g (Eq. 4-13, Table 4-1).
-        #[serde(default)]
-        x_dot_max: Option<f64>,
-        /// P_min (W), Table 4-1: 24 W.
-        #[serde(default = "default_p_min")]
-        p_min: f64,
-        /// P_max (W), Table 4-1: 384 W.
-        #[serde(default = "default_p_max")]
-        p_max: f64,
-        /// Reward of a sample in which the body touched the ground (Eq. 4-17: −1).
-        #[serde(default = "default_wa_penalty")]
-        penalty: f64,
-    },
-    /// `−P / (m g ẋ)` (Eq. 4-21); penalty −100.
-    SpecificResistance {
-        #[serde(default = "default_sr_penalty")]
-        penalty: f64,
-    },
-    /// `−P / (m g ẋ³)` (Eq. 4-22); penalty −10000.
-    SpeedWeightedSpecificResistance {
-        #[serde(default = "default_swsr_penalty")]
-        penalty: f64,
-    },
-}
-
-fn default_p_min() -> f64 {
-    24.0
-}
-fn default_p_max() -> f64 {
-    384.0
-}
-fn default_wa_penalty() -> f64 {
-    -1.0
-}
-fn default_sr_penalty() -> f64 {
-    -100.0
-}
-fn default_swsr_penalty() -> f64 {
-    -10_000.0
-}
-
-impl Default for RewardConfig {
-    /// Experiment 1: velocity only (α = 1).
-    fn default() -> Self {
-        Self::WeightedAverage {
-            alpha: 1.0,
-            x_dot_min: 0.0,
-            x_dot_max: None,
-            p_min: default_p_min(),
-            p_max: default_p_max(),
-            penalty: default_wa_penalty(),
-        }
-    }
-}
 
 /// What one sample interval did, reward terms separately.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -300,9 +236,8 @@ impl Environment for HexapodEnv<'_> {
         })?;
         self.controller.set_reference(reference);
         let model = self.sim.model;
-        let weight = model.total_mass_kg() * model.params().gravity_m_s2;
-        let (mut time, mut distance, mut energy, mut sr, mut swsr) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let mut touched = false;
+        let weight = model.weight_n();
+        let mut interval = Interval::default();
         let t_end = self.times[self.k + 1];
         let (measures, trajectory) = (&mut self.measures, &mut self.trajectory);
         let controller = &mut self.controller;
@@ -315,52 +250,28 @@ impl Environment for HexapodEnv<'_> {
                 if let Some(t) = trajectory.as_mut() {
                     t.record(before, report, after);
                 }
-                let dt = report.dt_s;
-                let v = before.v[X];
-                time += dt;
-                distance += after.q[X] - before.q[X];
-                energy += report.power_w * dt;
-                sr += -report.power_w / (weight * v) * dt;
-                swsr += -report.power_w / (weight * v * v * v) * dt;
-                touched |= report.body_clearance_m <= 0.0;
+                interval.record(weight, before, report, after);
                 Ok(())
             },
         )?;
-        let mean_velocity = distance / time;
-        let mean_power = energy / time;
-        let (mut velocity_term, mut power_term) = (0.0, 0.0);
-        let (value, penalty) = match self.settings.reward {
-            RewardConfig::WeightedAverage {
-                alpha,
-                x_dot_min,
-                x_dot_max,
-                p_min,
-                p_max,
-                penalty,
-            } => {
-                let x_dot_max = x_dot_max.unwrap_or(0.5 / self.settings.gait.ground_time_s());
-                velocity_term = (mean_velocity - x_dot_min) / (x_dot_max - x_dot_min);
-                power_term = (p_max - mean_power) / (p_max - p_min);
-                (alpha * velocity_term + (1.0 - alpha) * power_term, penalty)
-            }
-            RewardConfig::SpecificResistance { penalty } => (sr / time, penalty),
-            RewardConfig::SpeedWeightedSpecificResistance { penalty } => (swsr / time, penalty),
-        };
-        let reward = if touched { penalty } else { value };
+        let terms = self
+            .settings
+            .reward
+            .evaluate(&interval, self.settings.gait.ground_time_s());
         self.k += 1;
         let info = StepInfo {
             t_s: self.state.t,
-            reward,
-            velocity_term,
-            power_term,
-            mean_velocity,
-            mean_power,
-            body_touched: touched,
+            reward: terms.reward,
+            velocity_term: terms.velocity_term,
+            power_term: terms.power_term,
+            mean_velocity: interval.mean_velocity(),
+            mean_power: interval.mean_power(),
+            body_touched: interval.body_touched,
             constraint_violated: phi_t >= phi_l,
         };
         Ok(Transition {
             observation: self.observe(),
-            reward,
+            reward: terms.reward,
             terminated: false,
             truncated: self.k >= self.samples,
             info,

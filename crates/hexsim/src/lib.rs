@@ -30,7 +30,7 @@ pub mod terrain;
 
 pub use drive::{DriveOutput, LegRef};
 pub use integrate::{Integrator, SimError, Simulator, StepReport};
-pub use measures::{Accumulator, Measures};
+pub use measures::{Accumulator, Interval, Measures, specific_resistance};
 pub use model::{Model, ModelParams, N_LEGS, ParamError};
 pub use state::{SimState, Vec9};
 pub use terrain::{Profile, Terrain, TerrainError};

@@ -15,11 +15,67 @@ const CREATED_ENERGY_FLOOR_J: f64 = 10.0;
 /// … and this share of the work done by the drives and the ground.
 const CREATED_ENERGY_SHARE: f64 = 0.1;
 
+/// The specific resistance `P / (m g ẋ)` (Eq. 1-1, 4-21) of the power `power_w` (W) at the
+/// forward velocity `velocity` (m/s) of a robot of weight `weight_n` (N): the one formula of
+/// the measures, the rewards and the reports.
+pub fn specific_resistance(power_w: f64, weight_n: f64, velocity: f64) -> f64 {
+    power_w / (weight_n * velocity)
+}
+
+/// What a stretch of an episode did, as sums over its steps: the record that the learning
+/// task's rewards (thesis Section 4-1-3) are pure functions of, one per sample interval, and
+/// the steady part of an episode's measures.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Interval {
+    /// Time covered (s).
+    pub duration_s: f64,
+    /// Forward distance (m).
+    pub distance_m: f64,
+    /// Electrical energy (J).
+    pub energy_j: f64,
+    /// `∫ P / (m g ẋ) dt` (s): the time integral of the specific resistance.
+    pub specific_resistance_s: f64,
+    /// `∫ P / (m g ẋ³) dt` (s³/m²): the speed-weighted specific resistance of Eq. 4-22.
+    pub speed_weighted_specific_resistance_s: f64,
+    /// Whether the body touched the ground.
+    pub body_touched: bool,
+}
+
+impl Interval {
+    /// Adds one step from `before` to `after` of a robot of weight `weight_n` (N); the
+    /// velocity of the step is the one at its start.
+    pub fn record(
+        &mut self,
+        weight_n: f64,
+        before: &SimState,
+        report: &StepReport,
+        after: &SimState,
+    ) {
+        let dt = report.dt_s;
+        let v = before.v[X];
+        self.duration_s += dt;
+        self.distance_m += after.q[X] - before.q[X];
+        self.energy_j += report.power_w * dt;
+        self.specific_resistance_s += specific_resistance(report.power_w, weight_n, v) * dt;
+        self.speed_weighted_specific_resistance_s += report.power_w / (weight_n * v * v * v) * dt;
+        self.body_touched |= report.body_clearance_m <= 0.0;
+    }
+
+    /// Distance over time (m/s).
+    pub fn mean_velocity(&self) -> f64 {
+        self.distance_m / self.duration_s
+    }
+
+    /// Energy over time (W).
+    pub fn mean_power(&self) -> f64 {
+        self.energy_j / self.duration_s
+    }
+}
+
 /// Running sums over an episode.
 #[derive(Debug, Clone)]
 pub struct Accumulator {
-    mass_kg: f64,
-    gravity: f64,
+    weight_n: f64,
     /// Steady-state measures start at this time (s): the thesis skips the first cycle.
     settle_s: f64,
     start_t: f64,
@@ -27,10 +83,8 @@ pub struct Accumulator {
     end_t: f64,
     end_x: f64,
     energy_j: f64,
-    settled_s: f64,
-    settled_energy_j: f64,
-    settled_distance_m: f64,
-    sr_integral_s: f64,
+    /// The steps after the first cycle.
+    settled: Interval,
     max_tracking_error_rad: f64,
     settled_max_tracking_error_rad: f64,
     sum_sq_tracking: f64,
@@ -107,18 +161,14 @@ impl Accumulator {
     /// Starts measuring at `state`; steady-state averages begin `settle_s` seconds later.
     pub fn new(model: &Model, state: &SimState, settle_s: f64) -> Self {
         Self {
-            mass_kg: model.total_mass_kg(),
-            gravity: model.params().gravity_m_s2,
+            weight_n: model.weight_n(),
             settle_s: state.t + settle_s,
             start_t: state.t,
             start_x: state.q[X],
             end_t: state.t,
             end_x: state.q[X],
             energy_j: 0.0,
-            settled_s: 0.0,
-            settled_energy_j: 0.0,
-            settled_distance_m: 0.0,
-            sr_integral_s: 0.0,
+            settled: Interval::default(),
             max_tracking_error_rad: 0.0,
             settled_max_tracking_error_rad: 0.0,
             sum_sq_tracking: 0.0,
@@ -154,11 +204,7 @@ impl Accumulator {
         self.substeps += u64::from(report.substeps);
         self.energy_j += report.power_w * dt;
         if report.t_s >= self.settle_s {
-            self.settled_s += dt;
-            self.settled_energy_j += report.power_w * dt;
-            self.settled_distance_m += after.q[X] - before.q[X];
-            let v = before.v[X];
-            self.sr_integral_s += report.power_w / (self.mass_kg * self.gravity * v) * dt;
+            self.settled.record(self.weight_n, before, report, after);
         }
         let limit = model.params().motor.voltage_limit_v;
         let settled = report.t_s >= self.settle_s;
@@ -226,14 +272,13 @@ impl Accumulator {
     pub fn finish(&self) -> Measures {
         let duration = self.end_t - self.start_t;
         let mean_velocity = (self.end_x - self.start_x) / duration;
-        let weight = self.mass_kg * self.gravity;
-        let steady_power = (self.settled_s > 0.0).then(|| self.settled_energy_j / self.settled_s);
-        let (cot, sr) = if self.settled_s > 0.0 {
-            let v = self.settled_distance_m / self.settled_s;
-            let p = self.settled_energy_j / self.settled_s;
-            let sr = self.sr_integral_s / self.settled_s;
+        let settled = &self.settled;
+        let steady_power = (settled.duration_s > 0.0).then(|| settled.mean_power());
+        let (cot, sr) = if settled.duration_s > 0.0 {
+            let v = settled.mean_velocity();
+            let sr = settled.specific_resistance_s / settled.duration_s;
             (
-                (v > 0.0).then(|| p / (weight * v)),
+                (v > 0.0).then(|| specific_resistance(settled.mean_power(), self.weight_n, v)),
                 sr.is_finite().then_some(sr),
             )
         } else {

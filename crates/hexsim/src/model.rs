@@ -385,6 +385,11 @@ impl Model {
         self.total_mass_kg
     }
 
+    /// Weight `m g` (N), the denominator of the specific resistance.
+    pub fn weight_n(&self) -> f64 {
+        self.total_mass_kg * self.params.gravity_m_s2
+    }
+
     /// Load-side torque of one drive (N m) for voltage `u` (V) and leg speed `phi_dot`
     /// (rad/s), inductance neglected (Eq. 2-32, 2-33 with n² back-EMF, NOTES.md):
     /// `τ = n K_t / R · U − (n² K_t K_e / R + n b_m + b_g) φ̇`.

@@ -929,7 +929,7 @@ fn before_after_html(
             },
         )?;
         // specific resistance P / (m g ẋ), zoomed to [0, 20] as the thesis's plots are
-        let weight = model.total_mass_kg() * model.params().gravity_m_s2;
+        let weight = model.weight_n();
         let sr = |t: &Table, label: &str| -> anyhow::Result<Series> {
             let (p, v) = (t.col("power")?, t.col("x_dot")?);
             Ok(Series {
@@ -938,7 +938,10 @@ fn before_after_html(
                 points: t
                     .rows
                     .iter()
-                    .map(|r| (r[0], (r[p] / (weight * r[v])).clamp(0.0, 20.0)))
+                    .map(|r| {
+                        let sr = hexsim::specific_resistance(r[p], weight, r[v]);
+                        (r[0], sr.clamp(0.0, 20.0))
+                    })
                     .collect(),
             })
         };

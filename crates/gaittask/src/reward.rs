@@ -1,0 +1,181 @@
+//! The rewards of the learning task (thesis Section 4-1-3, Table 4-1), each a pure function
+//! of one sample interval's record ([`hexsim::Interval`], summed by hexsim's measures): the
+//! weighted average of velocity and power (Eq. 4-17), the specific resistance (Eq. 4-21) and
+//! the speed-weighted specific resistance (Eq. 4-22), averaged over the interval (Eq. 5-1),
+//! each with its body-contact penalty. A new reward is a variant of [`RewardConfig`] and a
+//! branch of [`RewardConfig::evaluate`].
+
+use hexsim::Interval;
+use serde::{Deserialize, Serialize};
+
+/// The reward function (Section 4-1-3, Table 4-1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RewardConfig {
+    /// `α (ẋ − ẋ_min)/(ẋ_max − ẋ_min) + (1 − α)(P_max − P)/(P_max − P_min)` (Eq. 4-17).
+    WeightedAverage {
+        /// Weight of the velocity α (Table 5-4: 1).
+        alpha: f64,
+        /// ẋ_min (m/s), Table 4-1: 0.
+        #[serde(default)]
+        x_dot_min: f64,
+        /// ẋ_max (m/s); absent: 0.5 m / τ_g (Eq. 4-13, Table 4-1).
+        #[serde(default)]
+        x_dot_max: Option<f64>,
+        /// P_min (W), Table 4-1: 24 W.
+        #[serde(default = "default_p_min")]
+        p_min: f64,
+        /// P_max (W), Table 4-1: 384 W.
+        #[serde(default = "default_p_max")]
+        p_max: f64,
+        /// Reward of a sample in which the body touched the ground (Eq. 4-17: −1).
+        #[serde(default = "default_wa_penalty")]
+        penalty: f64,
+    },
+    /// `−P / (m g ẋ)` (Eq. 4-21); penalty −100.
+    SpecificResistance {
+        #[serde(default = "default_sr_penalty")]
+        penalty: f64,
+    },
+    /// `−P / (m g ẋ³)` (Eq. 4-22); penalty −10000.
+    SpeedWeightedSpecificResistance {
+        #[serde(default = "default_swsr_penalty")]
+        penalty: f64,
+    },
+}
+
+fn default_p_min() -> f64 {
+    24.0
+}
+fn default_p_max() -> f64 {
+    384.0
+}
+fn default_wa_penalty() -> f64 {
+    -1.0
+}
+fn default_sr_penalty() -> f64 {
+    -100.0
+}
+fn default_swsr_penalty() -> f64 {
+    -10_000.0
+}
+
+impl Default for RewardConfig {
+    /// Experiment 1: velocity only (α = 1).
+    fn default() -> Self {
+        Self::WeightedAverage {
+            alpha: 1.0,
+            x_dot_min: 0.0,
+            x_dot_max: None,
+            p_min: default_p_min(),
+            p_max: default_p_max(),
+            penalty: default_wa_penalty(),
+        }
+    }
+}
+
+/// A sample interval's reward and the terms it is made of (the weighted average's two terms,
+/// zero for the other rewards).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RewardTerms {
+    /// The reward r_k: the penalty where the body touched the ground.
+    pub reward: f64,
+    /// `(ẋ − ẋ_min)/(ẋ_max − ẋ_min)` of the weighted average.
+    pub velocity_term: f64,
+    /// `(P_max − P)/(P_max − P_min)` of the weighted average.
+    pub power_term: f64,
+}
+
+impl RewardConfig {
+    /// The reward of the sample interval `interval` of a gait whose ground time is
+    /// `ground_time_s` (s; the default ẋ_max is half a metre per ground time, Eq. 4-13).
+    pub fn evaluate(&self, interval: &Interval, ground_time_s: f64) -> RewardTerms {
+        let (mut velocity_term, mut power_term) = (0.0, 0.0);
+        let (value, penalty) = match *self {
+            Self::WeightedAverage {
+                alpha,
+                x_dot_min,
+                x_dot_max,
+                p_min,
+                p_max,
+                penalty,
+            } => {
+                let x_dot_max = x_dot_max.unwrap_or(0.5 / ground_time_s);
+                velocity_term = (interval.mean_velocity() - x_dot_min) / (x_dot_max - x_dot_min);
+                power_term = (p_max - interval.mean_power()) / (p_max - p_min);
+                (alpha * velocity_term + (1.0 - alpha) * power_term, penalty)
+            }
+            Self::SpecificResistance { penalty } => (
+                -(interval.specific_resistance_s / interval.duration_s),
+                penalty,
+            ),
+            Self::SpeedWeightedSpecificResistance { penalty } => (
+                -(interval.speed_weighted_specific_resistance_s / interval.duration_s),
+                penalty,
+            ),
+        };
+        RewardTerms {
+            reward: if interval.body_touched {
+                penalty
+            } else {
+                value
+            },
+            velocity_term,
+            power_term,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 0.8 s at 0.2 m/s and 100 W, ẋ constant, of a robot of weight 100 N.
+    fn interval(body_touched: bool) -> Interval {
+        Interval {
+            duration_s: 0.8,
+            distance_m: 0.16,
+            energy_j: 80.0,
+            specific_resistance_s: 0.8 * 100.0 / (100.0 * 0.2),
+            speed_weighted_specific_resistance_s: 0.8 * 100.0 / (100.0 * 0.2f64.powi(3)),
+            body_touched,
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12 * b.abs().max(1.0)
+    }
+
+    #[test]
+    fn weighted_average_of_velocity_and_power() {
+        let wa = |alpha| RewardConfig::WeightedAverage {
+            alpha,
+            x_dot_min: 0.0,
+            x_dot_max: None,
+            p_min: 24.0,
+            p_max: 384.0,
+            penalty: -1.0,
+        };
+        // ground time 1 s: ẋ_max = 0.5 m/s, so the velocity term is 0.2 / 0.5
+        let t = wa(1.0).evaluate(&interval(false), 1.0);
+        assert!(close(t.velocity_term, 0.4) && close(t.reward, 0.4), "{t:?}");
+        assert!(close(t.power_term, (384.0 - 100.0) / 360.0));
+        let half = wa(0.5).evaluate(&interval(false), 1.0);
+        assert!(close(half.reward, 0.5 * 0.4 + 0.5 * 284.0 / 360.0));
+        assert_eq!(wa(1.0).evaluate(&interval(true), 1.0).reward, -1.0);
+    }
+
+    #[test]
+    fn specific_resistances_are_the_interval_means_negated() {
+        let sr = RewardConfig::SpecificResistance { penalty: -100.0 };
+        assert!(close(sr.evaluate(&interval(false), 1.0).reward, -5.0));
+        assert_eq!(sr.evaluate(&interval(true), 1.0).reward, -100.0);
+        let swsr = RewardConfig::SpeedWeightedSpecificResistance { penalty: -10_000.0 };
+        assert!(close(swsr.evaluate(&interval(false), 1.0).reward, -125.0));
+        let t = swsr.evaluate(&interval(true), 1.0);
+        assert_eq!(
+            (t.reward, t.velocity_term, t.power_term),
+            (-10_000.0, 0.0, 0.0)
+        );
+    }
+}
