@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use gaittask::config::TerrainConfig;
 use serde::Serialize;
 
 /// The code version: the crate version and the git commit it was built from.
@@ -14,6 +15,52 @@ pub fn code_version() -> String {
         env!("CARGO_PKG_VERSION"),
         env!("GAITLAB_GIT_COMMIT")
     )
+}
+
+/// The files of a run folder, relative to it: every name is given here once.
+pub struct Layout;
+
+impl Layout {
+    /// The resolved configuration (`gaitlab simulate --out` and `experiment`).
+    pub const CONFIG: &'static str = "config.toml";
+    /// Command, seed, code version, wall time.
+    pub const META: &'static str = "meta.json";
+    /// The report page.
+    pub const REPORT: &'static str = "report.html";
+    /// The ground profile of a profile terrain, copied so that the folder stands alone.
+    pub const TERRAIN: &'static str = "terrain.csv";
+    /// An episode's trajectory (`gaitlab simulate --out`).
+    pub const TRAJECTORY: &'static str = "trajectory.csv";
+    /// An episode's measures (`gaitlab simulate --out`).
+    pub const SUMMARY_JSON: &'static str = "summary.json";
+    /// An experiment's results ([`gaittask::experiment::Results`]).
+    pub const RESULTS: &'static str = "results.json";
+    /// An experiment's returns, a row per run and update.
+    pub const RETURNS: &'static str = "returns.csv";
+    /// An experiment's mean returns, a row per update.
+    pub const SUMMARY_CSV: &'static str = "summary.csv";
+    /// The landscape an experiment is compared with, copied.
+    pub const LANDSCAPE: &'static str = "landscape.json";
+    /// The folder of the runs' checkpoints.
+    pub const CHECKPOINTS: &'static str = "runs";
+    /// The folder of the recorded episodes of the runs shown.
+    pub const EPISODES: &'static str = "episodes";
+
+    /// The stem of run `r`'s files: `run-007`.
+    pub fn run(r: usize) -> String {
+        format!("run-{r:03}")
+    }
+
+    /// Run `r`'s checkpoint.
+    pub fn checkpoint(r: usize) -> String {
+        format!("{}/{}.json", Self::CHECKPOINTS, Self::run(r))
+    }
+
+    /// A recorded episode of run `r`: `when` is `before` or `after` the optimisation, `what`
+    /// `trajectory` or `samples`.
+    pub fn episode(r: usize, when: &str, what: &str) -> String {
+        format!("{}/{}-{when}-{what}.csv", Self::EPISODES, Self::run(r))
+    }
 }
 
 /// A folder that results are written into.
@@ -28,6 +75,12 @@ pub struct Meta<'a> {
     pub command: &'a str,
     pub seed: Option<u64>,
     pub code_version: String,
+    /// Wall-clock time of the whole command (s), where it is long.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_time_s: Option<f64>,
+    /// Worker threads (results do not depend on them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jobs: Option<usize>,
 }
 
 impl RunFolder {
@@ -68,6 +121,19 @@ impl RunFolder {
         value: &impl Serialize,
     ) -> anyhow::Result<PathBuf> {
         self.write(name, (serde_json::to_string(value)? + "\n").as_bytes())
+    }
+
+    /// Copies the ground profile of a profile terrain into the folder ([`Layout::TERRAIN`])
+    /// and points `terrain` at the copy, relative to the folder, so that the folder's
+    /// configuration reads the same ground from anywhere.
+    pub fn keep_terrain(&self, terrain: &mut TerrainConfig) -> anyhow::Result<()> {
+        if let TerrainConfig::Profile { file } = terrain {
+            let profile = std::fs::read(&*file)
+                .with_context(|| format!("terrain.file: reading {}", file.display()))?;
+            self.write(Layout::TERRAIN, &profile)?;
+            *file = PathBuf::from(Layout::TERRAIN);
+        }
+        Ok(())
     }
 
     /// Writes a value as TOML.

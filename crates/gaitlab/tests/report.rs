@@ -266,3 +266,52 @@ fn an_experiment_with_a_landscape_draws_the_runs_over_it() {
     ok(&["report", out.to_str().unwrap()]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_experiment_2_folder_stands_alone() {
+    // The ground profile is copied into the folder and its config.toml names the copy, so
+    // that the report redraws and the run resumes from any working directory.
+    let dir = temp_dir("report-standalone");
+    let config = small_config(&dir, "exp2-rough.toml", &[]);
+    let (run, _) = small_experiment(&config, &dir);
+    let saved = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(saved.contains("file = \"terrain.csv\""), "{saved}");
+    let profile =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/terrain/exp2-profile.csv");
+    assert_eq!(
+        std::fs::read(run.join("terrain.csv")).unwrap(),
+        std::fs::read(profile).unwrap()
+    );
+    let elsewhere = dir.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let absolute = run.canonicalize().unwrap();
+    let in_dir = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+            .args(args)
+            .current_dir(&elsewhere)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    in_dir(&["report", absolute.to_str().unwrap()]);
+    in_dir(&[
+        "experiment",
+        config.to_str().unwrap(),
+        "--resume",
+        "--updates",
+        "3",
+        "--out",
+        absolute.to_str().unwrap(),
+    ]);
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("results.json")).unwrap()).unwrap();
+    assert_eq!(
+        results["summary"]["mean_return"].as_array().unwrap().len(),
+        3
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -59,6 +59,12 @@ pub fn run(
     Ok(acc.finish())
 }
 
+/// The trajectory columns of the generalized coordinates q, in order (the velocities follow
+/// as `x_dot`, `z_dot`, `beta_dot`, `phi_dot1` … `phi_dot6`).
+pub const Q_COLUMNS: [&str; NQ] = [
+    "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
+];
+
 /// A trajectory as `trajectory.csv` text: t, q, q̇, reference angles, voltages, power, contact
 /// flags, body clearance and the ground forces on the tips (N): a row at every multiple of
 /// `interval_s` of simulated time, whatever the integrator's steps.
@@ -74,9 +80,9 @@ pub struct Trajectory {
 impl Trajectory {
     /// A recorder of a row every `interval_s` (s).
     pub fn new(interval_s: f64) -> Self {
-        let mut cols = vec!["t".to_string(), "x".into(), "z".into(), "beta".into()];
+        let mut cols = vec!["t".to_string()];
+        cols.extend(Q_COLUMNS.map(String::from));
         let legs = |name: &'static str| (1..=hexsim::N_LEGS).map(move |i| format!("{name}{i}"));
-        cols.extend(legs("phi"));
         cols.extend(["x_dot".to_string(), "z_dot".into(), "beta_dot".into()]);
         cols.extend(legs("phi_dot"));
         cols.extend(legs("phi_ref"));

@@ -634,10 +634,11 @@ pub struct Summary {
     pub valid: usize,
     pub discarded: usize,
     pub failed: usize,
-    /// Deterministic return of the initial policy from the nominal start (thesis Exp. 1: 0.2285).
-    pub initial_return: f64,
+    /// Deterministic return of the initial policy from the nominal start (thesis Exp. 1:
+    /// 0.2285); `null` without runs.
+    pub initial_return: Option<f64>,
     /// Its mean velocity (m/s) and specific resistance.
-    pub initial_velocity: f64,
+    pub initial_velocity: Option<f64>,
     pub initial_specific_resistance: Option<f64>,
     /// Mean over valid runs of each update's mean episode return (Figure 5-3).
     pub mean_return: Vec<f64>,
@@ -645,17 +646,17 @@ pub struct Summary {
     pub std_return: Vec<f64>,
     /// Same for the deterministic returns after each update.
     pub mean_deterministic_return: Vec<f64>,
-    /// (final − first) / first of the mean returns, over valid runs.
-    pub mean_improvement: f64,
+    /// (final − first) / first of the mean returns, over valid runs; `null` without any.
+    pub mean_improvement: Option<f64>,
     /// The best valid run's relative improvement of its mean return, and its index.
-    pub best_improvement: f64,
+    pub best_improvement: Option<f64>,
     pub best_run: Option<usize>,
     /// Mean episodes per valid run (the learner's; the deterministic evaluations apart).
     pub episodes_per_run: f64,
     /// Mean over valid runs of the deterministic return after the last update.
-    pub final_deterministic_return: f64,
+    pub final_deterministic_return: Option<f64>,
     /// Its improvement over the initial deterministic return.
-    pub deterministic_improvement: f64,
+    pub deterministic_improvement: Option<f64>,
     /// The landscape's best feasible constant policy's return, if one was given, and the
     /// share of it the valid runs' final deterministic returns reach on average.
     pub landscape_best_return: Option<f64>,
@@ -672,6 +673,18 @@ pub struct Summary {
     pub reference_checked: usize,
     pub reference_agreeing: usize,
     pub max_reference_return_error: Option<f64>,
+}
+
+/// `results.json`: the summary, the thesis's figures and every run's record; the report
+/// reads it back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Results {
+    /// The experiment's name.
+    pub experiment: String,
+    pub summary: Summary,
+    /// The thesis's figures for this experiment (from the configuration), for comparison.
+    pub thesis: BTreeMap<String, f64>,
+    pub runs: Vec<RunRecord>,
 }
 
 /// What the summary compares the runs with: the thesis's final mean return and the
@@ -711,8 +724,8 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
     }
     let improvement = |first: f64, last: f64| (last - first) / first.abs();
     let mean_improvement = match (mean_return.first(), mean_return.last()) {
-        (Some(&a), Some(&b)) => improvement(a, b),
-        _ => f64::NAN,
+        (Some(&a), Some(&b)) => Some(improvement(a, b)),
+        _ => None,
     };
     let best = valid
         .iter()
@@ -728,8 +741,8 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
         })
         .max_by(|a, b| a.1.total_cmp(&b.1));
     let initial = records.first().map(|r| &r.initial);
-    let initial_return = initial.map_or(f64::NAN, |e| e.average_return);
-    let final_det = mean_det.last().copied().unwrap_or(f64::NAN);
+    let initial_return = initial.map(|e| e.average_return);
+    let final_det = mean_det.last().copied();
     let reached: Vec<f64> = targets
         .thesis_final_return
         .map(|goal| {
@@ -761,20 +774,25 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
             .filter(|r| matches!(r.status, RunStatus::Failed { .. }))
             .count(),
         initial_return,
-        initial_velocity: initial.map_or(f64::NAN, |e| e.mean_velocity),
+        initial_velocity: initial.map(|e| e.mean_velocity),
         initial_specific_resistance: initial.and_then(|e| e.specific_resistance),
         mean_return,
         std_return,
         mean_deterministic_return: mean_det.clone(),
         mean_improvement,
-        best_improvement: best.map_or(f64::NAN, |b| b.1),
+        best_improvement: best.map(|b| b.1),
         best_run: best.map(|b| b.0),
         episodes_per_run: valid.iter().map(|r| r.episodes() as f64).sum::<f64>()
             / valid.len().max(1) as f64,
         final_deterministic_return: final_det,
-        deterministic_improvement: improvement(initial_return, final_det),
+        deterministic_improvement: initial_return
+            .zip(final_det)
+            .map(|(a, b)| improvement(a, b)),
         landscape_best_return: targets.landscape_best_return,
-        fraction_of_optimum: targets.landscape_best_return.map(|b| final_det / b),
+        fraction_of_optimum: targets
+            .landscape_best_return
+            .zip(final_det)
+            .map(|(b, f)| f / b),
         episodes_to_thesis_final: (!reached.is_empty())
             .then(|| reached.iter().sum::<f64>() / reached.len() as f64),
         runs_reaching_thesis_final: reached.len(),

@@ -5,18 +5,16 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
+use crate::output::{Layout, Meta, RunFolder, code_version};
 use anyhow::{Context, bail};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
-use serde::Serialize;
-
-use crate::output::{RunFolder, code_version};
 use gaittask::experiment::{
-    ExperimentConfig, REFERENCE_RETURN_TOLERANCE, RunRecord, RunStatus, Summary, Targets,
+    ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunRecord, RunStatus, Targets,
     chosen_runs, record_episode, run_one, summarize,
 };
 use gaittask::landscape::Landscape;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 
 /// Arguments of `gaitlab experiment`; flags override the configuration's fields.
 #[derive(Debug, Args)]
@@ -43,22 +41,8 @@ pub struct ExperimentArgs {
     pub resume: bool,
 }
 
-/// `results.json`.
-#[derive(Debug, Serialize)]
-pub struct Results<'a> {
-    pub experiment: &'a str,
-    pub summary: &'a Summary,
-    /// The thesis's figures for this experiment (from the configuration), for comparison.
-    pub thesis: &'a std::collections::BTreeMap<String, f64>,
-    pub runs: &'a [RunRecord],
-}
-
-fn checkpoint_path(dir: &Path, r: usize) -> PathBuf {
-    dir.join("runs").join(format!("run-{r:03}.json"))
-}
-
 fn load_checkpoint(dir: &Path, r: usize) -> anyhow::Result<Option<RunRecord>> {
-    let path = checkpoint_path(dir, r);
+    let path = dir.join(Layout::checkpoint(r));
     if !path.exists() {
         return Ok(None);
     }
@@ -76,7 +60,7 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(&config.experiment.name));
-    let saved = dir.join("config.toml");
+    let saved = dir.join(Layout::CONFIG);
     if args.resume {
         if !saved.exists() {
             bail!(
@@ -84,9 +68,7 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
                 dir.display()
             );
         }
-        let text = std::fs::read_to_string(&saved)?;
-        let previous: ExperimentConfig =
-            toml::from_str(&text).with_context(|| format!("in {}", saved.display()))?;
+        let previous = ExperimentConfig::load(&saved)?;
         if let Some(seed) = args.seed
             && seed != previous.experiment.seed
         {
@@ -123,8 +105,20 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
     }
     config.validate()?;
     let folder = RunFolder::create(&dir)?;
-    std::fs::create_dir_all(dir.join("runs"))?;
-    folder.write_toml("config.toml", &config)?;
+    std::fs::create_dir_all(dir.join(Layout::CHECKPOINTS))?;
+    // the folder stands alone: the ground profile and the landscape are copied into it, and
+    // its config.toml names the copies
+    let mut saved = config.clone();
+    folder.keep_terrain(&mut saved.terrain)?;
+    if let Some(path) = &config.experiment.landscape
+        && !args.resume
+    {
+        folder.write_json_compact(Layout::LANDSCAPE, &Landscape::load(path)?)?;
+    }
+    if config.experiment.landscape.is_some() {
+        saved.experiment.landscape = Some(PathBuf::from(Layout::LANDSCAPE));
+    }
+    folder.write_toml(Layout::CONFIG, &saved)?;
     Ok((config, folder))
 }
 
@@ -164,8 +158,7 @@ pub fn run_experiment(
                 let mut written: anyhow::Result<()> = Ok(());
                 let record = run_one(config, r, checkpoint, |rec| {
                     let json = serde_json::to_string(rec).expect("serializable");
-                    let name = format!("runs/run-{r:03}.json");
-                    if let Err(e) = folder.write(&name, json.as_bytes()) {
+                    if let Err(e) = folder.write(&Layout::checkpoint(r), json.as_bytes()) {
                         written = Err(e);
                     }
                     if let Some(u) = rec.updates.last()
@@ -217,12 +210,9 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     let landscape = config
         .experiment
         .landscape
-        .as_deref()
-        .map(Landscape::load)
+        .as_ref()
+        .map(|_| Landscape::load(&folder.path().join(Layout::LANDSCAPE)))
         .transpose()?;
-    if let Some(l) = &landscape {
-        folder.write_json_compact("landscape.json", l)?;
-    }
     let summary = summarize(
         &records,
         Targets {
@@ -233,19 +223,18 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
                 .and_then(|b| b.average_return),
         },
     );
-    folder.write_json(
-        "results.json",
-        &Results {
-            experiment: &config.experiment.name,
-            summary: &summary,
-            thesis: &config.thesis,
-            runs: &records,
-        },
-    )?;
+    let results = Results {
+        experiment: config.experiment.name.clone(),
+        summary,
+        thesis: config.thesis.clone(),
+        runs: records,
+    };
+    folder.write_json(Layout::RESULTS, &results)?;
+    let (summary, records) = (&results.summary, &results.runs);
     let mut returns = String::from(
         "run,status,update,mean_return,deterministic_return,deterministic_velocity,episodes,angle_deg,converged\n",
     );
-    for r in &records {
+    for r in records {
         let status = status_name(&r.status);
         for u in &r.updates {
             writeln!(
@@ -262,7 +251,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
             )?;
         }
     }
-    folder.write("returns.csv", returns.as_bytes())?;
+    folder.write(Layout::RETURNS, returns.as_bytes())?;
     let mut table = String::from("update,mean_return,std_return,mean_deterministic_return\n");
     for (u, ((m, s), d)) in summary
         .mean_return
@@ -273,19 +262,19 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     {
         writeln!(table, "{u},{m:.6},{s:.6},{d:.6}")?;
     }
-    folder.write("summary.csv", table.as_bytes())?;
+    folder.write(Layout::SUMMARY_CSV, table.as_bytes())?;
     folder.write_json(
-        "meta.json",
-        &serde_json::json!({
-            "command": "experiment",
-            "seed": config.experiment.seed,
-            "code_version": code_version(),
-            "wall_time_s": wall,
-            "jobs": args.jobs.unwrap_or_else(rayon::current_num_threads),
-        }),
+        Layout::META,
+        &Meta {
+            command: "experiment",
+            seed: Some(config.experiment.seed),
+            code_version: code_version(),
+            wall_time_s: Some(wall),
+            jobs: Some(args.jobs.unwrap_or_else(rayon::current_num_threads)),
+        },
     )?;
-    std::fs::create_dir_all(folder.path().join("episodes"))?;
-    for r in chosen_runs(&records, &summary) {
+    std::fs::create_dir_all(folder.path().join(Layout::EPISODES))?;
+    for r in chosen_runs(records, summary) {
         let record = &records[r];
         let mut policy = config.initial_policy()?;
         for (when, params) in [("before", None), ("after", Some(&record.policy))] {
@@ -296,18 +285,17 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
             }
             let (trajectory, samples) = record_episode(&config, &policy)?;
             folder.write(
-                &format!("episodes/run-{r:03}-{when}-trajectory.csv"),
+                &Layout::episode(r, when, "trajectory"),
                 trajectory.as_bytes(),
             )?;
-            folder.write(
-                &format!("episodes/run-{r:03}-{when}-samples.csv"),
-                samples.as_bytes(),
-            )?;
+            folder.write(&Layout::episode(r, when, "samples"), samples.as_bytes())?;
         }
     }
     crate::report::write_report(folder.path(), false)?;
     let mut out = String::new();
-    let s = &summary;
+    let s = summary;
+    let number = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));
+    let percent = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{:+.1}%", 100.0 * x));
     writeln!(
         out,
         "experiment {} in {}: {} runs x {} updates, {:.0} s",
@@ -333,9 +321,9 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     };
     writeln!(
         out,
-        "initial return     {:.4} (deterministic; velocity {:.4} m/s){}",
-        s.initial_return,
-        s.initial_velocity,
+        "initial return     {} (deterministic; velocity {} m/s){}",
+        number(s.initial_return),
+        number(s.initial_velocity),
         thesis("initial_return")
     )?;
     if let (Some(first), Some(last)) = (s.mean_return.first(), s.mean_return.last()) {
@@ -348,23 +336,23 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     }
     writeln!(
         out,
-        "mean improvement   {:+.1}%{}",
-        100.0 * s.mean_improvement,
+        "mean improvement   {}{}",
+        percent(s.mean_improvement),
         thesis("mean_improvement")
     )?;
     writeln!(
         out,
-        "best run           {:+.1}% (run {}){}",
-        100.0 * s.best_improvement,
+        "best run           {} (run {}){}",
+        percent(s.best_improvement),
         s.best_run.map_or("-".into(), |r| r.to_string()),
         thesis("best_improvement")
     )?;
     writeln!(
         out,
-        "deterministic      {:.4} -> {:.4} ({:+.1}%), the policy itself from the nominal start",
-        s.initial_return,
-        s.final_deterministic_return,
-        100.0 * s.deterministic_improvement
+        "deterministic      {} -> {} ({}), the policy itself from the nominal start",
+        number(s.initial_return),
+        number(s.final_deterministic_return),
+        percent(s.deterministic_improvement)
     )?;
     if let (Some(best), Some(f)) = (s.landscape_best_return, s.fraction_of_optimum) {
         writeln!(
@@ -409,7 +397,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     writeln!(
         out,
         "report             {}",
-        folder.path().join("report.html").display()
+        folder.path().join(Layout::REPORT).display()
     )?;
     Ok(out)
 }

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::output::{Meta, RunFolder, code_version};
+use crate::output::{Layout, Meta, RunFolder, code_version};
 use crate::report::landscape::{MEASURES, save};
 use gaittask::experiment::ExperimentConfig;
 use gaittask::landscape::{Axis, compute};
@@ -56,16 +56,20 @@ pub fn run(args: &LandscapeArgs) -> anyhow::Result<String> {
     let landscape = compute(&config, phi_l, phi_t, args.jobs, &|| progress.inc(1))?;
     progress.finish_and_clear();
     let folder = RunFolder::create(&dir)?;
-    folder.write_toml("config.toml", &config)?;
+    let mut saved = config.clone();
+    folder.keep_terrain(&mut saved.terrain)?;
+    folder.write_toml(Layout::CONFIG, &saved)?;
     folder.write_json(
-        "meta.json",
+        Layout::META,
         &Meta {
             command: "landscape",
             seed: None,
             code_version: code_version(),
+            wall_time_s: None,
+            jobs: args.jobs,
         },
     )?;
-    folder.write_json_compact("landscape.json", &landscape)?;
+    folder.write_json_compact(Layout::LANDSCAPE, &landscape)?;
     folder.write("landscape.csv", landscape.csv().as_bytes())?;
     for m in &MEASURES {
         save(&folder, &landscape, m, &[], args.png)?;

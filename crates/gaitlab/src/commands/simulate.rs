@@ -7,7 +7,7 @@ use clap::Args;
 use gaittask::config::{SimulateConfig, TerrainConfig};
 use gaittask::simulate;
 
-use crate::output::{Meta, RunFolder, code_version};
+use crate::output::{Layout, Meta, RunFolder, code_version};
 
 /// Arguments of `gaitlab simulate`; flags override the configuration file's fields.
 #[derive(Debug, Args)]
@@ -95,15 +95,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
     let (summary, csv) = simulate(&config, args.out.is_some())?;
     if let Some(dir) = &args.out {
         let folder = RunFolder::create(dir)?;
-        folder.write("trajectory.csv", csv.expect("recorded").as_bytes())?;
-        folder.write_toml("config.toml", &config)?;
-        folder.write_json("summary.json", &summary)?;
+        folder.write(Layout::TRAJECTORY, csv.expect("recorded").as_bytes())?;
+        let mut saved = config.clone();
+        folder.keep_terrain(&mut saved.terrain)?;
+        folder.write_toml(Layout::CONFIG, &saved)?;
+        folder.write_json(Layout::SUMMARY_JSON, &summary)?;
         folder.write_json(
-            "meta.json",
+            Layout::META,
             &Meta {
                 command: "simulate",
                 seed: config.episode.seed,
                 code_version: code_version(),
+                wall_time_s: None,
+                jobs: None,
             },
         )?;
         crate::report::write_report(dir, false)?;

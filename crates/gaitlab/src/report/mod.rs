@@ -14,21 +14,16 @@ use std::path::Path;
 
 use anyhow::{Context, bail};
 use hexsim::kinematics::LegKinematics;
-use hexsim::state::NQ;
 use hexsim::{Model, N_LEGS, Vec9};
 use plotters::prelude::*;
 use serde_json::Value;
 
-use crate::output::RunFolder;
+use crate::output::{Layout, RunFolder};
 use gaittask::config::SimulateConfig;
-use gaittask::experiment::{ExperimentConfig, STATE_FEATURES};
+use gaittask::episode::Q_COLUMNS;
+use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus, STATE_FEATURES};
 
 pub mod landscape;
-
-/// The trajectory columns of the generalized coordinates q, in order.
-const Q_COLUMNS: [&str; NQ] = [
-    "x", "z", "beta", "phi1", "phi2", "phi3", "phi4", "phi5", "phi6",
-];
 
 /// One line of a chart; without a colour it takes the next of the palette.
 struct Series {
@@ -200,11 +195,8 @@ fn tip_paths(
 }
 
 /// A run's colour by its final mean return against the mean ± standard deviation over runs.
-fn outcome_color(run: &Value, mean: Option<f64>, std: Option<f64>) -> RGBColor {
-    let last = run["updates"]
-        .as_array()
-        .and_then(|u| u.last())
-        .and_then(|u| u["mean_return"].as_f64());
+fn outcome_color(run: &RunRecord, mean: Option<f64>, std: Option<f64>) -> RGBColor {
+    let last = run.updates.last().map(|u| u.mean_return);
     match (last, mean, std) {
         (Some(x), Some(m), Some(s)) if x > m + s => RGBColor(44, 160, 44),
         (Some(x), Some(m), Some(s)) if x < m - s => RGBColor(214, 39, 40),
@@ -288,11 +280,11 @@ fn figures_html(figures: &[(&str, &str)]) -> String {
 /// Draws the report of a `gaitlab simulate --out` folder.
 fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let dir = folder.path();
-    let config: SimulateConfig = toml::from_str(&std::fs::read_to_string(dir.join("config.toml"))?)
-        .context("config.toml")?;
-    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)
-        .context("summary.json")?;
-    let t = Table::read(&dir.join("trajectory.csv"))?;
+    let config = SimulateConfig::load(&dir.join(Layout::CONFIG))?;
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(Layout::SUMMARY_JSON))?)
+            .context(Layout::SUMMARY_JSON)?;
+    let t = Table::read(&dir.join(Layout::TRAJECTORY))?;
     let mut figures = Vec::new();
     let mut put = |file: &'static str, caption: &'static str, chart: Chart| -> anyhow::Result<()> {
         save(folder, file.trim_end_matches(".svg"), &chart, png)?;
@@ -401,7 +393,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         cfg = html_escape(&toml::to_string_pretty(&config)?),
     );
     folder.write(
-        "report.html",
+        Layout::REPORT,
         page("gaitlab: one episode", &body).as_bytes(),
     )?;
     Ok(())
@@ -525,23 +517,25 @@ const ERRORS_HTML: &str = "<div id=\"errors\" style=\"color:#b00\"></div><script
 /// Draws the report of a `gaitlab experiment` folder.
 fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let dir = folder.path();
-    let config: ExperimentConfig =
-        toml::from_str(&std::fs::read_to_string(dir.join("config.toml"))?)
-            .context("config.toml")?;
-    let results: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("results.json"))?)
-        .context("results.json")?;
-    let s = &results["summary"];
-    let nums = |v: &Value| -> Vec<f64> {
-        v.as_array()
-            .map(|a| a.iter().filter_map(Value::as_f64).collect())
-            .unwrap_or_default()
+    let config = ExperimentConfig::load(&dir.join(Layout::CONFIG))?;
+    let path = dir.join(Layout::RESULTS);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let results: Results =
+        serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+    let s = &results.summary;
+    let (mean, std) = (&s.mean_return, &s.std_return);
+    let valid = || {
+        results
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Valid))
     };
-    let (mean, std) = (nums(&s["mean_return"]), nums(&s["std_return"]));
     let mut figures = Vec::new();
     let mut landscape_figure: Option<(String, String)> = None;
     let bars: Vec<(f64, f64, f64, f64)> = mean
         .iter()
-        .zip(&std)
+        .zip(std)
         .enumerate()
         .map(|(u, (m, d))| ((u + 1) as f64, m - d, *m, m + d))
         .collect();
@@ -558,27 +552,16 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     };
     save(folder, "returns", &svg, png)?;
     figures.push(("returns.svg", "Mean and standard deviation of the return after each update over the valid runs (thesis Figure 5-3)"));
-    let runs = results["runs"].as_array().cloned().unwrap_or_default();
-    let series: Vec<Series> = runs
-        .iter()
-        .filter(|r| r["status"] == "valid")
+    let series: Vec<Series> = valid()
         .map(|r| Series {
             // Figure 5-4's colours: the final return above μ + σ green, below μ − σ red.
             color: Some(outcome_color(r, mean.last().copied(), std.last().copied())),
-            name: format!("run {}", r["run"]),
-            points: r["updates"]
-                .as_array()
-                .map(|us| {
-                    us.iter()
-                        .map(|u| {
-                            (
-                                u["update"].as_f64().unwrap_or(0.0) + 1.0,
-                                u["mean_return"].as_f64().unwrap_or(f64::NAN),
-                            )
-                        })
-                        .collect()
-                })
-                .unwrap_or_default(),
+            name: format!("run {}", r.run),
+            points: r
+                .updates
+                .iter()
+                .map(|u| ((u.update + 1) as f64, u.mean_return))
+                .collect(),
         })
         .collect();
     save(
@@ -598,12 +581,12 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         "Mean episode return of every valid run after each update; green: final return above the mean plus one standard deviation, red: below the mean minus one, black: within (thesis Figure 5-4)",
     ));
     let mut names = String::new();
-    if let Some(best) = s["best_run"]
-        .as_u64()
-        .and_then(|b| runs.iter().find(|r| r["run"].as_u64() == Some(b)))
-        && let Some(last) = best["updates"].as_array().and_then(|u| u.last())
+    if let Some(best) = s
+        .best_run
+        .and_then(|b| results.runs.iter().find(|r| r.run == b))
+        && let Some(last) = best.updates.last()
     {
-        let w = nums(&last["weights"]);
+        let w = &last.weights;
         let half = w.len() / 2;
         let points = |from: usize| (0..half).map(|k| ((k + 1) as f64, w[from + k])).collect();
         save(
@@ -631,18 +614,15 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         )?;
         figures.push(("parameters.svg", "Policy weights of the best run by feature (thesis Figure 5-8b); the numbers are listed below"));
         // Figure 5-8a: every run whose final return is above the mean plus one standard deviation
-        let top: Vec<Series> = runs
-            .iter()
+        let top: Vec<Series> = valid()
             .filter(|r| {
-                r["status"] == "valid"
-                    && outcome_color(r, mean.last().copied(), std.last().copied())
-                        == RGBColor(44, 160, 44)
+                outcome_color(r, mean.last().copied(), std.last().copied()) == RGBColor(44, 160, 44)
             })
             .filter_map(|r| {
-                let w = nums(&r["updates"].as_array()?.last()?["weights"]);
+                let w = &r.updates.last()?.weights;
                 Some(Series {
                     color: None,
-                    name: format!("run {}", r["run"]),
+                    name: format!("run {}", r.run),
                     points: w
                         .iter()
                         .enumerate()
@@ -672,20 +652,18 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             write!(names, "{}: {}; ", k + 1, html_escape(n))?;
         }
     }
-    if dir.join("landscape.json").exists() {
-        let land = gaittask::landscape::Landscape::load(&dir.join("landscape.json"))?;
-        let paths: Vec<landscape::Path> = runs
-            .iter()
-            .filter(|r| r["status"] == "valid")
+    if dir.join(Layout::LANDSCAPE).exists() {
+        let land = gaittask::landscape::Landscape::load(&dir.join(Layout::LANDSCAPE))?;
+        let paths: Vec<landscape::Path> = valid()
             .map(|r| {
                 let mut points = vec![(config.policy.phi_l, config.policy.phi_t)];
-                for u in r["updates"].as_array().into_iter().flatten() {
-                    let w = nums(&u["weights"]);
-                    // the constant feature of each action comes first in its weights
-                    points.push((w[0], w[w.len() / 2]));
-                }
+                // the constant feature of each action comes first in its weights
+                points.extend(r.updates.iter().map(|u| {
+                    let w = &u.weights;
+                    (w[0], w[w.len() / 2])
+                }));
                 landscape::Path {
-                    label: format!("run {}", r["run"]),
+                    label: format!("run {}", r.run),
                     points,
                 }
             })
@@ -701,23 +679,22 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         landscape_figure = Some((name, caption));
     }
     let mut rows = String::new();
-    let ours = |k: &str| s.get(k).and_then(Value::as_f64);
-    let first_last = |v: &[f64]| (v.first().copied(), v.last().copied());
-    let (first, last) = first_last(&mean);
+    let count = |n: usize| Some(n as f64);
+    let (first, last) = (mean.first().copied(), mean.last().copied());
     let lines: Vec<(&str, Option<f64>, &str)> = vec![
         (
             "initial return (deterministic)",
-            ours("initial_return"),
+            s.initial_return,
             "initial_return",
         ),
         (
             "initial velocity (m/s)",
-            ours("initial_velocity"),
+            s.initial_velocity,
             "initial_velocity",
         ),
         (
             "initial specific resistance",
-            ours("initial_specific_resistance"),
+            s.initial_specific_resistance,
             "initial_specific_resistance",
         ),
         ("mean return after update 1", first, "first_mean_return"),
@@ -726,45 +703,41 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             last,
             "final_mean_return",
         ),
-        (
-            "mean improvement",
-            ours("mean_improvement"),
-            "mean_improvement",
-        ),
+        ("mean improvement", s.mean_improvement, "mean_improvement"),
         (
             "best run's improvement",
-            ours("best_improvement"),
+            s.best_improvement,
             "best_improvement",
         ),
         (
             "episodes per run",
-            ours("episodes_per_run"),
+            Some(s.episodes_per_run),
             "episodes_per_run",
         ),
-        ("valid runs", ours("valid"), "valid_runs"),
+        ("valid runs", count(s.valid), "valid_runs"),
         (
             "deterministic return after the last update",
-            ours("final_deterministic_return"),
+            s.final_deterministic_return,
             "final_deterministic_return",
         ),
         (
             "share of the landscape's best feasible return",
-            ours("fraction_of_optimum"),
+            s.fraction_of_optimum,
             "fraction_of_optimum",
         ),
         (
             "episodes until the thesis's final mean return",
-            ours("episodes_to_thesis_final"),
+            s.episodes_to_thesis_final,
             "episodes_to_thesis_final",
         ),
         (
             "final policies holding at RK4 10 µs",
-            ours("reference_agreeing"),
+            count(s.reference_agreeing),
             "reference_agreeing",
         ),
         (
             "steps the safeguard rejected",
-            ours("rejected_steps"),
+            count(s.rejected_steps),
             "rejected_steps",
         ),
     ];
@@ -786,7 +759,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let landscape_html = landscape_figure.map_or(String::new(), |(name, caption)| {
         figures_html(&[(name.as_str(), caption.as_str())])
     });
-    let rejected = rejected_steps_html(&runs)?;
+    let rejected = rejected_steps_html(&results.runs)?;
     let body = format!(
         "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{landscape_html}{figs}<p>Features: {names}</p>\n{rejected}{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
         name = html_escape(&config.experiment.name),
@@ -796,25 +769,25 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         cfg = html_escape(&toml::to_string_pretty(&config)?),
     );
     folder.write(
-        "report.html",
+        Layout::REPORT,
         page(&format!("gaitlab: {}", config.experiment.name), &body).as_bytes(),
     )?;
     Ok(())
 }
 
 /// The steps the safeguard rejected, a row per update that had any (empty without any).
-fn rejected_steps_html(runs: &[Value]) -> anyhow::Result<String> {
+fn rejected_steps_html(runs: &[RunRecord]) -> anyhow::Result<String> {
     let mut rows = String::new();
     for r in runs {
-        for (u, l) in r["learner"].as_array().into_iter().flatten().enumerate() {
-            for x in l["rejected"].as_array().into_iter().flatten() {
+        for (u, l) in r.learner.iter().enumerate() {
+            for x in &l.rejected {
                 writeln!(
                     rows,
                     "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td></tr>",
-                    r["run"],
+                    r.run,
                     u + 1,
-                    x["step_size"].as_f64().unwrap_or(f64::NAN),
-                    html_escape(x["reason"].as_str().unwrap_or(""))
+                    x.step_size,
+                    html_escape(&x.reason)
                 )?;
             }
         }
@@ -833,18 +806,17 @@ fn rejected_steps_html(runs: &[Value]) -> anyhow::Result<String> {
 fn before_after_html(
     folder: &RunFolder,
     config: &ExperimentConfig,
-    results: &Value,
+    results: &Results,
     png: bool,
 ) -> anyhow::Result<String> {
     let dir = folder.path();
     let model = Model::new(config.robot)?;
     let terrain = config.terrain.build()?;
     let mut html = String::new();
-    let runs = results["runs"].as_array().cloned().unwrap_or_default();
-    for run in &runs {
-        let r = run["run"].as_u64().unwrap_or(0);
-        let file =
-            |when: &str, what: &str| dir.join(format!("episodes/run-{r:03}-{when}-{what}.csv"));
+    for run in &results.runs {
+        let r = run.run;
+        let stem = Layout::run(r);
+        let file = |when: &str, what: &str| dir.join(Layout::episode(r, when, what));
         if !file("after", "samples").exists() {
             continue;
         }
@@ -872,7 +844,7 @@ fn before_after_html(
         let mut actions = pair(&sb, &sa, "t", "phi_l", "phi_l")?;
         actions.extend(pair(&sb, &sa, "t", "phi_t", "phi_t")?);
         put(
-            format!("run-{r:03}-actions.svg"),
+            format!("{stem}-actions.svg"),
             format!("Run {r}: actions before and after optimisation (Figure 5-5)"),
             Chart {
                 title: "Actions",
@@ -884,7 +856,7 @@ fn before_after_html(
         )?;
         for state in STATE_FEATURES.0 {
             put(
-                format!("run-{r:03}-state-{state}.svg"),
+                format!("{stem}-state-{state}.svg"),
                 format!("Run {r}: state {state} before and after (Figure 5-6)"),
                 Chart {
                     title: state,
@@ -896,7 +868,7 @@ fn before_after_html(
             )?;
         }
         put(
-            format!("run-{r:03}-power.svg"),
+            format!("{stem}-power.svg"),
             format!("Run {r}: power before and after (Figure 5-7)"),
             Chart {
                 title: "Power",
@@ -907,7 +879,7 @@ fn before_after_html(
             },
         )?;
         put(
-            format!("run-{r:03}-reference.svg"),
+            format!("{stem}-reference.svg"),
             format!("Run {r}: reference of leg 1 before and after (Figure 5-7)"),
             Chart {
                 title: "Leg 1 reference",
@@ -918,7 +890,7 @@ fn before_after_html(
             },
         )?;
         put(
-            format!("run-{r:03}-rewards.svg"),
+            format!("{stem}-rewards.svg"),
             format!("Run {r}: sampled rewards before and after (Figure 5-7)"),
             Chart {
                 title: "Rewards",
@@ -946,7 +918,7 @@ fn before_after_html(
             })
         };
         put(
-            format!("run-{r:03}-specific-resistance.svg"),
+            format!("{stem}-specific-resistance.svg"),
             format!(
                 "Run {r}: specific resistance P/(m g x_dot) before and after, clipped to [0, 20] (Figure 5-7)"
             ),
@@ -959,7 +931,7 @@ fn before_after_html(
             },
         )?;
         put(
-            format!("run-{r:03}-voltage.svg"),
+            format!("{stem}-voltage.svg"),
             format!("Run {r}: voltage of leg 1 before and after (Figure 5-12f)"),
             Chart {
                 title: "Leg 1 voltage",
@@ -970,7 +942,7 @@ fn before_after_html(
             },
         )?;
         put(
-            format!("run-{r:03}-tip-path.svg"),
+            format!("{stem}-tip-path.svg"),
             format!("Run {r}: path of leg 1's tip over the ground before and after (Figure 5-12e)"),
             Chart {
                 title: "Leg 1 tip path",
@@ -982,11 +954,9 @@ fn before_after_html(
         )?;
         // Figure 5-9: each state over its observed range (after), the others at their means.
         let mut policy = config.initial_policy()?;
-        let params: enac::PolicyParams =
-            serde_json::from_value(run["policy"].clone()).context("policy in results.json")?;
         policy
-            .set_params(&params)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            .set_params(&run.policy)
+            .map_err(|e| anyhow::anyhow!("run {r} in {}: {e}", Layout::RESULTS))?;
         let cols: Vec<usize> = STATE_FEATURES
             .0
             .iter()
@@ -1022,7 +992,7 @@ fn before_after_html(
                 })
                 .collect();
             put(
-                format!("run-{r:03}-influence-{action}.svg"),
+                format!("{stem}-influence-{action}.svg"),
                 format!(
                     "Run {r}: {action} as each state sweeps its observed range, the others at their means (Figure 5-9)"
                 ),
@@ -1058,8 +1028,10 @@ fn before_after_html(
         let figs: Vec<(&str, &str)> = figs.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
         write!(
             html,
-            "<h2>Run {r}: before and after optimisation</h2><p>Episodes of the deterministic policies from the nominal start: <a href=\"episodes/run-{r:03}-before-trajectory.csv\">before</a>, <a href=\"episodes/run-{r:03}-after-trajectory.csv\">after</a>.</p>\n{animations}\n{}",
-            figures_html(&figs)
+            "<h2>Run {r}: before and after optimisation</h2><p>Episodes of the deterministic policies from the nominal start: <a href=\"{before}\">before</a>, <a href=\"{after}\">after</a>.</p>\n{animations}\n{}",
+            figures_html(&figs),
+            before = Layout::episode(r, "before", "trajectory"),
+            after = Layout::episode(r, "after", "trajectory"),
         )?;
     }
     Ok(html)
@@ -1070,9 +1042,9 @@ fn before_after_html(
 /// with `png`.
 pub fn write_report(dir: &Path, png: bool) -> anyhow::Result<()> {
     let folder = RunFolder::create(dir)?;
-    if dir.join("results.json").exists() {
+    if dir.join(Layout::RESULTS).exists() {
         experiment_report(&folder, png)
-    } else if dir.join("trajectory.csv").exists() {
+    } else if dir.join(Layout::TRAJECTORY).exists() {
         simulate_report(&folder, png)
     } else {
         bail!(
