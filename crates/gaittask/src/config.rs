@@ -1,11 +1,14 @@
-//! Configuration of a simulation (and, later, of experiments): one documented TOML/serde
-//! structure whose defaults are the thesis's values. Unknown keys are errors.
+//! Configuration: the [`Scenario`] (robot, gait, terrain, episode, integrator) that
+//! `simulate` and the experiments share, and `simulate`'s [`SimulateConfig`]; TOML through
+//! serde, every default the thesis's value, every numeric field with a documented range,
+//! unknown keys errors.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use gait::{Gait, GaitModel, LinearReference, Timing};
 use hexsim::{Integrator, Model, ModelParams, Profile, Terrain};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 /// The gait: leg sets and timing (Table 5-1).
@@ -46,9 +49,10 @@ impl GaitConfig {
     }
 }
 
-/// A constant policy: the lift-off and touchdown angles (Section 5-1's initial policy).
+/// A constant policy: the lift-off and touchdown angles; the default is Section 5-1's
+/// initial policy. (Its section's unknown keys are found by [`load_toml`].)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(default)]
 pub struct ConstantPolicy {
     /// Lift-off angle φ_l (rad).
     pub phi_l: f64,
@@ -154,21 +158,28 @@ impl TerrainConfig {
     }
 }
 
-/// One episode's settings (Tables 5-3, 5-4).
+/// One episode's settings (Tables 5-3, 5-4), for `simulate` and the experiments alike.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EpisodeConfig {
-    /// Simulated time (s): 16 s = 10 cycles, Table 5-4.
+    /// Simulated time (s): 16 s = 10 cycles, Table 5-4. Range (0, 3600].
     pub duration_s: f64,
-    /// Start height z (m), Table 5-3.
+    /// Start height z (m), Table 5-3. Range [0, 1].
     pub start_height_m: f64,
-    /// Standard deviation of the start velocities (ẋ, ż, β̇, leg speeds) when a seed is given,
-    /// σ_start of Table 5-2.
+    /// Standard deviation of the start velocities (ẋ, ż, β̇, leg speeds) where the start is
+    /// drawn, σ_start of Table 5-2. Range [0, 1].
     pub start_sigma: f64,
-    /// Seed of the start-state draw; none: the deterministic start of Table 5-3.
+    /// Seed of `simulate`'s start-state draw; none: the deterministic start of Table 5-3. An
+    /// experiment draws its episodes' starts from `experiment.seed` instead.
     pub seed: Option<u64>,
-    /// Interval between trajectory rows written with `--out` (s).
+    /// Interval between trajectory rows written with `--out` (s). Range [1e-4, 1].
     pub record_interval_s: f64,
+    /// The learner's sampling rate (Hz): 1.25 (Table 5-4), 3.75 (Table 5-6). Range
+    /// [0.1, 100]; `simulate` holds its constant policy throughout.
+    pub sample_rate_hz: f64,
+    /// Random shift of each sample time within ± this share of the sample period, drawn per
+    /// episode from its seed; range [0, 0.5); 0: the thesis's fixed rate.
+    pub sample_jitter: f64,
 }
 
 impl Default for EpisodeConfig {
@@ -179,20 +190,82 @@ impl Default for EpisodeConfig {
             start_sigma: 0.04,
             seed: None,
             record_interval_s: 0.005,
+            sample_rate_hz: 1.25,
+            sample_jitter: 0.0,
         }
     }
 }
 
-/// Everything `gaitlab simulate` needs.
+/// `value` of `field` within `range` (inclusive), else an error naming both.
+fn check_range(
+    field: &str,
+    value: f64,
+    range: std::ops::RangeInclusive<f64>,
+    unit: &str,
+) -> anyhow::Result<()> {
+    if !range.contains(&value) {
+        bail!(
+            "{field} = {value}: expected {unit} in [{}, {}]",
+            range.start(),
+            range.end()
+        );
+    }
+    Ok(())
+}
+
+impl EpisodeConfig {
+    /// Checks every field's range.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        if !(self.duration_s > 0.0 && self.duration_s <= 3600.0) {
+            bail!(
+                "episode.duration_s = {}: expected a time in (0, 3600] seconds",
+                self.duration_s
+            );
+        }
+        check_range(
+            "episode.start_height_m",
+            self.start_height_m,
+            0.0..=1.0,
+            "a height (m)",
+        )?;
+        check_range(
+            "episode.start_sigma",
+            self.start_sigma,
+            0.0..=1.0,
+            "a standard deviation (m/s, rad/s)",
+        )?;
+        check_range(
+            "episode.record_interval_s",
+            self.record_interval_s,
+            1e-4..=1.0,
+            "a time (s)",
+        )?;
+        check_range(
+            "episode.sample_rate_hz",
+            self.sample_rate_hz,
+            0.1..=100.0,
+            "a rate (Hz)",
+        )?;
+        if !(0.0..0.5).contains(&self.sample_jitter) {
+            bail!(
+                "episode.sample_jitter = {}: expected a share of the sample period in [0, 0.5)",
+                self.sample_jitter
+            );
+        }
+        Ok(())
+    }
+}
+
+/// What an episode happens in: the robot, the gait, the ground, the episode's settings and
+/// the integrator — the part `simulate` and the experiments share, each section validated
+/// once, here.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SimulateConfig {
+#[serde(default)]
+pub struct Scenario {
     /// The robot (Tables 4-2..4-6).
     pub robot: ModelParams,
     /// The gait (Table 5-1).
     pub gait: GaitConfig,
-    /// The constant lift-off / touchdown angles.
-    pub policy: ConstantPolicy,
     /// The ground.
     pub terrain: TerrainConfig,
     /// The episode.
@@ -201,51 +274,191 @@ pub struct SimulateConfig {
     pub integrator: Integrator,
 }
 
-impl SimulateConfig {
-    /// Reads a TOML file; relative paths in it are taken relative to its folder.
-    pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let mut config: Self =
-            toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
-        config
-            .terrain
-            .resolve_paths(path.parent().unwrap_or(Path::new(".")));
-        Ok(config)
-    }
-
-    /// Checks what the parts do not check themselves.
+impl Scenario {
+    /// Checks every section.
     pub fn validate(&self) -> anyhow::Result<()> {
-        let e = &self.episode;
-        if !(e.duration_s.is_finite() && e.duration_s > 0.0) {
-            bail!(
-                "episode.duration_s = {}: expected a positive time in seconds",
-                e.duration_s
-            );
-        }
-        if !(e.start_sigma.is_finite() && e.start_sigma >= 0.0) {
-            bail!(
-                "episode.start_sigma = {}: expected a non-negative standard deviation",
-                e.start_sigma
-            );
-        }
-        if !(e.record_interval_s.is_finite() && e.record_interval_s > 0.0) {
-            bail!(
-                "episode.record_interval_s = {}: expected a positive time in seconds",
-                e.record_interval_s
-            );
-        }
-        if !e.start_height_m.is_finite() {
-            bail!(
-                "episode.start_height_m = {}: expected a height in metres",
-                e.start_height_m
-            );
-        }
+        self.model()?;
+        self.gait.model()?;
+        self.terrain.build()?;
+        self.episode.validate()?;
+        self.integrator.validate().context("integrator")?;
         Ok(())
     }
 
     /// The robot model.
     pub fn model(&self) -> anyhow::Result<Model> {
         Model::new(self.robot).context("robot")
+    }
+
+    /// Makes its relative paths relative to `base` (the configuration's folder).
+    pub fn resolve_paths(&mut self, base: &Path) {
+        self.terrain.resolve_paths(base);
+    }
+}
+
+/// Reads a TOML configuration file into `T`, naming the file in every error. A key that `T`
+/// does not know is an error: at the top level and in each of `flattened`, the sections
+/// whose fields are gathered from more than one type (serde's `deny_unknown_fields` does
+/// not work across `flatten`), it is checked against the keys of `T::default()`; every
+/// other section checks its own.
+pub fn load_toml<T: DeserializeOwned + Serialize + Default>(
+    path: &Path,
+    flattened: &[&str],
+) -> anyhow::Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let table: toml::Table =
+        toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+    let known = toml::Table::try_from(T::default()).context("the default configuration")?;
+    let check = |given: &toml::Table, known: &toml::Table, section: &str| {
+        if let Some(key) = given.keys().find(|k| !known.contains_key(*k)) {
+            let mut keys: Vec<&String> = known.keys().collect();
+            keys.sort();
+            bail!(
+                "in {}: unknown key {section}{key}; expected one of {}",
+                path.display(),
+                keys.iter()
+                    .map(|k| k.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        Ok(())
+    };
+    check(&table, &known, "")?;
+    for section in flattened {
+        if let (Some(toml::Value::Table(given)), Some(toml::Value::Table(known))) =
+            (table.get(*section), known.get(*section))
+        {
+            check(given, known, &format!("{section}."))?;
+        }
+    }
+    T::deserialize(table).with_context(|| format!("in {}", path.display()))
+}
+
+/// Everything `gaitlab simulate` needs: the scenario and a constant policy.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SimulateConfig {
+    #[serde(flatten)]
+    pub scenario: Scenario,
+    /// The constant lift-off / touchdown angles.
+    pub policy: ConstantPolicy,
+}
+
+impl SimulateConfig {
+    /// Reads a TOML file; relative paths in it are taken relative to its folder.
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let mut config: Self = load_toml(path, &["policy"])?;
+        config
+            .scenario
+            .resolve_paths(path.parent().unwrap_or(Path::new(".")));
+        Ok(config)
+    }
+
+    /// Checks every section.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        self.scenario.validate()?;
+        self.policy.reference()?;
+        Ok(())
+    }
+
+    /// The same with another integrator.
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.scenario.integrator = integrator;
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::ExperimentConfig;
+
+    fn file(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("gaittask-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    fn simulate_error(name: &str, text: &str) -> String {
+        let loaded = SimulateConfig::load(&file(name, text));
+        match loaded.and_then(|c| c.validate()) {
+            Ok(()) => panic!("{text:?} was accepted"),
+            Err(e) => format!("{e:#}"),
+        }
+    }
+
+    #[test]
+    fn unknown_keys_are_named_at_every_level() {
+        let e = simulate_error("top.toml", "[robt]\n");
+        assert!(
+            e.contains("unknown key robt") && e.contains("episode"),
+            "{e}"
+        );
+        let e = simulate_error("policy.toml", "[policy]\nphi_k = 0.3\n");
+        assert!(e.contains("unknown key policy.phi_k"), "{e}");
+        let e = simulate_error("episode.toml", "[episode]\nduraton_s = 3.0\n");
+        assert!(e.contains("duraton_s"), "{e}");
+        let path = file(
+            "exp.toml",
+            "[policy]\nfeatures = { constant = true }\nsigmas = [0.1, 0.1]\n",
+        );
+        let e = format!("{:#}", ExperimentConfig::load(&path).unwrap_err());
+        assert!(e.contains("unknown key policy.sigmas"), "{e}");
+    }
+
+    #[test]
+    fn each_section_is_checked_with_its_field_named() {
+        for (text, field) in [
+            ("[episode]\nduration_s = 0.0\n", "episode.duration_s"),
+            ("[episode]\nduration_s = 1e9\n", "episode.duration_s"),
+            (
+                "[episode]\nsample_rate_hz = 0.001\n",
+                "episode.sample_rate_hz",
+            ),
+            (
+                "[episode]\nsample_rate_hz = 1e9\n",
+                "episode.sample_rate_hz",
+            ),
+            (
+                "[episode]\nrecord_interval_s = 1e-9\n",
+                "episode.record_interval_s",
+            ),
+            (
+                "[episode]\nstart_height_m = -1.0\n",
+                "episode.start_height_m",
+            ),
+            ("[episode]\nsample_jitter = 0.5\n", "episode.sample_jitter"),
+            ("[gait]\nflight_time_s = -1.0\n", "gait"),
+            ("[integrator]\nscheme = \"rk4\"\ndt_s = 1.0\n", "integrator"),
+            (
+                "[policy]\nphi_l = -0.4\nphi_t = 0.4\n",
+                "policy.phi_l / policy.phi_t",
+            ),
+        ] {
+            let e = simulate_error("range.toml", text);
+            assert!(e.contains(field), "{text:?}: {e}");
+        }
+        assert!(SimulateConfig::default().validate().is_ok());
+    }
+
+    #[test]
+    fn an_experiment_takes_its_seeds_from_the_experiment() {
+        let path = file("seeded.toml", "[episode]\nseed = 3\n");
+        let e = format!(
+            "{:#}",
+            ExperimentConfig::load(&path)
+                .unwrap()
+                .validate()
+                .unwrap_err()
+        );
+        assert!(
+            e.contains("episode.seed") && e.contains("experiment.seed"),
+            "{e}"
+        );
+        assert!(ExperimentConfig::default().validate().is_ok());
     }
 }

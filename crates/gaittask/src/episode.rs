@@ -173,13 +173,14 @@ pub fn simulate(
     config: &SimulateConfig,
     record: bool,
 ) -> anyhow::Result<(EpisodeSummary, Option<String>)> {
-    let model = config.model()?;
-    let terrain = config.terrain.build()?;
-    let gait = config.gait.model()?;
+    let model = config.scenario.model()?;
+    let terrain = config.scenario.terrain.build()?;
+    let gait = config.scenario.gait.model()?;
     let cycle_time = gait.cycle_time_s();
     let mut controller = Controller::new(gait, config.policy.reference()?);
-    let mut sim = Simulator::new(&model, &terrain, config.integrator).context("integrator")?;
-    let e = &config.episode;
+    let mut sim =
+        Simulator::new(&model, &terrain, config.scenario.integrator).context("integrator")?;
+    let e = &config.scenario.episode;
     let mut state = start_state(e.start_height_m, e.start_sigma, e.seed);
     let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
     let started = Instant::now();

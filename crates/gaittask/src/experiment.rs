@@ -16,10 +16,10 @@ use enac::{
     Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Learner, Observer,
     PolicyParams, UpdateRecord, UpdateStats, Verdict, episode_seed,
 };
-use hexsim::{Integrator, Model, ModelParams};
+use hexsim::{Integrator, Model};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{GaitConfig, TerrainConfig};
+use crate::config::{ConstantPolicy, Scenario, load_toml};
 use crate::reward::RewardConfig;
 use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, TaskSettings};
 
@@ -65,49 +65,22 @@ impl Default for ExperimentSection {
     }
 }
 
-/// Episode settings of a learning task (Tables 5-3, 5-4).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TaskEpisodeConfig {
-    /// Episode length (s): 16 s = 10 cycles (Table 5-4).
-    pub duration_s: f64,
-    /// Sampling rate (Hz): 1.25 (Table 5-4), 3.75 (Table 5-6).
-    pub sample_rate_hz: f64,
-    /// Start height (m), Table 5-3.
-    pub start_height_m: f64,
-    /// σ_start of the start velocities (Table 5-2: 0.04).
-    pub start_sigma: f64,
-    /// Random shift of each sample time within ± this share of the sample period, drawn per
-    /// episode from its seed; range [0, 0.5); 0: the thesis's fixed rate.
-    pub sample_jitter: f64,
-}
-
-impl Default for TaskEpisodeConfig {
-    fn default() -> Self {
-        Self {
-            duration_s: 16.0,
-            sample_rate_hz: 1.25,
-            start_height_m: 0.15,
-            start_sigma: 0.04,
-            sample_jitter: 0.0,
-        }
-    }
-}
-
 /// The policy (Table 5-2, Section 5-1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(default)]
 pub struct PolicyConfig {
     /// Feature map of both actions (Table 5-2).
     pub features: FeatureConfig,
-    /// Initial constants: φ_l = 0.4, φ_t = −0.4 (Section 5-1); all other weights start at 0.
-    pub phi_l: f64,
-    pub phi_t: f64,
+    /// The initial constants `phi_l`, `phi_t` (Section 5-1: 0.4, −0.4); all other weights
+    /// start at 0.
+    #[serde(flatten)]
+    pub initial: ConstantPolicy,
     /// Initial standard deviations σ_φl, σ_φt (Table 5-2: 0.02).
     pub sigma: [f64; 2],
     /// Whether σ is learned (Eq. 4-38, 4-39: yes).
     pub learn_sigma: bool,
-    /// Floor of σ after each update (NOTES.md: σ must not reach zero); default 10% of 0.02.
+    /// Floor of σ after each update (σ must not reach zero: the policy gradient's
+    /// `1/σ` terms would blow up); default 10% of 0.02.
     pub sigma_floor: f64,
 }
 
@@ -115,8 +88,7 @@ impl Default for PolicyConfig {
     fn default() -> Self {
         Self {
             features: FeatureConfig::default(),
-            phi_l: 0.4,
-            phi_t: -0.4,
+            initial: ConstantPolicy::default(),
             sigma: [0.02, 0.02],
             learn_sigma: true,
             sigma_floor: 0.002,
@@ -142,33 +114,28 @@ impl Default for LearnerConfig {
 /// The update records of the learners [`LearnerConfig`] offers.
 pub type LearnerRecord = UpdateRecord;
 
-/// Everything `gaitlab experiment` needs; `configs/exp1-flat.toml` and
-/// `configs/exp2-rough.toml` hold the thesis's settings.
+/// Everything `gaitlab experiment` needs: the scenario, the task (reward, policy) and the
+/// learner; `configs/exp1-flat.toml` and `configs/exp2-rough.toml` hold gaitlab's settings,
+/// `configs/thesis/` the thesis's.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(default)]
 pub struct ExperimentConfig {
     pub experiment: ExperimentSection,
-    pub robot: ModelParams,
-    pub gait: GaitConfig,
-    pub terrain: TerrainConfig,
-    pub episode: TaskEpisodeConfig,
+    #[serde(flatten)]
+    pub scenario: Scenario,
     pub reward: RewardConfig,
     pub policy: PolicyConfig,
     pub learner: LearnerConfig,
-    pub integrator: Integrator,
-    /// The thesis's figures for this experiment (NOTES.md), reported next to ours.
+    /// The thesis's figures for this experiment (docs/learning.md), reported next to ours.
     pub thesis: BTreeMap<String, f64>,
 }
 
 impl ExperimentConfig {
     /// Reads a TOML file; relative paths in it are relative to its folder.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let mut c: Self =
-            toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+        let mut c: Self = load_toml(path, &["policy"])?;
         let base = path.parent().unwrap_or(Path::new("."));
-        c.terrain.resolve_paths(base);
+        c.scenario.resolve_paths(base);
         if let Some(l) = c.experiment.landscape.as_mut()
             && l.is_relative()
         {
@@ -177,9 +144,13 @@ impl ExperimentConfig {
         Ok(c)
     }
 
-    /// Checks the settings the parts do not check.
+    /// Checks every section.
     pub fn validate(&self) -> anyhow::Result<()> {
-        let e = &self.episode;
+        self.scenario.validate()?;
+        anyhow::ensure!(
+            self.scenario.episode.seed.is_none(),
+            "episode.seed: an experiment draws its episodes' start states from experiment.seed; remove episode.seed"
+        );
         anyhow::ensure!(
             self.experiment.runs > 0,
             "experiment.runs = 0: expected at least one run"
@@ -189,56 +160,31 @@ impl ExperimentConfig {
             "experiment.updates = 0: expected at least one update"
         );
         anyhow::ensure!(
-            e.duration_s.is_finite() && e.duration_s > 0.0,
-            "episode.duration_s = {}: expected a positive time in seconds",
-            e.duration_s
-        );
-        anyhow::ensure!(
-            e.sample_rate_hz.is_finite() && e.sample_rate_hz > 0.0,
-            "episode.sample_rate_hz = {}: expected a positive rate in Hz",
-            e.sample_rate_hz
-        );
-        anyhow::ensure!(
             (0.0..=0.05).contains(&self.experiment.body_margin_m),
             "experiment.body_margin_m = {}: expected [0, 0.05] m",
             self.experiment.body_margin_m
         );
-        anyhow::ensure!(
-            (0.0..0.5).contains(&e.sample_jitter),
-            "episode.sample_jitter = {}: expected a share of the sample period in [0, 0.5)",
-            e.sample_jitter
-        );
-        anyhow::ensure!(
-            e.start_sigma.is_finite() && e.start_sigma >= 0.0,
-            "episode.start_sigma = {}: expected a non-negative standard deviation",
-            e.start_sigma
-        );
-        anyhow::ensure!(
-            self.policy.phi_t < self.policy.phi_l,
-            "policy.phi_t = {} must be smaller than policy.phi_l = {}",
-            self.policy.phi_t,
-            self.policy.phi_l
-        );
+        self.policy.initial.reference()?;
         match self.learner {
             LearnerConfig::Enac(c) => {
                 Enac::new(c).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
             }
         }
-        Model::new(self.robot).context("robot")?;
-        self.gait.model()?;
         Ok(())
     }
 
+    /// The learning task's settings.
     pub fn task(&self) -> anyhow::Result<TaskSettings> {
+        let e = &self.scenario.episode;
         Ok(TaskSettings {
-            gait: self.gait.model()?,
+            gait: self.scenario.gait.model()?,
             reward: self.reward,
-            integrator: self.integrator,
-            sample_rate_hz: self.episode.sample_rate_hz,
-            sample_jitter: self.episode.sample_jitter,
-            duration_s: self.episode.duration_s,
-            start_height_m: self.episode.start_height_m,
-            start_sigma: self.episode.start_sigma,
+            integrator: self.scenario.integrator,
+            sample_rate_hz: e.sample_rate_hz,
+            sample_jitter: e.sample_jitter,
+            duration_s: e.duration_s,
+            start_height_m: e.start_height_m,
+            start_sigma: e.start_sigma,
         })
     }
 
@@ -248,7 +194,7 @@ impl ExperimentConfig {
         let features = FeatureMap::new(p.features, &STATE_NAMES, &PERIODIC);
         GaussianPolicy::new(
             features,
-            &[p.phi_l, p.phi_t],
+            &[p.initial.phi_l, p.initial.phi_t],
             &p.sigma,
             p.learn_sigma,
             p.sigma_floor,
@@ -514,8 +460,8 @@ fn run_with<L: Learner>(
     checkpoint: Option<RunRecord<L::Record>>,
     on_checkpoint: impl FnMut(&RunRecord<L::Record>),
 ) -> anyhow::Result<RunRecord<L::Record>> {
-    let model = Model::new(config.robot)?;
-    let terrain = config.terrain.build()?;
+    let model = Model::new(config.scenario.robot)?;
+    let terrain = config.scenario.terrain.build()?;
     let mut policy = config.initial_policy()?;
     let seed = config.run_seed(r);
     let evaluator = Evaluator {
@@ -612,10 +558,8 @@ fn reference_check(
     policy: &GaussianPolicy,
     ours: &Evaluation,
 ) -> anyhow::Result<ReferenceCheck> {
-    let reference = ExperimentConfig {
-        integrator: REFERENCE_INTEGRATOR,
-        ..config.clone()
-    };
+    let mut reference = config.clone();
+    reference.scenario.integrator = REFERENCE_INTEGRATOR;
     let e = evaluate(&reference, model, terrain, policy).context("reference check")?;
     Ok(ReferenceCheck {
         integrator: REFERENCE_INTEGRATOR,
@@ -820,8 +764,8 @@ pub fn record_episode(
     config: &ExperimentConfig,
     policy: &GaussianPolicy,
 ) -> anyhow::Result<(String, String)> {
-    let model = Model::new(config.robot)?;
-    let terrain = config.terrain.build()?;
+    let model = Model::new(config.scenario.robot)?;
+    let terrain = config.scenario.terrain.build()?;
     let mut env = HexapodEnv::new(&model, &terrain, config.task()?, false)?.recording(0.02);
     let out = enac::run_deterministic(&mut env, policy, 0)?;
     let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));

@@ -12,6 +12,7 @@ use hexsim::Model;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::config::ConstantPolicy;
 use crate::experiment::{ExperimentConfig, evaluate};
 
 /// An evenly spaced axis `start..=end` in `n` points.
@@ -99,8 +100,7 @@ pub fn point(
     phi_t: f64,
 ) -> anyhow::Result<Point> {
     let mut c = config.clone();
-    c.policy.phi_l = phi_l;
-    c.policy.phi_t = phi_t;
+    c.policy.initial = ConstantPolicy { phi_l, phi_t };
     let policy = c.initial_policy()?;
     Ok(match evaluate(&c, model, terrain, &policy) {
         Ok(e) => Point {
@@ -139,8 +139,8 @@ pub fn compute(
     jobs: Option<usize>,
     tick: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Landscape> {
-    let model = Model::new(config.robot)?;
-    let terrain = config.terrain.build()?;
+    let model = Model::new(config.scenario.robot)?;
+    let terrain = config.scenario.terrain.build()?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = jobs {
         anyhow::ensure!((1..=256).contains(&j), "--jobs {j}: expected 1..=256");

@@ -23,6 +23,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::config::ConstantPolicy;
 use crate::controller::Controller;
 use crate::episode::{Trajectory, start_state};
 use crate::reward::RewardConfig;
@@ -100,6 +101,14 @@ fn sample_times(samples: usize, rate_hz: f64, duration_s: f64, jitter: f64, seed
     times
 }
 
+/// The reference before the episode's first action replaces it: the thesis's initial
+/// angles.
+fn initial_reference() -> LinearReference {
+    ConstantPolicy::default()
+        .reference()
+        .expect("the default angles are valid")
+}
+
 /// The hexapod environment. It borrows the model and the terrain.
 pub struct HexapodEnv<'a> {
     sim: Simulator<'a>,
@@ -129,10 +138,7 @@ impl<'a> HexapodEnv<'a> {
         let sim = Simulator::new(model, terrain, settings.integrator)?;
         let samples = ((settings.duration_s * settings.sample_rate_hz).round() as usize).max(1);
         let state = SimState::at_rest(settings.start_height_m);
-        let controller = Controller::new(
-            settings.gait.clone(),
-            LinearReference::unchecked(0.4, -0.4).expect("finite"),
-        );
+        let controller = Controller::new(settings.gait.clone(), initial_reference());
         Ok(Self {
             measures: Accumulator::new(model, &state, settings.gait.cycle_time_s()),
             sim,
@@ -210,10 +216,7 @@ impl Environment for HexapodEnv<'_> {
             s.start_sigma,
             self.randomize_start.then_some(seed),
         );
-        self.controller = Controller::new(
-            s.gait.clone(),
-            LinearReference::unchecked(0.4, -0.4).expect("finite"),
-        );
+        self.controller = Controller::new(s.gait.clone(), initial_reference());
         self.measures = Accumulator::new(self.sim.model, &self.state, s.gait.cycle_time_s());
         self.trajectory = self.record_interval_s.map(Trajectory::new);
         self.times = sample_times(

@@ -19,8 +19,8 @@ fn exp1() -> ExperimentConfig {
 #[test]
 fn a_landscape_point_is_the_simulated_episode() {
     let config = exp1();
-    let model = Model::new(config.robot).unwrap();
-    let terrain = config.terrain.build().unwrap();
+    let model = Model::new(config.scenario.robot).unwrap();
+    let terrain = config.scenario.terrain.build().unwrap();
     for (phi_l, phi_t) in [(0.4, -0.4), (1.4, -0.1)] {
         let p = point(&config, &model, &terrain, phi_l, phi_t).unwrap();
         let mut sim = SimulateConfig::default();
@@ -51,8 +51,8 @@ fn a_landscape_point_is_the_simulated_episode() {
 fn the_shipped_landscape_is_the_current_simulators() {
     let config = exp1();
     let shipped = Landscape::load(config.experiment.landscape.as_ref().unwrap()).unwrap();
-    let model = Model::new(config.robot).unwrap();
-    let terrain = config.terrain.build().unwrap();
+    let model = Model::new(config.scenario.robot).unwrap();
+    let terrain = config.scenario.terrain.build().unwrap();
     let best = shipped.best.clone().unwrap();
     // its best point and a corner, recomputed bit for bit (else: rerun
     // `gaitlab landscape configs/exp1-flat.toml` and copy its landscape.json there)

@@ -13,10 +13,9 @@ fn run(config: &SimulateConfig) -> Measures {
 
 /// The episode with the default integrator and with the RK4 reference at 10 µs.
 fn with_reference(config: &SimulateConfig) -> (Measures, Measures) {
-    let reference = SimulateConfig {
-        integrator: Integrator::Rk4 { dt_s: 1e-5 },
-        ..config.clone()
-    };
+    let reference = config
+        .clone()
+        .with_integrator(Integrator::Rk4 { dt_s: 1e-5 });
     (run(config), run(&reference))
 }
 
@@ -66,13 +65,8 @@ fn golden_thesis_walk() {
 fn implicit_step_matches_rk4_reference() {
     // 4 s: the start transient (stalled legs, a slipped turn, hard impacts) and 1.5 cycles of
     // walking, against RK4 at 10 us. Targets: < 0.5% in velocity, < 1% in power.
-    let base = SimulateConfig {
-        episode: gaittask::config::EpisodeConfig {
-            duration_s: 4.0,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
+    let mut base = SimulateConfig::default();
+    base.scenario.episode.duration_s = 4.0;
     let (fast, reference) = with_reference(&base);
     let (dv, dp) = errors(&fast, &reference);
     assert!(dv < 0.005, "velocity error {dv}");
@@ -86,7 +80,7 @@ fn adaptive_scheme_is_accurate_at_a_fast_gait() {
     // where the old fixed 1 ms step under-read the power by 8.5%. Targets of the benchmark
     // set: < 0.5% in velocity, < 2% in power, the same body-contact verdict.
     let mut base = SimulateConfig::default();
-    base.episode.duration_s = 3.2;
+    base.scenario.episode.duration_s = 3.2;
     base.policy.phi_l = 1.4;
     base.policy.phi_t = -0.1;
     let (ours, reference) = with_reference(&base);
@@ -102,7 +96,7 @@ fn a_violent_start_balances_its_energy() {
     // transient; RK4 at 10 µs balances the energy there, and so must the default scheme (an
     // extrapolation across the voltage limit once created 10 J and failed the audit).
     let mut c = SimulateConfig::default();
-    c.episode.duration_s = 1.6;
+    c.scenario.episode.duration_s = 1.6;
     c.policy.phi_l = 1.5;
     c.policy.phi_t = -0.35;
     let m = run(&c);
@@ -114,7 +108,7 @@ fn the_body_contact_is_located_in_time() {
     // Over the cliff (1.65, 0.35) the body comes down on the ground every half cycle; the
     // first contact is found at the same time (to a millisecond) as by RK4 at 10 µs.
     let mut base = SimulateConfig::default();
-    base.episode.duration_s = 1.6;
+    base.scenario.episode.duration_s = 1.6;
     base.policy.phi_l = 1.65;
     base.policy.phi_t = 0.35;
     let (ours, reference) = with_reference(&base);
@@ -134,17 +128,17 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     // tangential force is within μ times its normal force (the sliding anchor follows), the
     // slip removes energy, never adds it, and the gait is the one RK4 at 10 µs finds.
     let mut c = SimulateConfig::default();
-    c.episode.duration_s = 3.2;
+    c.scenario.episode.duration_s = 3.2;
     c.policy.phi_l = 1.4;
     c.policy.phi_t = -0.1;
-    c.robot.contact.friction = Some(0.6);
-    let model = c.model().unwrap();
-    let terrain = c.terrain.build().unwrap();
+    c.scenario.robot.contact.friction = Some(0.6);
+    let model = c.scenario.model().unwrap();
+    let terrain = c.scenario.terrain.build().unwrap();
     let mut controller = gaittask::controller::Controller::new(
-        c.gait.model().unwrap(),
+        c.scenario.gait.model().unwrap(),
         c.policy.reference().unwrap(),
     );
-    let mut sim = hexsim::Simulator::new(&model, &terrain, c.integrator).unwrap();
+    let mut sim = hexsim::Simulator::new(&model, &terrain, c.scenario.integrator).unwrap();
     let mut state = gaittask::episode::start_state(0.15, 0.04, None);
     let (mut sliding, mut worst) = (0, 0.0f64);
     let m = gaittask::episode::run(
@@ -175,25 +169,25 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     let (dv, dp) = errors(&ours, &reference);
     assert!(dv < 0.005 && dp < 0.02, "velocity {dv}, power {dp}");
     // and it is another gait than with unlimited traction
-    c.robot.contact.friction = None;
+    c.scenario.robot.contact.friction = None;
     assert!((run(&c).mean_power - ours.mean_power).abs() > 0.05 * ours.mean_power);
 }
 
 #[test]
 fn same_config_and_seed_give_identical_results() {
     let mut c = SimulateConfig::default();
-    c.episode.duration_s = 3.2;
-    c.episode.seed = Some(7);
+    c.scenario.episode.duration_s = 3.2;
+    c.scenario.episode.seed = Some(7);
     let a = run(&c);
     let b = run(&c);
     assert_eq!(a, b, "bit-identical measures");
-    c.episode.seed = Some(8);
+    c.scenario.episode.seed = Some(8);
     let other = run(&c);
     assert_ne!(
         a.mean_velocity, other.mean_velocity,
         "the seed changes the start state"
     );
-    c.episode.seed = None;
+    c.scenario.episode.seed = None;
     let deterministic = run(&c);
     assert_ne!(a.mean_velocity, deterministic.mean_velocity);
 }
@@ -202,10 +196,7 @@ fn same_config_and_seed_give_identical_results() {
 fn a_blow_up_is_an_error_not_a_result() {
     // Explicit RK4 at 2 ms is unstable for the stiff contact and drive damping: the energy
     // audit stops it within 0.1 s.
-    let c = SimulateConfig {
-        integrator: Integrator::Rk4 { dt_s: 2e-3 },
-        ..Default::default()
-    };
+    let c = SimulateConfig::default().with_integrator(Integrator::Rk4 { dt_s: 2e-3 });
     let err = simulate(&c, false).unwrap_err();
     let msg = format!("{err:#}");
     assert!(
@@ -218,10 +209,8 @@ fn a_blow_up_is_an_error_not_a_result() {
 #[test]
 fn walks_over_the_experiment_2_profile() {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/terrain/exp2-profile.csv");
-    let c = SimulateConfig {
-        terrain: TerrainConfig::Profile { file },
-        ..Default::default()
-    };
+    let mut c = SimulateConfig::default();
+    c.scenario.terrain = TerrainConfig::Profile { file };
     let m = run(&c);
     // Thesis Exp. 2 initial velocity 0.12 m/s; its specific resistance rises from 3.63 to 6.02.
     assert!(
@@ -237,9 +226,9 @@ fn walks_over_the_experiment_2_profile() {
 #[test]
 fn thesis_back_emf_is_selectable() {
     let mut c = SimulateConfig::default();
-    c.episode.duration_s = 3.2;
+    c.scenario.episode.duration_s = 3.2;
     let ours = run(&c);
-    c.robot = ModelParams {
+    c.scenario.robot = ModelParams {
         motor: hexsim::model::Motor {
             back_emf: hexsim::model::BackEmf::Thesis,
             ..Default::default()

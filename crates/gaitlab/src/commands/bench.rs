@@ -111,21 +111,15 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     if args.set {
         return run_set(args);
     }
-    let config = SimulateConfig {
-        integrator: integrator(args),
-        ..SimulateConfig::default()
-    };
-    config.integrator.validate()?;
+    let config = SimulateConfig::default().with_integrator(integrator(args));
+    config.scenario.integrator.validate()?;
     let (wall, best, s) = timed(&config, args.repeats.unwrap_or(21))?;
     let accuracy = if args.no_reference {
         None
     } else {
-        let reference = SimulateConfig {
-            integrator: Integrator::Rk4 {
-                dt_s: args.reference_dt,
-            },
-            ..config.clone()
-        };
+        let reference = config.clone().with_integrator(Integrator::Rk4 {
+            dt_s: args.reference_dt,
+        });
         let (r, _) = simulate(&reference, false)?;
         Some(Accuracy {
             reference_dt_s: args.reference_dt,
@@ -137,7 +131,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
         })
     };
     let report = BenchReport {
-        integrator: config.integrator,
+        integrator: config.scenario.integrator,
         simulated_s: s.duration_s,
         wall_time_s: wall,
         best_wall_time_s: best,
@@ -283,17 +277,14 @@ pub const SET: &[Case] = &[
 impl Case {
     /// The case's simulation settings with `integrator`.
     pub fn config(&self, integrator: Integrator) -> SimulateConfig {
-        let mut c = SimulateConfig {
-            integrator,
-            ..SimulateConfig::default()
-        };
-        c.gait.gait = self.gait.into();
+        let mut c = SimulateConfig::default().with_integrator(integrator);
+        c.scenario.gait.gait = self.gait.into();
         c.policy.phi_l = self.phi_l;
         c.policy.phi_t = self.phi_t;
-        c.episode.seed = self.seed;
-        c.robot.contact.friction = self.friction;
+        c.scenario.episode.seed = self.seed;
+        c.scenario.robot.contact.friction = self.friction;
         if self.ground == Ground::Exp2 {
-            c.terrain = TerrainConfig::Profile {
+            c.scenario.terrain = TerrainConfig::Profile {
                 file: PathBuf::from(concat!(
                     env!("CARGO_MANIFEST_DIR"),
                     "/../../configs/terrain/exp2-profile.csv"

@@ -109,7 +109,7 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
     // the folder stands alone: the ground profile and the landscape are copied into it, and
     // its config.toml names the copies
     let mut saved = config.clone();
-    folder.keep_terrain(&mut saved.terrain)?;
+    folder.keep_terrain(&mut saved.scenario.terrain)?;
     if let Some(path) = &config.experiment.landscape
         && !args.resume
     {

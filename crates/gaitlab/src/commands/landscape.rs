@@ -57,7 +57,7 @@ pub fn run(args: &LandscapeArgs) -> anyhow::Result<String> {
     progress.finish_and_clear();
     let folder = RunFolder::create(&dir)?;
     let mut saved = config.clone();
-    folder.keep_terrain(&mut saved.terrain)?;
+    folder.keep_terrain(&mut saved.scenario.terrain)?;
     folder.write_toml(Layout::CONFIG, &saved)?;
     folder.write_json(
         Layout::META,

@@ -61,16 +61,16 @@ impl SimulateArgs {
             c.policy.phi_t = v;
         }
         if let Some(v) = &self.gait {
-            c.gait.gait = v.clone();
+            c.scenario.gait.gait = v.clone();
         }
         if let Some(v) = self.flight_time {
-            c.gait.flight_time_s = v;
+            c.scenario.gait.flight_time_s = v;
         }
         if let Some(v) = self.double_stance {
-            c.gait.double_stance_s = v;
+            c.scenario.gait.double_stance_s = v;
         }
         if let Some(t) = &self.terrain {
-            c.terrain = if t == "flat" {
+            c.scenario.terrain = if t == "flat" {
                 TerrainConfig::Flat { height_m: 0.0 }
             } else {
                 TerrainConfig::Profile {
@@ -79,10 +79,10 @@ impl SimulateArgs {
             };
         }
         if let Some(v) = self.duration {
-            c.episode.duration_s = v;
+            c.scenario.episode.duration_s = v;
         }
         if self.seed.is_some() {
-            c.episode.seed = self.seed;
+            c.scenario.episode.seed = self.seed;
         }
         c.validate()?;
         Ok(c)
@@ -97,14 +97,14 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
         let folder = RunFolder::create(dir)?;
         folder.write(Layout::TRAJECTORY, csv.expect("recorded").as_bytes())?;
         let mut saved = config.clone();
-        folder.keep_terrain(&mut saved.terrain)?;
+        folder.keep_terrain(&mut saved.scenario.terrain)?;
         folder.write_toml(Layout::CONFIG, &saved)?;
         folder.write_json(Layout::SUMMARY_JSON, &summary)?;
         folder.write_json(
             Layout::META,
             &Meta {
                 command: "simulate",
-                seed: config.episode.seed,
+                seed: config.scenario.episode.seed,
                 code_version: code_version(),
                 wall_time_s: None,
                 jobs: None,

@@ -353,8 +353,8 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         },
     )?;
     // Leg 1's tip path over the ground (Figure 5-12e).
-    let model = Model::new(config.robot)?;
-    let terrain = config.terrain.build()?;
+    let model = Model::new(config.scenario.robot)?;
+    let terrain = config.scenario.terrain.build()?;
     put(
         "tip-path.svg",
         "Path of leg 1's tip (x against z) and the ground, cf. thesis Figure 5-12e",
@@ -367,7 +367,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         },
     )?;
 
-    let every = ((0.02 / config.episode.record_interval_s).round() as usize).max(1);
+    let every = ((0.02 / config.scenario.episode.record_interval_s).round() as usize).max(1);
     let animation = animation_html("anim", "", &t, &model, &terrain, every)?;
     let mut rows = String::new();
     for key in [
@@ -656,7 +656,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         let land = gaittask::landscape::Landscape::load(&dir.join(Layout::LANDSCAPE))?;
         let paths: Vec<landscape::Path> = valid()
             .map(|r| {
-                let mut points = vec![(config.policy.phi_l, config.policy.phi_t)];
+                let mut points = vec![(config.policy.initial.phi_l, config.policy.initial.phi_t)];
                 // the constant feature of each action comes first in its weights
                 points.extend(r.updates.iter().map(|u| {
                     let w = &u.weights;
@@ -810,8 +810,8 @@ fn before_after_html(
     png: bool,
 ) -> anyhow::Result<String> {
     let dir = folder.path();
-    let model = Model::new(config.robot)?;
-    let terrain = config.terrain.build()?;
+    let model = Model::new(config.scenario.robot)?;
+    let terrain = config.scenario.terrain.build()?;
     let mut html = String::new();
     for run in &results.runs {
         let r = run.run;
