@@ -39,7 +39,10 @@ use crate::{Environment, GaussianPolicy, episode_seed};
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Setting {
     /// Discounted return with factor γ.
-    Discounted { gamma: f64 },
+    Discounted {
+        /// Discount factor γ, in (0, 1].
+        gamma: f64,
+    },
     /// Average reward (the thesis's experiments, Section 5-1).
     AverageReward,
 }
@@ -51,7 +54,10 @@ pub enum Regression {
     /// Minimum-norm least squares by SVD (default).
     PseudoInverse,
     /// Ridge regression with `λ` on the gradient part.
-    Ridge { lambda: f64 },
+    Ridge {
+        /// Ridge parameter λ > 0, added to the gradient part of M.
+        lambda: f64,
+    },
     /// The pseudo-inverse with Matlab's default tolerance, `max(n) · ε · σ_max` (the
     /// thesis's listing uses `pinv`).
     MatlabPinv,
@@ -80,13 +86,19 @@ pub enum StepRule {
     /// estimate of the trajectory Fisher matrix. The step no longer depends on the reward's
     /// scale or on σ (with σ = 0.02 the thesis's fixed α_a moves the policy by
     /// `O(α_a σ² ∂Q/∂a)`, a few milliradians in 20 updates; docs/deviations.md).
-    NormalizedKl { kl: f64 },
+    NormalizedKl {
+        /// The divergence per update.
+        kl: f64,
+    },
     /// A trust region in action space: `w` is scaled so that the deterministic action moves
     /// by an RMS of `delta_rad` (radians, over the update's visited states and the actions),
     /// measured with the exact metric of the policy's mean on those states,
     /// `(1/(N m)) Σ_k Σ_j (∇_ϑ μ_j(s_k) · w)²`. The step no longer depends on σ or on the
     /// reward's scale; with a [`Safeguard`] δ adapts.
-    TrustRegion { delta_rad: f64 },
+    TrustRegion {
+        /// RMS change of the mean action per update (rad), in (0, 1].
+        delta_rad: f64,
+    },
 }
 
 /// A check of every step: after the update the deterministic policy is evaluated; if its
@@ -191,6 +203,7 @@ pub struct EpisodeRecord {
 /// What an episode produced.
 #[derive(Debug, Clone)]
 pub struct EpisodeOutcome<I> {
+    /// The episode's record.
     pub record: EpisodeRecord,
     /// `Σ_k γ^k ∇ log π` (zero without exploration).
     pub psi: DVector<f64>,
@@ -327,7 +340,9 @@ pub fn run_episode<E: Environment>(
 /// gradient `w`, and the two measures of a step along it that the step rules use.
 #[derive(Debug, Clone)]
 pub struct Estimate {
+    /// The update's record, its step not yet taken.
     pub record: UpdateRecord,
+    /// The natural gradient w (Eq. 3-62).
     pub w: DVector<f64>,
     /// `wᵀ F̂ w` per episode, `F̂ = M_ww` (the regression's trajectory Fisher estimate).
     pub kl_quadratic: f64,

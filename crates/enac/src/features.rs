@@ -9,7 +9,7 @@
 //!
 //! Periodic states are declared, not hard-coded. They are angles in radians: the thesis
 //! scales them by the cycle time λ (`cos(2π s/λ)`, Table 5-5); for an angle the natural
-//! period is 2π (NOTES.md), so environments pass angles (the gait phase as `2π · fraction`).
+//! period is 2π (docs/conventions.md), so environments pass angles (the gait phase as `2π · fraction`).
 
 use serde::{Deserialize, Serialize};
 

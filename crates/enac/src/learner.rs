@@ -62,7 +62,9 @@ pub trait UpdateStats {
 /// these ([`crate::episode_seed`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Step {
+    /// The run's seed.
     pub run_seed: u64,
+    /// Update index, from 0.
     pub update: usize,
 }
 
@@ -92,25 +94,37 @@ pub enum LearnError<E: std::error::Error + 'static> {
     /// The environment failed (a simulation blew up).
     #[error("episode {episode} of update {update}: {source}")]
     Environment {
+        /// Update index, from 0.
         update: usize,
+        /// Episode index within the update, from 0.
         episode: usize,
         #[source]
+        /// The environment's error.
         source: E,
     },
     /// The estimate is not finite.
     #[error("update {update}: the gradient estimate is not finite")]
-    NonFinite { update: usize },
+    NonFinite {
+        /// Update index, from 0.
+        update: usize,
+    },
     /// The estimate's linear system has no solution (ridge regression whose matrix is
     /// singular).
     #[error("update {update}: the regression's matrix is singular")]
-    Singular { update: usize },
+    Singular {
+        /// Update index, from 0.
+        update: usize,
+    },
 }
 
 /// A learner's setting that is out of its range: the field and what was expected.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[error("{field} = {value}: expected {expected}")]
 pub struct ConfigError {
+    /// The setting's name.
     pub field: &'static str,
+    /// The value given.
     pub value: String,
+    /// What was expected.
     pub expected: &'static str,
 }

@@ -14,7 +14,9 @@ use crate::{
 /// The regulator (Q = 0.9, R = 0.1, A = B = 1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lqr {
+    /// Start state x_0.
     pub x0: f64,
+    /// Steps per episode.
     pub horizon: usize,
     x: f64,
     k: usize,
@@ -101,10 +103,15 @@ pub struct GainPoint {
 /// The outcome of [`learn`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LqrResult {
+    /// The step rule used.
     pub step: LqrStep,
+    /// The optimal gain from the Riccati equation.
     pub riccati_gain: f64,
+    /// The gain learned.
     pub learned_gain: f64,
+    /// Episodes used.
     pub episodes: usize,
+    /// The gain after each update.
     pub history: Vec<GainPoint>,
 }
 

@@ -21,13 +21,23 @@ use crate::FeatureMap;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PolicyError {
     #[error("expected {expected} {what}, got {got}")]
+    /// A vector has the wrong length.
     Dimension {
+        /// Which quantity.
         what: &'static str,
+        /// Its expected length.
         expected: usize,
+        /// The length given.
         got: usize,
     },
     #[error("{what} = {value}: expected a positive, finite standard deviation")]
-    Sigma { what: &'static str, value: f64 },
+    /// A standard deviation is not positive and finite.
+    Sigma {
+        /// Which quantity.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
 }
 
 /// A linear-in-features Gaussian policy.
@@ -45,7 +55,9 @@ pub struct GaussianPolicy {
 /// The serializable parameters of a policy (for checkpoints and results).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PolicyParams {
+    /// The mean's weights: the first action's features, then the second's.
     pub weights: Vec<f64>,
+    /// The standard deviations, one per action.
     pub sigma: Vec<f64>,
 }
 

@@ -38,33 +38,62 @@ pub const NAMED_GAITS: [(&str, &str); 5] = [
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum GaitError {
     #[error("empty gait: expected leg sets such as {{1,4,5}} < {{2,3,6}}")]
+    /// No leg set at all.
     Empty,
     #[error("unexpected {found} at position {position}: expected {expected}")]
+    /// A character that does not belong where it stands.
     BadToken {
+        /// Character offset in the text, from 0.
         position: usize,
+        /// What the text has there.
         found: String,
+        /// What was expected.
         expected: &'static str,
     },
     #[error("leg set {set} is empty: every set needs at least one leg")]
-    EmptySet { set: usize },
+    /// A leg set without legs.
+    EmptySet {
+        /// The leg set, numbered from 1.
+        set: usize,
+    },
     #[error("unknown leg {leg} at position {position}: legs are numbered 1..={n_legs}")]
+    /// A leg number beyond the robot.
     UnknownLeg {
+        /// The leg, numbered from 1.
         leg: usize,
+        /// Character offset in the text, from 0.
         position: usize,
+        /// The robot's number of legs.
         n_legs: usize,
     },
     #[error("leg {leg} is in leg set {first} and again in leg set {second}")]
+    /// A leg in two sets.
     DuplicateLeg {
+        /// The leg, numbered from 1.
         leg: usize,
+        /// The first leg set holding it, from 1.
         first: usize,
+        /// The second, from 1.
         second: usize,
     },
     #[error("legs {legs:?} are in no leg set: every leg of the {n_legs}-legged robot needs one")]
-    MissingLegs { legs: Vec<usize>, n_legs: usize },
+    /// Legs in no set.
+    MissingLegs {
+        /// The legs missing, numbered from 1.
+        legs: Vec<usize>,
+        /// The robot's number of legs.
+        n_legs: usize,
+    },
     #[error(
         "unknown gait name {name:?}: expected one of {known} or a gait such as {{1,4,5}} < {{2,3,6}}"
     )]
-    UnknownName { name: String, known: String },
+    /// A name that is not a named gait.
+    UnknownName {
+        /// The name given.
+        name: String,
+        /// The names known.
+        known: String,
+    },
 }
 
 impl Gait {

@@ -66,23 +66,34 @@ impl Timing {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ModelError {
     #[error("invalid {field}: {value}; expected {expected}")]
+    /// A timing that is not a usable time.
     InvalidTiming {
+        /// The timing field.
         field: &'static str,
+        /// The value given.
         value: f64,
+        /// What was expected.
         expected: &'static str,
     },
     #[error(
         "double_stance {double_stance_s} s gives a ground time of {ground_time_s} s for {n_sets} leg set(s) (Eq. 2-56); it must exceed {min_double_stance_s} s"
     )]
+    /// The timing leaves no time on the ground (Eq. 2-56).
     NonPositiveGroundTime {
+        /// The ground time it gives (s).
         ground_time_s: f64,
+        /// The double stance time τ_Δ (s).
         double_stance_s: f64,
+        /// Leg sets of the gait.
         n_sets: usize,
+        /// The least double stance time for a positive ground time (s).
         min_double_stance_s: f64,
     },
     #[error("max-plus: {0}")]
+    /// The max-plus algebra failed.
     MaxPlus(#[from] MaxPlusError),
     #[error("the gait matrix has no single cycle time; per-node values {0:?}")]
+    /// The gait matrix has no single cycle time (its cycle means).
     NoCycleTime(Vec<f64>),
 }
 

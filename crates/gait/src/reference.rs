@@ -29,12 +29,24 @@ pub enum ReferenceError {
     #[error(
         "touchdown angle phi_t = {phi_t} rad must be smaller than lift-off angle phi_l = {phi_l} rad (Section 2-2-2)"
     )]
-    TouchdownNotBeforeLiftoff { phi_l: f64, phi_t: f64 },
+    /// φ_t ≥ φ_l: the stance would run backwards.
+    TouchdownNotBeforeLiftoff {
+        /// Lift-off angle φ_l (rad).
+        phi_l: f64,
+        /// Touchdown angle φ_t (rad).
+        phi_t: f64,
+    },
     #[error("{field} = {value} is not a finite angle in radians")]
-    NotFinite { field: &'static str, value: f64 },
+    /// An angle is not finite.
+    NotFinite {
+        /// Which angle.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
 }
 
-/// The thesis's reference (Eq. 2-72, as restated in NOTES.md): linear in time in each phase.
+/// The thesis's reference (Eq. 2-72, as docs/conventions.md reads it): linear in time in each phase.
 /// In the flight of cycle `k` the leg turns from `φ_l + 2πk` at lift-off to `φ_t + 2π(k+1)` at
 /// touchdown; in the stance that ends with lift-off `k` from `φ_t + 2πk` to `φ_l + 2πk`.
 /// `φ = 0` points straight down, positive backwards; `φ_t < φ_l` must hold.

@@ -9,7 +9,9 @@ use crate::{EventTimes, GaitModel, ModelError};
 /// Lift-off or touchdown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventKind {
+    /// A touchdown.
     Touchdown,
+    /// A lift-off.
     LiftOff,
 }
 
@@ -25,6 +27,7 @@ pub enum PhaseKind {
 /// Where a leg is in its schedule at some time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegPhase {
+    /// Flight or stance.
     pub kind: PhaseKind,
     /// The event cycle `k` (of the flight, or of the lift-off that ends the stance).
     pub cycle: i64,
@@ -45,20 +48,50 @@ impl LegPhase {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ScheduleError {
     #[error("the new gait has {new} legs, the schedule {current}")]
-    LegCountMismatch { current: usize, new: usize },
+    /// A new gait for another number of legs.
+    LegCountMismatch {
+        /// The schedule's number of legs.
+        current: usize,
+        /// The new gait's number of legs.
+        new: usize,
+    },
     #[error(
         "cycle {cycle} is not scheduled (scheduled: {first}..={last}); cycle {first} is the initial condition"
     )]
-    CycleNotScheduled { cycle: i64, first: i64, last: i64 },
+    /// A cycle outside what can be changed.
+    CycleNotScheduled {
+        /// The cycle asked for.
+        cycle: i64,
+        /// The first cycle that can be changed.
+        first: i64,
+        /// The last cycle scheduled.
+        last: i64,
+    },
     #[error("leg {leg} does not exist: the robot has legs 1..={n_legs}")]
-    UnknownLeg { leg: usize, n_legs: usize },
+    /// A leg beyond the robot.
+    UnknownLeg {
+        /// The leg, numbered from 1.
+        leg: usize,
+        /// The robot's number of legs.
+        n_legs: usize,
+    },
     #[error(
         "time {t_s} s lies outside the scheduled events ({start_s} s .. {end_s} s); extend the schedule first"
     )]
-    OutsideSchedule { t_s: f64, start_s: f64, end_s: f64 },
+    /// A time outside the scheduled cycles.
+    OutsideSchedule {
+        /// Simulated time (s).
+        t_s: f64,
+        /// Start of the schedule (s).
+        start_s: f64,
+        /// End of the schedule (s).
+        end_s: f64,
+    },
     #[error("event time {0} is not finite")]
+    /// A time that is not finite.
     NotFinite(f64),
     #[error(transparent)]
+    /// The gait model failed.
     Model(#[from] ModelError),
 }
 

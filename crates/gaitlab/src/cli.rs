@@ -10,10 +10,12 @@ use crate::commands::{bench, experiment, gait, landscape, maxplus, report, simul
 #[command(name = "gaitlab", version, about, long_about = None)]
 pub struct Cli {
     #[command(subcommand)]
+    /// The command to run.
     pub command: Command,
 }
 
 #[derive(Debug, Subcommand)]
+/// gaitlab's commands.
 pub enum Command {
     /// Schedule a gait with the Switching Max-Plus-linear model (thesis Section 2-2-2):
     /// ground time, cycle time, gait matrix, steady state and the next cycles of events.

@@ -4,6 +4,7 @@
 //! unknown keys errors.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{Context, bail};
 use gait::{Gait, GaitModel, LinearReference, Timing};
@@ -83,25 +84,38 @@ pub enum TerrainConfig {
     /// Level ground at `height_m` (m).
     Flat {
         #[serde(default)]
+        /// Ground height (m).
         height_m: f64,
     },
     /// A piecewise-linear profile from a CSV file of `x,z` (m); a relative path is relative
     /// to the configuration file.
-    Profile { file: PathBuf },
+    Profile {
+        /// The CSV file of `x,z` points (m); relative to the configuration file.
+        file: PathBuf,
+    },
     /// A staircase from `start_x_m`: `count` steps of `rise_m` every `run_m` (m).
     Steps {
+        /// Where it starts (m).
         start_x_m: f64,
+        /// Length of a step (m).
         run_m: f64,
+        /// Height of a step (m).
         rise_m: f64,
+        /// Number of steps.
         count: usize,
     },
     /// Seeded random rough ground from `start_x_m` over `length_m`, a height in
     /// ±`amplitude_m` every `spacing_m` (m).
     Rough {
+        /// Seed of the heights.
         seed: u64,
+        /// Where it starts (m).
         start_x_m: f64,
+        /// Length of the rough stretch (m).
         length_m: f64,
+        /// Distance between the random heights (m).
         spacing_m: f64,
+        /// Largest height, up or down (m).
         amplitude_m: f64,
     },
 }
@@ -290,10 +304,27 @@ impl Scenario {
         Model::new(self.robot).context("robot")
     }
 
+    /// The robot and the ground, built once and shared by the simulators of every episode.
+    pub fn world(&self) -> anyhow::Result<World> {
+        Ok(World {
+            model: Arc::new(self.model()?),
+            terrain: Arc::new(self.terrain.build()?),
+        })
+    }
+
     /// Makes its relative paths relative to `base` (the configuration's folder).
     pub fn resolve_paths(&mut self, base: &Path) {
         self.terrain.resolve_paths(base);
     }
+}
+
+/// The immutable parts of a scenario that the simulators share: the robot and the ground.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// The robot.
+    pub model: Arc<Model>,
+    /// The ground.
+    pub terrain: Arc<Terrain>,
 }
 
 /// Reads a TOML configuration file into `T`, naming the file in every error. A key that `T`
@@ -341,6 +372,7 @@ pub fn load_toml<T: DeserializeOwned + Serialize + Default>(
 #[serde(default)]
 pub struct SimulateConfig {
     #[serde(flatten)]
+    /// Robot, gait, terrain, episode and integrator.
     pub scenario: Scenario,
     /// The constant lift-off / touchdown angles.
     pub policy: ConstantPolicy,

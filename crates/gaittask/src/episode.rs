@@ -2,11 +2,12 @@
 //! (Table 5-3), and the measures are accumulated.
 
 use std::fmt::Write as _;
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
-use hexsim::state::{BETA, NQ, X, Z, phi};
-use hexsim::{Accumulator, Measures, Model, SimError, SimState, Simulator, StepReport, Vec9};
+use hexsim::{Accumulator, Measures, SimError, SimState, Simulator, StepReport, Vec9};
+use hexsim::{BETA, NQ, X, Z, phi};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -43,15 +44,15 @@ pub fn run(
     settle_s: f64,
     mut observe: impl FnMut(&SimState, &StepReport, &SimState),
 ) -> Result<Measures, SimError> {
-    let model: &Model = sim.model;
-    let mut acc = Accumulator::new(model, state, settle_s);
+    let model = Arc::clone(sim.model());
+    let mut acc = Accumulator::new(&model, state, settle_s);
     let t_end = state.t + duration_s;
     sim.advance(
         state,
         t_end,
         |t| controller.references(t),
         |before, report, after| {
-            acc.record(model, before, report, after)?;
+            acc.record(&model, before, report, after)?;
             observe(before, report, after);
             Ok(())
         },
@@ -157,6 +158,7 @@ impl Trajectory {
 #[derive(Debug, Serialize)]
 pub struct EpisodeSummary {
     #[serde(flatten)]
+    /// The episode's measures.
     pub measures: Measures,
     /// Cycle time of the gait (s); the first cycle is skipped by the steady-state measures.
     pub cycle_time: f64,
@@ -164,6 +166,7 @@ pub struct EpisodeSummary {
     pub wall_time_s: f64,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+    /// Seed of the heights.
     pub seed: Option<u64>,
 }
 
@@ -178,8 +181,12 @@ pub fn simulate(
     let gait = config.scenario.gait.model()?;
     let cycle_time = gait.cycle_time_s();
     let mut controller = Controller::new(gait, config.policy.reference()?);
-    let mut sim =
-        Simulator::new(&model, &terrain, config.scenario.integrator).context("integrator")?;
+    let mut sim = Simulator::new(
+        Arc::new(model),
+        Arc::new(terrain),
+        config.scenario.integrator,
+    )
+    .context("integrator")?;
     let e = &config.scenario.episode;
     let mut state = start_state(e.start_height_m, e.start_sigma, e.seed);
     let mut csv = record.then(|| Trajectory::new(e.record_interval_s));

@@ -10,16 +10,17 @@
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::Context;
 use enac::{
     Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Learner, Observer,
     PolicyParams, UpdateRecord, UpdateStats, Verdict, episode_seed,
 };
-use hexsim::{Integrator, Model};
+use hexsim::Integrator;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConstantPolicy, Scenario, load_toml};
+use crate::config::{ConstantPolicy, Scenario, World, load_toml};
 use crate::reward::RewardConfig;
 use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, TaskSettings};
 
@@ -120,11 +121,16 @@ pub type LearnerRecord = UpdateRecord;
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ExperimentConfig {
+    /// Runs, updates, seed, checks.
     pub experiment: ExperimentSection,
     #[serde(flatten)]
+    /// Robot, gait, terrain, episode and integrator.
     pub scenario: Scenario,
+    /// The reward (Section 4-1-3).
     pub reward: RewardConfig,
+    /// The policy (Table 5-2).
     pub policy: PolicyConfig,
+    /// The learner.
     pub learner: LearnerConfig,
     /// The thesis's figures for this experiment (docs/learning.md), reported next to ours.
     pub thesis: BTreeMap<String, f64>,
@@ -243,9 +249,15 @@ pub enum RunStatus {
     /// All updates done and the deterministic policy keeps φ_t < φ_l.
     Valid,
     /// The deterministic policy violated φ_t < φ_l in the evaluation episode (Section 5-1).
-    Discarded { reason: String },
+    Discarded {
+        /// Why.
+        reason: String,
+    },
     /// A simulation blew up; the run is not counted.
-    Failed { error: String },
+    Failed {
+        /// The error.
+        error: String,
+    },
     /// Not finished yet (a checkpoint).
     InProgress,
 }
@@ -253,15 +265,21 @@ pub enum RunStatus {
 /// Evaluation of a deterministic policy from the nominal start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
+    /// Average reward per sample.
     pub average_return: f64,
+    /// Mean forward velocity (m/s).
     pub mean_velocity: f64,
     /// Mean electrical power over the episode and after the first cycle (W).
     #[serde(default)]
     pub mean_power: f64,
     #[serde(default)]
+    /// Mean power after the first cycle (W).
     pub steady_power: Option<f64>,
+    /// The thesis's specific resistance (time average after the first cycle).
     pub specific_resistance: Option<f64>,
+    /// Cost of transport after the first cycle.
     pub cost_of_transport: Option<f64>,
+    /// Whether the body touched the ground.
     pub body_touched: bool,
     /// Least clearance between body and ground (m).
     #[serde(default)]
@@ -276,14 +294,18 @@ pub struct Evaluation {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(bound(deserialize = "R: serde::de::DeserializeOwned"))]
 pub struct RunRecord<R = LearnerRecord> {
+    /// Run index, from 0.
     pub run: usize,
+    /// Seed of the heights.
     pub seed: u64,
     #[serde(flatten)]
+    /// How it ended (or that it is in progress).
     pub status: RunStatus,
     /// The deterministic initial policy's evaluation.
     pub initial: Evaluation,
     /// After the last update (for finished runs).
     pub final_evaluation: Option<Evaluation>,
+    /// What each update left.
     pub updates: Vec<UpdateSummary>,
     /// The learner's records (for eNAC: baseline, gradients, trust region), needed to
     /// resume.
@@ -299,8 +321,11 @@ pub struct RunRecord<R = LearnerRecord> {
 /// (RK4 at 10 µs): does the learned gait rely on integration error?
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceCheck {
+    /// The reference integrator.
     pub integrator: Integrator,
+    /// The return with it.
     pub average_return: f64,
+    /// Whether the body touched the ground with it.
     pub body_touched: bool,
     /// |return − reference| / |reference|.
     pub return_rel_error: f64,
@@ -318,11 +343,15 @@ impl<R> RunRecord<R> {
 /// Evaluates the deterministic policy from the nominal start (Table 5-3).
 pub fn evaluate(
     config: &ExperimentConfig,
-    model: &Model,
-    terrain: &hexsim::Terrain,
+    world: &World,
     policy: &GaussianPolicy,
 ) -> anyhow::Result<Evaluation> {
-    let mut env = HexapodEnv::new(model, terrain, config.task()?, false)?;
+    let mut env = HexapodEnv::new(
+        Arc::clone(&world.model),
+        Arc::clone(&world.terrain),
+        config.task()?,
+        false,
+    )?;
     let out = enac::run_deterministic(&mut env, policy, 0)?;
     let m = env.measures();
     Ok(Evaluation {
@@ -343,8 +372,7 @@ pub fn evaluate(
 /// safeguard's accepted trial and the record after the update are the same episode.
 struct Evaluator<'a> {
     config: &'a ExperimentConfig,
-    model: &'a Model,
-    terrain: &'a hexsim::Terrain,
+    world: &'a World,
     last: RefCell<Option<(PolicyParams, Evaluation)>>,
 }
 
@@ -356,7 +384,7 @@ impl Evaluator<'_> {
         {
             return Ok(e.clone());
         }
-        let e = evaluate(self.config, self.model, self.terrain, policy)?;
+        let e = evaluate(self.config, self.world, policy)?;
         *self.last.borrow_mut() = Some((params, e.clone()));
         Ok(e)
     }
@@ -460,14 +488,12 @@ fn run_with<L: Learner>(
     checkpoint: Option<RunRecord<L::Record>>,
     on_checkpoint: impl FnMut(&RunRecord<L::Record>),
 ) -> anyhow::Result<RunRecord<L::Record>> {
-    let model = Model::new(config.scenario.robot)?;
-    let terrain = config.scenario.terrain.build()?;
+    let world = config.scenario.world()?;
     let mut policy = config.initial_policy()?;
     let seed = config.run_seed(r);
     let evaluator = Evaluator {
         config,
-        model: &model,
-        terrain: &terrain,
+        world: &world,
         last: RefCell::new(None),
     };
     let record = match checkpoint {
@@ -502,7 +528,12 @@ fn run_with<L: Learner>(
         max_updates: config.experiment.updates,
         return_criterion: None,
     };
-    let mut env = HexapodEnv::new(&model, &terrain, config.task()?, true)?;
+    let mut env = HexapodEnv::new(
+        Arc::clone(&world.model),
+        Arc::clone(&world.terrain),
+        config.task()?,
+        true,
+    )?;
     let mut history = record.learner.clone();
     let mut observer = RunObserver {
         evaluator: &evaluator,
@@ -541,7 +572,7 @@ fn run_with<L: Learner>(
         && record.status == RunStatus::Valid
         && let Some(ours) = &record.final_evaluation
     {
-        record.reference_check = Some(reference_check(config, &model, &terrain, &policy, ours)?);
+        record.reference_check = Some(reference_check(config, &world, &policy, ours)?);
     }
     (observer.on_checkpoint)(&record);
     Ok(record)
@@ -553,14 +584,13 @@ pub const REFERENCE_INTEGRATOR: Integrator = Integrator::Rk4 { dt_s: 1e-5 };
 /// Re-simulates `policy` (evaluated as `ours`) with [`REFERENCE_INTEGRATOR`].
 fn reference_check(
     config: &ExperimentConfig,
-    model: &Model,
-    terrain: &hexsim::Terrain,
+    world: &World,
     policy: &GaussianPolicy,
     ours: &Evaluation,
 ) -> anyhow::Result<ReferenceCheck> {
     let mut reference = config.clone();
     reference.scenario.integrator = REFERENCE_INTEGRATOR;
-    let e = evaluate(&reference, model, terrain, policy).context("reference check")?;
+    let e = evaluate(&reference, world, policy).context("reference check")?;
     Ok(ReferenceCheck {
         integrator: REFERENCE_INTEGRATOR,
         average_return: e.average_return,
@@ -574,15 +604,20 @@ fn reference_check(
 /// other figures of Section 5-2-2.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// Runs in all.
     pub runs: usize,
+    /// Runs that finished with φ_t < φ_l.
     pub valid: usize,
+    /// Runs discarded for φ_t ≥ φ_l (Section 5-1).
     pub discarded: usize,
+    /// Runs stopped by a failed simulation.
     pub failed: usize,
     /// Deterministic return of the initial policy from the nominal start (thesis Exp. 1:
     /// 0.2285); `null` without runs.
     pub initial_return: Option<f64>,
     /// Its mean velocity (m/s) and specific resistance.
     pub initial_velocity: Option<f64>,
+    /// The initial policy's specific resistance (thesis Exp. 1: 3.63).
     pub initial_specific_resistance: Option<f64>,
     /// Mean over valid runs of each update's mean episode return (Figure 5-3).
     pub mean_return: Vec<f64>,
@@ -594,6 +629,7 @@ pub struct Summary {
     pub mean_improvement: Option<f64>,
     /// The best valid run's relative improvement of its mean return, and its index.
     pub best_improvement: Option<f64>,
+    /// The best run's index.
     pub best_run: Option<usize>,
     /// Mean episodes per valid run (the learner's; the deterministic evaluations apart).
     pub episodes_per_run: f64,
@@ -604,18 +640,22 @@ pub struct Summary {
     /// The landscape's best feasible constant policy's return, if one was given, and the
     /// share of it the valid runs' final deterministic returns reach on average.
     pub landscape_best_return: Option<f64>,
+    /// The final deterministic return over the landscape's best.
     pub fraction_of_optimum: Option<f64>,
     /// Learner episodes until a run's deterministic return first reached the thesis's final
     /// mean return (`thesis.final_mean_return`), mean over the valid runs that reached it,
     /// and how many did.
     pub episodes_to_thesis_final: Option<f64>,
+    /// Valid runs that reached it.
     pub runs_reaching_thesis_final: usize,
     /// Steps the safeguard rejected, over all valid runs.
     pub rejected_steps: usize,
     /// Valid runs re-simulated with the reference integrator, those whose return (within
     /// 1%) and body-contact verdict held, and the largest return error.
     pub reference_checked: usize,
+    /// Those whose return and body-contact verdict held.
     pub reference_agreeing: usize,
+    /// The largest relative return error.
     pub max_reference_return_error: Option<f64>,
 }
 
@@ -625,9 +665,11 @@ pub struct Summary {
 pub struct Results {
     /// The experiment's name.
     pub experiment: String,
+    /// The summary of the runs.
     pub summary: Summary,
     /// The thesis's figures for this experiment (from the configuration), for comparison.
     pub thesis: BTreeMap<String, f64>,
+    /// Every run's record.
     pub runs: Vec<RunRecord>,
 }
 
@@ -635,7 +677,9 @@ pub struct Results {
 /// landscape's best feasible return.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Targets {
+    /// The thesis's final mean return.
     pub thesis_final_return: Option<f64>,
+    /// The landscape's best feasible return.
     pub landscape_best_return: Option<f64>,
 }
 
@@ -764,9 +808,9 @@ pub fn record_episode(
     config: &ExperimentConfig,
     policy: &GaussianPolicy,
 ) -> anyhow::Result<(String, String)> {
-    let model = Model::new(config.scenario.robot)?;
-    let terrain = config.scenario.terrain.build()?;
-    let mut env = HexapodEnv::new(&model, &terrain, config.task()?, false)?.recording(0.02);
+    let world = config.scenario.world()?;
+    let mut env =
+        HexapodEnv::new(world.model, world.terrain, config.task()?, false)?.recording(0.02);
     let out = enac::run_deterministic(&mut env, policy, 0)?;
     let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));
     for (k, (s, a)) in out.observations.iter().zip(&out.actions).enumerate() {

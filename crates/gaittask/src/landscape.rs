@@ -8,18 +8,20 @@
 use std::fmt::Write as _;
 
 use anyhow::Context;
-use hexsim::Model;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::ConstantPolicy;
+use crate::config::{ConstantPolicy, World};
 use crate::experiment::{ExperimentConfig, evaluate};
 
 /// An evenly spaced axis `start..=end` in `n` points.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
+    /// First value (rad).
     pub start: f64,
+    /// Last value (rad).
     pub end: f64,
+    /// Points, at least 2.
     pub n: usize,
 }
 
@@ -67,14 +69,21 @@ impl Axis {
 /// One constant policy's episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Point {
+    /// Lift-off angle φ_l (rad).
     pub phi_l: f64,
+    /// Touchdown angle φ_t (rad).
     pub phi_t: f64,
     /// The task's average return; `None` where the simulation failed.
     pub average_return: Option<f64>,
+    /// Mean forward velocity (m/s).
     pub mean_velocity: Option<f64>,
+    /// Mean power (W).
     pub mean_power: Option<f64>,
+    /// Mean power after the first cycle (W).
     pub steady_power: Option<f64>,
+    /// Cost of transport after the first cycle.
     pub cost_of_transport: Option<f64>,
+    /// Whether the body touched the ground.
     pub body_touched: bool,
     /// No body contact, φ_t < φ_l and a finished simulation.
     pub feasible: bool,
@@ -85,24 +94,27 @@ pub struct Point {
 /// The landscape: the grid, its points (φ_l major) and the best feasible point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Landscape {
+    /// Lift-off angle φ_l (rad).
     pub phi_l: Axis,
+    /// Touchdown angle φ_t (rad).
     pub phi_t: Axis,
+    /// Every point, φ_t fastest.
     pub points: Vec<Point>,
+    /// The best feasible point: no body contact, φ_t < φ_l.
     pub best: Option<Point>,
 }
 
 /// Evaluates the constant policy `(phi_l, phi_t)` of the experiment's task.
 pub fn point(
     config: &ExperimentConfig,
-    model: &Model,
-    terrain: &hexsim::Terrain,
+    world: &World,
     phi_l: f64,
     phi_t: f64,
 ) -> anyhow::Result<Point> {
     let mut c = config.clone();
     c.policy.initial = ConstantPolicy { phi_l, phi_t };
     let policy = c.initial_policy()?;
-    Ok(match evaluate(&c, model, terrain, &policy) {
+    Ok(match evaluate(&c, world, &policy) {
         Ok(e) => Point {
             phi_l,
             phi_t,
@@ -139,8 +151,7 @@ pub fn compute(
     jobs: Option<usize>,
     tick: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Landscape> {
-    let model = Model::new(config.scenario.robot)?;
-    let terrain = config.scenario.terrain.build()?;
+    let world = config.scenario.world()?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = jobs {
         anyhow::ensure!((1..=256).contains(&j), "--jobs {j}: expected 1..=256");
@@ -153,8 +164,7 @@ pub fn compute(
             .map(|k| {
                 let p = point(
                     config,
-                    &model,
-                    &terrain,
+                    &world,
                     phi_l.value(k / phi_t.n),
                     phi_t.value(k % phi_t.n),
                 );

@@ -35,11 +35,13 @@ pub enum RewardConfig {
     /// `−P / (m g ẋ)` (Eq. 4-21); penalty −100.
     SpecificResistance {
         #[serde(default = "default_sr_penalty")]
+        /// Reward of a sample in which the body touched the ground.
         penalty: f64,
     },
     /// `−P / (m g ẋ³)` (Eq. 4-22); penalty −10000.
     SpeedWeightedSpecificResistance {
         #[serde(default = "default_swsr_penalty")]
+        /// Reward of a sample in which the body touched the ground.
         penalty: f64,
     },
 }

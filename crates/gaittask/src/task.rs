@@ -11,17 +11,19 @@
 //!   record ([`hexsim::Interval`]), its terms in the step's info.
 
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
 use enac::{Environment, Transition};
 use gait::{GaitModel, LinearReference};
-use hexsim::state::{BETA, X, Z, phi};
 use hexsim::{
     Accumulator, Integrator, Interval, Model, N_LEGS, SimError, SimState, Simulator, Terrain,
 };
+use hexsim::{BETA, X, Z, phi};
 use nalgebra::DVector;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
 use crate::config::ConstantPolicy;
 use crate::controller::Controller;
@@ -63,11 +65,32 @@ pub struct StepInfo {
     pub constraint_violated: bool,
 }
 
+/// Why an episode of the task failed.
+#[derive(Debug, Error)]
+pub enum TaskError {
+    /// The simulation blew up or could not go on.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The policy produced an action that is not a number.
+    #[error("t = {t_s:.3} s: the policy's action (phi_l {phi_l}, phi_t {phi_t}) is not finite")]
+    NonFiniteAction {
+        /// Simulated time (s).
+        t_s: f64,
+        /// Lift-off angle φ_l (rad).
+        phi_l: f64,
+        /// Touchdown angle φ_t (rad).
+        phi_t: f64,
+    },
+}
+
 /// The task's settings.
 #[derive(Debug, Clone)]
 pub struct TaskSettings {
+    /// The gait.
     pub gait: GaitModel,
+    /// The reward.
     pub reward: RewardConfig,
+    /// The integrator.
     pub integrator: Integrator,
     /// Actions per second (Table 5-4: 1.25 Hz; Table 5-6: 3.75 Hz).
     pub sample_rate_hz: f64,
@@ -109,9 +132,9 @@ fn initial_reference() -> LinearReference {
         .expect("the default angles are valid")
 }
 
-/// The hexapod environment. It borrows the model and the terrain.
-pub struct HexapodEnv<'a> {
-    sim: Simulator<'a>,
+/// The hexapod environment. It shares the (immutable) model and terrain.
+pub struct HexapodEnv {
+    sim: Simulator,
     settings: TaskSettings,
     controller: Controller,
     state: SimState,
@@ -126,21 +149,26 @@ pub struct HexapodEnv<'a> {
     trajectory: Option<Trajectory>,
 }
 
-impl<'a> HexapodEnv<'a> {
+impl HexapodEnv {
     /// The task on `model` and `terrain`; `randomize_start` draws the start velocities from
     /// the reset seed (Section 5-1), otherwise every episode starts as Table 5-3.
     pub fn new(
-        model: &'a Model,
-        terrain: &'a Terrain,
+        model: Arc<Model>,
+        terrain: Arc<Terrain>,
         settings: TaskSettings,
         randomize_start: bool,
     ) -> Result<Self, SimError> {
+        let measures = Accumulator::new(
+            &model,
+            &SimState::at_rest(settings.start_height_m),
+            settings.gait.cycle_time_s(),
+        );
         let sim = Simulator::new(model, terrain, settings.integrator)?;
         let samples = ((settings.duration_s * settings.sample_rate_hz).round() as usize).max(1);
         let state = SimState::at_rest(settings.start_height_m);
         let controller = Controller::new(settings.gait.clone(), initial_reference());
         Ok(Self {
-            measures: Accumulator::new(model, &state, settings.gait.cycle_time_s()),
+            measures,
             sim,
             controller,
             state,
@@ -197,9 +225,9 @@ impl<'a> HexapodEnv<'a> {
     }
 }
 
-impl Environment for HexapodEnv<'_> {
+impl Environment for HexapodEnv {
     type Info = StepInfo;
-    type Error = SimError;
+    type Error = TaskError;
 
     fn observation_dim(&self) -> usize {
         STATE_NAMES.len()
@@ -209,7 +237,7 @@ impl Environment for HexapodEnv<'_> {
         2
     }
 
-    fn reset(&mut self, seed: u64) -> Result<DVector<f64>, SimError> {
+    fn reset(&mut self, seed: u64) -> Result<DVector<f64>, TaskError> {
         let s = &self.settings;
         self.state = start_state(
             s.start_height_m,
@@ -217,7 +245,7 @@ impl Environment for HexapodEnv<'_> {
             self.randomize_start.then_some(seed),
         );
         self.controller = Controller::new(s.gait.clone(), initial_reference());
-        self.measures = Accumulator::new(self.sim.model, &self.state, s.gait.cycle_time_s());
+        self.measures = Accumulator::new(self.sim.model(), &self.state, s.gait.cycle_time_s());
         self.trajectory = self.record_interval_s.map(Trajectory::new);
         self.times = sample_times(
             self.samples,
@@ -230,15 +258,16 @@ impl Environment for HexapodEnv<'_> {
         Ok(self.observe())
     }
 
-    fn step(&mut self, action: &DVector<f64>) -> Result<Transition<StepInfo>, SimError> {
+    fn step(&mut self, action: &DVector<f64>) -> Result<Transition<StepInfo>, TaskError> {
         let (phi_l, phi_t) = (action[0], action[1]);
-        let reference = LinearReference::unchecked(phi_l, phi_t).map_err(|e| SimError::BlowUp {
-            t_s: self.state.t,
-            reason: format!("the policy's action is not finite: {e}"),
-            state: Box::new(self.state.clone()),
-        })?;
+        let reference =
+            LinearReference::unchecked(phi_l, phi_t).map_err(|_| TaskError::NonFiniteAction {
+                t_s: self.state.t,
+                phi_l,
+                phi_t,
+            })?;
         self.controller.set_reference(reference);
-        let model = self.sim.model;
+        let model = Arc::clone(self.sim.model());
         let weight = model.weight_n();
         let mut interval = Interval::default();
         let t_end = self.times[self.k + 1];
@@ -249,7 +278,7 @@ impl Environment for HexapodEnv<'_> {
             t_end,
             |t| controller.references(t),
             |before, report, after| {
-                measures.record(model, before, report, after)?;
+                measures.record(&model, before, report, after)?;
                 if let Some(t) = trajectory.as_mut() {
                     t.record(before, report, after);
                 }

@@ -7,7 +7,6 @@ use gaittask::config::SimulateConfig;
 use gaittask::experiment::ExperimentConfig;
 use gaittask::landscape::{Landscape, point};
 use gaittask::simulate;
-use hexsim::Model;
 
 fn exp1() -> ExperimentConfig {
     ExperimentConfig::load(
@@ -19,10 +18,9 @@ fn exp1() -> ExperimentConfig {
 #[test]
 fn a_landscape_point_is_the_simulated_episode() {
     let config = exp1();
-    let model = Model::new(config.scenario.robot).unwrap();
-    let terrain = config.scenario.terrain.build().unwrap();
+    let world = config.scenario.world().unwrap();
     for (phi_l, phi_t) in [(0.4, -0.4), (1.4, -0.1)] {
-        let p = point(&config, &model, &terrain, phi_l, phi_t).unwrap();
+        let p = point(&config, &world, phi_l, phi_t).unwrap();
         let mut sim = SimulateConfig::default();
         sim.policy.phi_l = phi_l;
         sim.policy.phi_t = phi_t;
@@ -51,13 +49,12 @@ fn a_landscape_point_is_the_simulated_episode() {
 fn the_shipped_landscape_is_the_current_simulators() {
     let config = exp1();
     let shipped = Landscape::load(config.experiment.landscape.as_ref().unwrap()).unwrap();
-    let model = Model::new(config.scenario.robot).unwrap();
-    let terrain = config.scenario.terrain.build().unwrap();
+    let world = config.scenario.world().unwrap();
     let best = shipped.best.clone().unwrap();
     // its best point and a corner, recomputed bit for bit (else: rerun
     // `gaitlab landscape configs/exp1-flat.toml` and copy its landscape.json there)
     for p in [best, shipped.points[0].clone()] {
-        let now = point(&config, &model, &terrain, p.phi_l, p.phi_t).unwrap();
+        let now = point(&config, &world, p.phi_l, p.phi_t).unwrap();
         assert_eq!(now, p);
     }
     assert!(

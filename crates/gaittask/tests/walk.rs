@@ -44,7 +44,7 @@ fn golden_thesis_walk() {
         "clearance {}",
         m.min_body_clearance
     );
-    // Tracking after the start: the PD damps the leg speed, not the error's rate (NOTES.md),
+    // Tracking after the start: the PD damps the leg speed, not the error's rate (docs/conventions.md),
     // so in flight (reference at (2π − 0.8)/0.6 = 9.14 rad/s) a leg lags by
     // asin((K_d·9.14 + U_emf)/K_p) ≈ 0.325 rad, in stance by a few hundredths; the thesis's
     // 0.1 rad is the bound of its π rad/s tuning ramp (tests/tracking.rs in hexsim).
@@ -132,13 +132,13 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     c.policy.phi_l = 1.4;
     c.policy.phi_t = -0.1;
     c.scenario.robot.contact.friction = Some(0.6);
-    let model = c.scenario.model().unwrap();
-    let terrain = c.scenario.terrain.build().unwrap();
+    let world = c.scenario.world().unwrap();
     let mut controller = gaittask::controller::Controller::new(
         c.scenario.gait.model().unwrap(),
         c.policy.reference().unwrap(),
     );
-    let mut sim = hexsim::Simulator::new(&model, &terrain, c.scenario.integrator).unwrap();
+    let mut sim =
+        hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
     let mut state = gaittask::episode::start_state(0.15, 0.04, None);
     let (mut sliding, mut worst) = (0, 0.0f64);
     let m = gaittask::episode::run(
@@ -229,8 +229,8 @@ fn thesis_back_emf_is_selectable() {
     c.scenario.episode.duration_s = 3.2;
     let ours = run(&c);
     c.scenario.robot = ModelParams {
-        motor: hexsim::model::Motor {
-            back_emf: hexsim::model::BackEmf::Thesis,
+        motor: hexsim::Motor {
+            back_emf: hexsim::BackEmf::Thesis,
             ..Default::default()
         },
         ..Default::default()

@@ -6,7 +6,9 @@ use crate::Model;
 /// A leg's reference: angle (rad) and its rate (rad/s), from the continuous-time scheduler.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LegRef {
+    /// Reference angle φ_ref (rad).
     pub angle_rad: f64,
+    /// Its rate (rad/s).
     pub rate_rad_s: f64,
 }
 

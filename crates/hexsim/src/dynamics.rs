@@ -1,5 +1,5 @@
 //! Equations of motion `M(q) q̈ + b(q, q̇) + G(q) = τ + Σ J_tipᵀ F` (Eq. 2-19, 2-21), derived
-//! from the body Jacobians rather than Appendix A (NOTES.md):
+//! from the body Jacobians rather than Appendix A (docs/conventions.md):
 //!
 //! - `M = diag(m_b, m_b, I_b) + Σ_i [m_l J_iᵀ J_i + I_l w_iᵀ w_i] + (n² J_m + J_g) on φ_i`, with
 //!   `J_i` the Jacobian of leg `i`'s centre of mass and `w_i = e_β − e_φi` its angular rate;

@@ -37,6 +37,8 @@
 //! **Contacts.** A contact begins when the tip reaches the ground and ends when the tip is
 //! [`LIFT_OFF_GAP_M`] above it (both schemes and RK4).
 
+use std::sync::Arc;
+
 use nalgebra::{SVector, Vector2};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -101,10 +103,16 @@ pub enum Integrator {
     },
     /// Linearly-implicit Euler with touchdown events, a fixed step `dt_s` (s): the scheme of
     /// the first versions, kept selectable.
-    LinearlyImplicit { dt_s: f64 },
+    LinearlyImplicit {
+        /// Step (s).
+        dt_s: f64,
+    },
     /// Classical fourth-order Runge–Kutta, contacts fixed over a step; `dt_s` (s). Needs
     /// `dt_s` ≲ 1e-4 s; the reference solution uses 1e-5 s.
-    Rk4 { dt_s: f64 },
+    Rk4 {
+        /// Step (s).
+        dt_s: f64,
+    },
 }
 
 /// The default local error bound of [`Integrator::Adaptive`].
@@ -181,19 +189,30 @@ pub enum SimError {
     /// flung away): reported with the time and the state, never returned as a result.
     #[error("simulation blew up at t = {t_s:.6} s: {reason}; state q = {q:?}, q_dot = {v:?}", q = state.q.as_slice(), v = state.v.as_slice())]
     BlowUp {
+        /// Simulated time (s).
         t_s: f64,
+        /// What went wrong.
         reason: String,
+        /// The state when it happened.
         state: Box<SimState>,
     },
     /// The step's linear system could not be solved.
     #[error("singular system matrix at t = {t_s:.6} s")]
-    Singular { t_s: f64 },
+    Singular {
+        /// Simulated time (s).
+        t_s: f64,
+    },
     /// The integrator's step is not usable.
     #[error("integrator step (dt_s or max_dt_s) = {0}: expected a time in (0, 0.02] seconds")]
     BadStep(f64),
     /// The adaptive integrator's tolerance is not usable.
     #[error("integrator {field} = {value}: expected a number in (0, 0.01]")]
-    BadTolerance { field: &'static str, value: f64 },
+    BadTolerance {
+        /// Which tolerance.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
 }
 
 /// What happened during one step, evaluated at its start.
@@ -392,20 +411,21 @@ pub fn rk4_step<const N: usize>(
 /// holds only references to the immutable model and terrain, the integrator's settings and
 /// its scratch space; everything a restart needs is in the state.
 #[derive(Debug, Clone)]
-pub struct Simulator<'a> {
-    pub model: &'a Model,
-    pub terrain: &'a Terrain,
-    pub integrator: Integrator,
+pub struct Simulator {
+    model: Arc<Model>,
+    terrain: Arc<Terrain>,
+    integrator: Integrator,
     scratch: Evaluation,
     /// The adaptive scheme's evaluation at the middle of a step.
     mid: Evaluation,
 }
 
-impl<'a> Simulator<'a> {
-    /// A simulator; checks the integrator's settings.
+impl Simulator {
+    /// A simulator of `model` on `terrain` (shared, immutable); checks the integrator's
+    /// settings.
     pub fn new(
-        model: &'a Model,
-        terrain: &'a Terrain,
+        model: Arc<Model>,
+        terrain: Arc<Terrain>,
         integrator: Integrator,
     ) -> Result<Self, SimError> {
         integrator.validate()?;
@@ -416,6 +436,21 @@ impl<'a> Simulator<'a> {
             scratch: Evaluation::default(),
             mid: Evaluation::default(),
         })
+    }
+
+    /// The robot.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+
+    /// The ground.
+    pub fn terrain(&self) -> &Arc<Terrain> {
+        &self.terrain
+    }
+
+    /// The integration scheme.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
     }
 
     /// Advances `state` by one step of the integrator that ends no later than `t_end`
@@ -430,8 +465,8 @@ impl<'a> Simulator<'a> {
         mut refs: impl FnMut(f64) -> [LegRef; N_LEGS],
     ) -> Result<StepReport, SimError> {
         let env = Env {
-            model: self.model,
-            terrain: self.terrain,
+            model: &self.model,
+            terrain: &self.terrain,
         };
         let e = &mut self.scratch;
         let remaining = t_end - state.t;
@@ -463,7 +498,7 @@ impl<'a> Simulator<'a> {
         if t_end - state.t < MIN_SUBSTEP_S {
             state.t = t_end;
         }
-        check(self.model, state)?;
+        check(&self.model, state)?;
         Ok(report)
     }
 

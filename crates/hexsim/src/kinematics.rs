@@ -1,5 +1,5 @@
 //! Kinematics of the sagittal-plane model (Eq. 2-26, 2-27, 2-37, with the sign convention of
-//! NOTES.md): hinge, leg centre of mass and tip positions, velocities and Jacobians.
+//! docs/conventions.md): hinge, leg centre of mass and tip positions, velocities and Jacobians.
 //!
 //! Leg `i` is hinged on the body axis at `h_i = (x, z) + p_i (cos β, sin β)` and points along
 //! `d_i = (sin θ_i, −cos θ_i)` with the absolute leg angle `θ_i = β − φ_i`. Its centre of mass

@@ -1,4 +1,4 @@
-//! Model parameters of the robot (thesis Section 4-3, Tables 4-2..4-6; NOTES.md).
+//! Model parameters of the robot (thesis Section 4-3, Tables 4-2..4-6; docs/conventions.md).
 //!
 //! [`ModelParams`] is the serializable description with the thesis's values as defaults;
 //! [`Model`] is the validated, immutable model that the algorithms take by reference, with
@@ -42,7 +42,7 @@ pub struct Legs {
     pub length_m: f64,
     /// Hinge position of each leg along the body axis from the body's centre of mass (m),
     /// positive forward: p_leg = 197.5 mm for legs 1, 2 (front), 0 for legs 3, 4, −197.5 mm
-    /// for legs 5, 6 (Table 4-2, NOTES.md).
+    /// for legs 5, 6 (Table 4-2, docs/conventions.md).
     pub hinge_offsets_m: [f64; N_LEGS],
 }
 
@@ -60,7 +60,7 @@ impl Default for Legs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BackEmf {
-    /// `n² K_t K_e / R` on the load side (the physics; NOTES.md). Default.
+    /// `n² K_t K_e / R` on the load side (the physics; docs/conventions.md). Default.
     Squared,
     /// `n K_t K_e / R`, as Eq. 2-33 writes it (the thesis's erratum).
     Thesis,
@@ -183,11 +183,17 @@ impl Default for Pd {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelParams {
+    /// The body (Table 4-2).
     pub body: Body,
+    /// The legs missing, numbered from 1.
     pub legs: Legs,
+    /// The motors (Table 4-3).
     pub motor: Motor,
+    /// The gearboxes (Table 4-4).
     pub gearbox: Gearbox,
+    /// The ground contact (Table 4-5).
     pub contact: Contact,
+    /// The PD trackers (Table 4-6).
     pub pd: Pd,
     /// Gravitational acceleration g (m/s²).
     pub gravity_m_s2: f64,
@@ -222,8 +228,11 @@ impl ModelParams {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("model parameter {field} = {value}: expected {expected}")]
 pub struct ParamError {
+    /// The setting's name.
     pub field: &'static str,
+    /// The value given.
     pub value: f64,
+    /// What was expected.
     pub expected: &'static str,
 }
 
@@ -391,7 +400,7 @@ impl Model {
     }
 
     /// Load-side torque of one drive (N m) for voltage `u` (V) and leg speed `phi_dot`
-    /// (rad/s), inductance neglected (Eq. 2-32, 2-33 with n² back-EMF, NOTES.md):
+    /// (rad/s), inductance neglected (Eq. 2-32, 2-33 with n² back-EMF, docs/conventions.md):
     /// `τ = n K_t / R · U − (n² K_t K_e / R + n b_m + b_g) φ̇`.
     pub fn drive_torque(&self, u: f64, phi_dot: f64) -> f64 {
         self.torque_per_volt * u - self.drive_damping * phi_dot

@@ -13,7 +13,10 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Terrain {
     /// Level ground at `height_m` (m).
-    Flat { height_m: f64 },
+    Flat {
+        /// Ground height (m).
+        height_m: f64,
+    },
     /// A piecewise-linear height profile.
     Profile(Profile),
 }
@@ -29,19 +32,46 @@ pub struct Profile {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TerrainError {
     #[error("a terrain profile needs at least 2 points, got {0}")]
+    /// A profile needs at least two points.
     TooFewPoints(usize),
     #[error("point {index} ({x}, {z}) is not finite")]
-    NotFinite { index: usize, x: f64, z: f64 },
+    /// A point that is not finite.
+    NotFinite {
+        /// Point index, from 0.
+        index: usize,
+        /// Its x (m).
+        x: f64,
+        /// Its z (m).
+        z: f64,
+    },
     #[error(
         "point {index}: x = {x} m comes before the previous point's x = {previous} m; points must be sorted by x"
     )]
-    NotSorted { index: usize, x: f64, previous: f64 },
+    /// Points not in increasing x.
+    NotSorted {
+        /// Point index, from 0.
+        index: usize,
+        /// Its x (m).
+        x: f64,
+        /// The previous point's x (m).
+        previous: f64,
+    },
     #[error("line {line}: {message}")]
-    Csv { line: usize, message: String },
+    /// A line that is not `x,z`.
+    Csv {
+        /// Line number, from 1.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
     #[error("{field} = {value}: expected {expected}")]
+    /// A generator parameter out of its range.
     Parameter {
+        /// The parameter.
         field: &'static str,
+        /// The value given.
         value: f64,
+        /// What was expected.
         expected: &'static str,
     },
 }

@@ -1,8 +1,10 @@
 //! Physics invariants of the model: the mass matrix, energy and momentum, static sink.
 
-use hexsim::dynamics::{kinetic_energy, mass_matrix, potential_energy};
-use hexsim::state::{BETA, X, Z, phi};
+use std::sync::Arc;
+
+use hexsim::{BETA, X, Z, phi};
 use hexsim::{Integrator, LegRef, Model, ModelParams, N_LEGS, SimState, Simulator, Terrain, Vec9};
+use hexsim::{kinetic_energy, mass_matrix, potential_energy};
 use nalgebra::{SMatrix, Vector2};
 use proptest::prelude::*;
 
@@ -88,7 +90,12 @@ fn energy_is_conserved_with_drives_damping_and_contact_off() {
     // gravity are right if the total energy stays put while the legs whirl).
     let model = free_model();
     let terrain = Terrain::flat();
-    let mut sim = Simulator::new(&model, &terrain, Integrator::Rk4 { dt_s: 1e-4 }).unwrap();
+    let mut sim = Simulator::new(
+        Arc::new(model.clone()),
+        Arc::new(terrain.clone()),
+        Integrator::Rk4 { dt_s: 1e-4 },
+    )
+    .unwrap();
     let mut s = tumbling_state();
     let e0 = kinetic_energy(&model, &s) + potential_energy(&model, &s);
     let ke0 = kinetic_energy(&model, &s);
@@ -113,7 +120,12 @@ fn horizontal_momentum_is_conserved_in_flight() {
         (Integrator::LinearlyImplicit { dt_s: 1e-3 }, 2e-4),
         (Integrator::default(), 2e-5),
     ] {
-        let mut sim = Simulator::new(&model, &terrain, integrator).unwrap();
+        let mut sim = Simulator::new(
+            Arc::new(model.clone()),
+            Arc::new(terrain.clone()),
+            integrator,
+        )
+        .unwrap();
         let mut s = tumbling_state();
         let px = |s: &SimState| mass_matrix(&model, s).mul(&s.v)[X];
         let p0 = px(&s);
@@ -136,7 +148,12 @@ fn standing_robot_settles_at_the_static_sink() {
     // one-leg analysis, with six legs).
     let model = Model::zebro();
     let terrain = Terrain::flat();
-    let mut sim = Simulator::new(&model, &terrain, Integrator::default()).unwrap();
+    let mut sim = Simulator::new(
+        Arc::new(model.clone()),
+        Arc::new(terrain.clone()),
+        Integrator::default(),
+    )
+    .unwrap();
     let mut s = SimState::at_rest(0.15);
     sim.advance(&mut s, 2.0, no_refs, |_, _, _| Ok(())).unwrap();
     let sink = 10.6 * 9.81 / (6.0 * 1.5e5);

@@ -2,9 +2,11 @@
 //! π rad apart follow a ramp of π rad/s, so the body is lifted to its top and dropped onto
 //! the ground again every half turn (the thesis chose it for its hard impacts).
 
+use std::sync::Arc;
+
 use std::f64::consts::PI;
 
-use hexsim::state::phi;
+use hexsim::phi;
 use hexsim::{Integrator, LegRef, Model, N_LEGS, SimState, Simulator, Terrain};
 
 const SECOND_SET: [usize; 3] = [1, 2, 5];
@@ -20,7 +22,12 @@ fn ramp(t: f64) -> [LegRef; N_LEGS] {
 fn pd_follows_the_ramp_within_the_thesis_bound_except_at_impacts() {
     let model = Model::zebro();
     let terrain = Terrain::flat();
-    let mut sim = Simulator::new(&model, &terrain, Integrator::default()).unwrap();
+    let mut sim = Simulator::new(
+        Arc::new(model.clone()),
+        Arc::new(terrain.clone()),
+        Integrator::default(),
+    )
+    .unwrap();
     let mut s = SimState::at_rest(0.15);
     for i in SECOND_SET {
         s.q[phi(i)] = PI;

@@ -82,7 +82,7 @@ fn integrator(args: &BenchArgs) -> Integrator {
         (None, Some(tolerance)) => Integrator::Adaptive {
             tolerance,
             friction_tolerance: tolerance,
-            max_dt_s: hexsim::integrate::DEFAULT_MAX_DT_S,
+            max_dt_s: hexsim::DEFAULT_MAX_DT_S,
         },
         (None, None) => Integrator::default(),
     }

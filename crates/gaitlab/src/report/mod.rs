@@ -1,6 +1,6 @@
 //! Reports: figures (SVG) and a self-contained `report.html` drawn from the files a run
 //! folder holds, never from live state, so that `gaitlab report DIR` can redraw them at any
-//! time (STYLE.md lesson 9).
+//! time (docs/architecture.md).
 //!
 //! - A `gaitlab simulate --out` folder: the body states, velocity, power, the reference and
 //!   actual angle of leg 1 (Figure 4-6), its voltage (Figure 5-12f), the path of its tip over
@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, bail};
-use hexsim::kinematics::LegKinematics;
+use hexsim::LegKinematics;
 use hexsim::{Model, N_LEGS, Vec9};
 use plotters::prelude::*;
 use serde_json::Value;
