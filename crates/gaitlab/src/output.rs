@@ -141,3 +141,50 @@ impl RunFolder {
         self.write(name, toml::to_string_pretty(value)?.as_bytes())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_layout_names_each_runs_files() {
+        assert_eq!(Layout::run(7), "run-007");
+        assert_eq!(Layout::checkpoint(12), "runs/run-012.json");
+        assert_eq!(
+            Layout::episode(3, "after", "samples"),
+            "episodes/run-003-after-samples.csv"
+        );
+    }
+
+    #[test]
+    fn a_profile_is_copied_and_named_relative_to_the_folder() {
+        let dir = std::env::temp_dir().join(format!("gaitlab-output-{}", std::process::id()));
+        let folder = RunFolder::create(&dir.join("run")).unwrap();
+        let source = dir.join("ground.csv");
+        std::fs::write(&source, "x,z\n0,0\n1,0.01\n").unwrap();
+        let mut terrain = TerrainConfig::Profile {
+            file: source.clone(),
+        };
+        folder.keep_terrain(&mut terrain).unwrap();
+        assert_eq!(
+            terrain,
+            TerrainConfig::Profile {
+                file: PathBuf::from(Layout::TERRAIN)
+            }
+        );
+        assert_eq!(
+            std::fs::read(folder.path().join(Layout::TERRAIN)).unwrap(),
+            std::fs::read(&source).unwrap()
+        );
+        let mut flat = TerrainConfig::default();
+        folder.keep_terrain(&mut flat).unwrap();
+        assert_eq!(flat, TerrainConfig::default());
+        assert!(
+            !folder
+                .path()
+                .join(format!("{}.tmp", Layout::TERRAIN))
+                .exists()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

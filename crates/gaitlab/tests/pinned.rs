@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 mod common;
-use common::{gaitlab, small_config, temp_dir};
+use common::{ok, small_config, temp_dir};
 
 fn golden(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -33,22 +33,12 @@ fn check(name: &str, actual: &Value) {
     );
 }
 
-fn run(args: &[&str]) -> String {
-    let out = gaitlab(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
 fn pin_experiment(config: &str) {
     let name = config.replace('/', "-").replace(".toml", "");
     let base = temp_dir(&format!("pinned-{name}"));
     let small = small_config(&base, config, &[]);
     let out = base.join("run");
-    run(&[
+    ok(&[
         "experiment",
         small.to_str().unwrap(),
         "--runs",
@@ -91,7 +81,7 @@ fn thesis_experiment_2() {
 
 /// `simulate --json` without its wall-clock figures.
 fn pin_simulate(name: &str, args: &[&str]) {
-    let text = run(&[&["simulate", "--json"], args].concat());
+    let text = ok(&[&["simulate", "--json"], args].concat());
     let mut value: Value = serde_json::from_str(&text).unwrap();
     let object = value.as_object_mut().unwrap();
     for timing in ["wall_time_s", "real_time_factor"] {

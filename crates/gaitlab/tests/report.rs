@@ -4,17 +4,7 @@
 use std::path::Path;
 
 mod common;
-use common::{gaitlab, small_config, temp_dir};
-
-fn ok(args: &[&str]) -> String {
-    let out = gaitlab(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+use common::{gaitlab, ok, small_config, temp_dir};
 
 /// Runs the experiment `config` with 2 runs of 2 updates into `dir/run`; returns the folder
 /// and what it printed.

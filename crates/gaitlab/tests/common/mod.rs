@@ -11,6 +11,23 @@ pub fn gaitlab(args: &[&str]) -> Output {
         .expect("gaitlab starts")
 }
 
+/// The standard output of a `gaitlab` run that must succeed (its standard error otherwise).
+#[allow(dead_code)] // not every test file that includes this module uses it
+pub fn success(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+/// Runs `gaitlab` with `args`, which must succeed; its standard output.
+#[allow(dead_code)]
+pub fn ok(args: &[&str]) -> String {
+    success(gaitlab(args))
+}
+
 /// A fresh, empty temporary folder path for test `name` (not created).
 pub fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
