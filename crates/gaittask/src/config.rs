@@ -8,11 +8,14 @@ use std::sync::Arc;
 
 use anyhow::{Context, bail};
 use gait::{Gait, GaitModel, LinearReference, Timing};
+
+use crate::controller::GaitPlan;
 use hexsim::{Integrator, Model, ModelParams, Profile, Terrain};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-/// The gait: leg sets and timing (Table 5-1).
+/// The gait: leg sets and timing (Table 5-1), the gait changes within an episode, and whether
+/// the scheduler hears of the legs' actual touchdowns.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GaitConfig {
@@ -22,6 +25,14 @@ pub struct GaitConfig {
     pub flight_time_s: f64,
     /// Double stance time τ_Δ (s), Table 5-1.
     pub double_stance_s: f64,
+    /// Gait changes in time order (Section 2-2's switching): each applies from the first
+    /// cycle whose first lift-off is at or after its `at_s`. None by default, as the thesis.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub switches: Vec<GaitSwitch>,
+    /// Feed the legs' actual touchdowns back to the scheduler (Figure 2-5): a leg still in the
+    /// air after its scheduled touchdown holds that touchdown, and every event that depends
+    /// on it, until it lands. Off by default: the thesis's open-loop schedule.
+    pub feedback: bool,
 }
 
 impl Default for GaitConfig {
@@ -30,23 +41,73 @@ impl Default for GaitConfig {
             gait: "tripod".into(),
             flight_time_s: 0.6,
             double_stance_s: 0.2,
+            switches: Vec::new(),
+            feedback: false,
         }
     }
 }
 
+/// A change of gait within an episode (`[[gait.switches]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitSwitch {
+    /// From the first cycle starting at or after this time (s); range (0, 3600], increasing
+    /// from one switch to the next.
+    pub at_s: f64,
+    /// The new gait, as `gait.gait`.
+    pub gait: String,
+    /// Its flight time τ_f (s).
+    pub flight_time_s: f64,
+    /// Its double stance time τ_Δ (s).
+    pub double_stance_s: f64,
+}
+
+/// A gait's max-plus model from its name and timing; `field` names the setting in errors.
+fn gait_model(
+    field: &str,
+    gait: &str,
+    flight_time_s: f64,
+    double_stance_s: f64,
+) -> anyhow::Result<GaitModel> {
+    let parsed = Gait::from_name_or_notation(gait, hexsim::N_LEGS)
+        .with_context(|| format!("{field}.gait = {gait:?}"))?;
+    GaitModel::new(
+        parsed,
+        Timing {
+            flight_time_s,
+            double_stance_s,
+        },
+    )
+    .with_context(|| format!("gait timing ({field}.flight_time_s, {field}.double_stance_s)"))
+}
+
 impl GaitConfig {
-    /// The max-plus gait model.
+    /// The max-plus model of the gait the episode starts with.
     pub fn model(&self) -> anyhow::Result<GaitModel> {
-        let gait = Gait::from_name_or_notation(&self.gait, hexsim::N_LEGS)
-            .with_context(|| format!("gait.gait = {:?}", self.gait))?;
-        GaitModel::new(
-            gait,
-            Timing {
-                flight_time_s: self.flight_time_s,
-                double_stance_s: self.double_stance_s,
-            },
-        )
-        .context("gait timing (gait.flight_time_s, gait.double_stance_s)")
+        gait_model("gait", &self.gait, self.flight_time_s, self.double_stance_s)
+    }
+
+    /// The whole plan: the first gait, the switches, the feedback.
+    pub fn plan(&self) -> anyhow::Result<GaitPlan> {
+        let mut switches = Vec::with_capacity(self.switches.len());
+        let mut previous = 0.0;
+        for (k, w) in self.switches.iter().enumerate() {
+            let field = format!("gait.switches[{k}]");
+            if !(w.at_s > previous && w.at_s <= 3600.0) {
+                bail!(
+                    "{field}.at_s = {}: expected a time in ({previous}, 3600] s, after the switch before",
+                    w.at_s
+                );
+            }
+            previous = w.at_s;
+            let model = gait_model(&field, &w.gait, w.flight_time_s, w.double_stance_s)?;
+            switches.push((w.at_s, model));
+        }
+        Ok(GaitPlan {
+            initial: self.model()?,
+            switches,
+            feedback: self.feedback,
+        })
     }
 }
 
@@ -292,7 +353,7 @@ impl Scenario {
     /// Checks every section.
     pub fn validate(&self) -> anyhow::Result<()> {
         self.model()?;
-        self.gait.model()?;
+        self.gait.plan()?;
         self.terrain.build()?;
         self.episode.validate()?;
         self.integrator.validate().context("integrator")?;

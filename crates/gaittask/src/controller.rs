@@ -1,27 +1,76 @@
 //! The gait controller of Figure 4-1: the max-plus gait scheduler, the continuous-time
-//! scheduler (reference trajectories) and the hand-over of references to the PD trackers that
-//! live inside the simulator.
+//! scheduler (any [`ReferenceGenerator`]; the thesis's is [`LinearReference`]) and the
+//! hand-over of references to the PD trackers that live inside the simulator; with the
+//! scheduler's gait switching and, as an option, the feedback of actual touchdowns
+//! (Figure 2-5).
 
-use gait::{GaitModel, LegPhase, LinearReference, ReferenceGenerator, Scheduler};
+use gait::{
+    EventKind, GaitModel, LegPhase, LinearReference, PhaseKind, ReferenceGenerator, Scheduler,
+};
 use hexsim::{LegRef, N_LEGS};
+
+/// The gaits of an episode: the first, the switches `(from time, gait)` in time order, and
+/// whether actual touchdowns are fed back.
+#[derive(Debug, Clone)]
+pub struct GaitPlan {
+    /// The gait at the start.
+    pub initial: GaitModel,
+    /// Each applies from the first cycle whose first lift-off is at or after its time (s).
+    pub switches: Vec<(f64, GaitModel)>,
+    /// Feed actual touchdowns back ([`Controller::observe_contacts`]).
+    pub feedback: bool,
+}
+
+impl GaitPlan {
+    /// One gait throughout, open loop (the thesis).
+    pub fn fixed(gait: GaitModel) -> Self {
+        Self {
+            initial: gait,
+            switches: Vec::new(),
+            feedback: false,
+        }
+    }
+}
 
 /// Scheduler plus reference generator, driven by time.
 #[derive(Debug, Clone)]
-pub struct Controller {
+pub struct Controller<R: ReferenceGenerator = LinearReference> {
     scheduler: Scheduler,
-    reference: LinearReference,
+    reference: R,
     /// The earliest lift-off of the last scheduled cycle: times before it need no extension.
     scheduled_until_s: f64,
     /// Each leg's last phase, reused while the time stays inside it (the simulator asks
     /// many times per phase).
     phases: [Option<LegPhase>; N_LEGS],
+    /// With feedback: whether each leg has touched the ground since its last scheduled
+    /// lift-off.
+    landed: Option<[bool; N_LEGS]>,
 }
 
-impl Controller {
-    /// A controller in the steady state of `gait` (legs of the first set lift off at t = 0)
-    /// with the lift-off / touchdown angles of `reference`.
-    pub fn new(gait: GaitModel, reference: LinearReference) -> Self {
-        let scheduler = Scheduler::new(gait);
+impl<R: ReferenceGenerator> Controller<R> {
+    /// A controller in the steady state of the plan's first gait (legs of the first set lift
+    /// off at t = 0), switching as planned, with the reference generator `reference`.
+    pub fn new(plan: GaitPlan, reference: R) -> Self {
+        let mut scheduler = Scheduler::new(plan.initial);
+        for (at_s, gait) in plan.switches {
+            // the plan's times are finite and its gaits valid and of the same legs
+            scheduler.extend_until(at_s).expect("a finite switch time");
+            let mut k = scheduler.first_cycle() + 1;
+            while scheduler
+                .cycle(k)
+                .map_or(true, |c| c.first_liftoff() < at_s)
+            {
+                if k >= scheduler.last_cycle() {
+                    scheduler
+                        .extend_to_cycle(k + 1)
+                        .expect("a valid gait model");
+                }
+                k += 1;
+            }
+            scheduler
+                .switch(gait, k)
+                .expect("the plan's gaits have the robot's legs");
+        }
         let scheduled_until_s = scheduler
             .cycle(scheduler.last_cycle())
             .expect("the last cycle is scheduled")
@@ -31,13 +80,52 @@ impl Controller {
             reference,
             scheduled_until_s,
             phases: [None; N_LEGS],
+            // at the start every leg stands
+            landed: plan.feedback.then_some([true; N_LEGS]),
         }
     }
 
-    /// Sets new lift-off and touchdown angles for every leg, as the thesis's policy does at
-    /// each sample (Section 5-4).
-    pub fn set_reference(&mut self, reference: LinearReference) {
+    /// Sets a new reference generator for every leg, as the thesis's policy sets new
+    /// lift-off and touchdown angles at each sample (Section 5-4).
+    pub fn set_reference(&mut self, reference: R) {
         self.reference = reference;
+    }
+
+    /// With feedback on, tells the schedule which legs touch the ground at `t_s`: a leg
+    /// still in the air after its scheduled touchdown delays that touchdown to `t_s`, and
+    /// with it the events that depend on it (Figure 2-5: a leg stopped in the air keeps the
+    /// legs that follow it on the ground). Observations only ever delay the schedule.
+    pub fn observe_contacts(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
+        let Some(mut landed) = self.landed else {
+            return;
+        };
+        self.extend(t_s);
+        let mut delayed = false;
+        for (leg, &contact) in in_contact.iter().enumerate() {
+            let phase = self
+                .scheduler
+                .leg_phase(leg, t_s)
+                .expect("schedule extended past t");
+            match phase.kind {
+                PhaseKind::Flight => landed[leg] = contact,
+                PhaseKind::Stance if landed[leg] || contact => landed[leg] = true,
+                // the initial condition's events are given, not scheduled
+                PhaseKind::Stance if phase.cycle - 1 <= self.scheduler.first_cycle() => {}
+                PhaseKind::Stance => {
+                    // the touchdown of the flight before this stance is late
+                    self.scheduler
+                        .observe(phase.cycle - 1, leg, EventKind::Touchdown, t_s)
+                        .expect("a scheduled cycle and a finite time");
+                    delayed = true;
+                }
+            }
+        }
+        self.landed = Some(landed);
+        if delayed {
+            self.phases = [None; N_LEGS];
+            self.scheduled_until_s = f64::NEG_INFINITY;
+            self.extend(t_s);
+        }
     }
 
     /// The schedule.
@@ -88,5 +176,108 @@ impl Controller {
                 rate_rad_s: r.rate_rad_s,
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gait::{Gait, Timing};
+
+    fn gait(name: &str) -> GaitModel {
+        GaitModel::new(
+            Gait::from_name_or_notation(name, N_LEGS).unwrap(),
+            Timing {
+                flight_time_s: 0.6,
+                double_stance_s: 0.2,
+            },
+        )
+        .unwrap()
+    }
+
+    fn reference() -> LinearReference {
+        LinearReference::new(0.4, -0.4).unwrap()
+    }
+
+    fn flying(c: &Controller, t: f64) -> usize {
+        (0..N_LEGS)
+            .filter(|&leg| c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Flight)
+            .count()
+    }
+
+    #[test]
+    fn switches_apply_from_the_first_cycle_after_their_time() {
+        let plan = GaitPlan {
+            initial: gait("tripod"),
+            switches: vec![(4.0, gait("tetrapod")), (9.0, gait("wave"))],
+            feedback: false,
+        };
+        let mut c = Controller::new(plan, reference());
+        c.references(16.0);
+        let most = |c: &Controller, from: f64, to: f64| {
+            (0..((to - from) / 0.01) as usize)
+                .map(|k| flying(c, from + 0.01 * k as f64))
+                .max()
+                .unwrap()
+        };
+        assert_eq!(most(&c, 0.0, 3.9), 3, "tripod: three legs fly at once");
+        assert_eq!(most(&c, 6.0, 8.9), 2, "tetrapod: two");
+        assert_eq!(most(&c, 12.0, 16.0), 1, "wave: one");
+        // the tripod's cycles before the switch are the open-loop ones
+        let mut open = Controller::new(GaitPlan::fixed(gait("tripod")), reference());
+        open.references(4.0);
+        for t in [0.5, 1.7, 3.3] {
+            for leg in 0..N_LEGS {
+                assert_eq!(
+                    c.scheduler().leg_phase(leg, t).unwrap(),
+                    open.scheduler().leg_phase(leg, t).unwrap()
+                );
+            }
+        }
+    }
+
+    /// Feeds `c` contacts as its own schedule has them, except leg 1 (index 0), which stays
+    /// in the air until `landing_s`; returns the controller.
+    fn with_leg_1_held(feedback: bool, landing_s: f64) -> Controller {
+        let mut c = Controller::new(
+            GaitPlan {
+                feedback,
+                ..GaitPlan::fixed(gait("tripod"))
+            },
+            reference(),
+        );
+        for k in 0..2000 {
+            let t = 0.001 * k as f64;
+            c.references(t);
+            let contact = std::array::from_fn(|leg| {
+                let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
+                stance && !(leg == 0 && t < landing_s)
+            });
+            c.observe_contacts(t, contact);
+        }
+        c
+    }
+
+    #[test]
+    fn a_leg_held_in_the_air_holds_the_next_set_on_the_ground() {
+        // Tripod: legs 1, 4, 5 fly [0, 0.6) and legs 2, 3, 6 lift off at 0.8 s, τ_Δ after.
+        // Leg 1 lands 0.3 s late, at 0.9 s: the next set may lift off at 1.1 s at the earliest.
+        let held = with_leg_1_held(true, 0.9);
+        for leg in [1, 2, 5] {
+            let stance_end = held.scheduler().leg_phase(leg, 0.85).unwrap();
+            assert_eq!(stance_end.kind, PhaseKind::Stance);
+            assert!(
+                (stance_end.end_s - 1.1).abs() < 2e-3,
+                "leg {} lifts off at {}",
+                leg + 1,
+                stance_end.end_s
+            );
+        }
+        // without feedback the schedule ignores the late leg
+        let open = with_leg_1_held(false, 0.9);
+        assert!((open.scheduler().leg_phase(1, 0.7).unwrap().end_s - 0.8).abs() < 1e-12);
+        // and a leg that lands on time changes nothing
+        let on_time = with_leg_1_held(true, 0.0);
+        assert!((on_time.scheduler().leg_phase(1, 0.7).unwrap().end_s - 0.8).abs() < 1e-12);
     }
 }

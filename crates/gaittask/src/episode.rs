@@ -6,6 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
+use gait::ReferenceGenerator;
 use hexsim::{Accumulator, Measures, SimError, SimState, Simulator, StepReport, Vec9};
 use hexsim::{BETA, NQ, X, Z, phi};
 use rand::SeedableRng;
@@ -34,11 +35,30 @@ pub fn start_state(z0: f64, sigma: f64, seed: Option<u64>) -> SimState {
     s
 }
 
+/// Steps `state` to `t_end` under `controller` — its references drive the legs, and the
+/// legs' contacts go back to its schedule after every step (which it uses only with feedback
+/// on) — calling `observe(before, report, after)` after every step.
+pub fn drive<R: ReferenceGenerator>(
+    sim: &mut Simulator,
+    controller: &mut Controller<R>,
+    state: &mut SimState,
+    t_end: f64,
+    mut observe: impl FnMut(&SimState, &StepReport, &SimState) -> Result<(), SimError>,
+) -> Result<(), SimError> {
+    while state.t < t_end {
+        let before = state.clone();
+        let report = sim.step(state, t_end, |t| controller.references(t))?;
+        observe(&before, &report, state)?;
+        controller.observe_contacts(state.t, state.anchors.map(|a| a.is_some()));
+    }
+    Ok(())
+}
+
 /// Simulates `duration_s` from `state`, calling `observe(before, report, after)` after each
 /// integrator step, and returns the measures (steady-state ones from `settle_s` on).
-pub fn run(
+pub fn run<R: ReferenceGenerator>(
     sim: &mut Simulator,
-    controller: &mut Controller,
+    controller: &mut Controller<R>,
     state: &mut SimState,
     duration_s: f64,
     settle_s: f64,
@@ -47,16 +67,11 @@ pub fn run(
     let model = Arc::clone(sim.model());
     let mut acc = Accumulator::new(&model, state, settle_s);
     let t_end = state.t + duration_s;
-    sim.advance(
-        state,
-        t_end,
-        |t| controller.references(t),
-        |before, report, after| {
-            acc.record(&model, before, report, after)?;
-            observe(before, report, after);
-            Ok(())
-        },
-    )?;
+    drive(sim, controller, state, t_end, |before, report, after| {
+        acc.record(&model, before, report, after)?;
+        observe(before, report, after);
+        Ok(())
+    })?;
     Ok(acc.finish())
 }
 
@@ -178,8 +193,8 @@ pub fn simulate(
 ) -> anyhow::Result<(EpisodeSummary, Option<String>)> {
     let model = config.scenario.model()?;
     let terrain = config.scenario.terrain.build()?;
-    let gait = config.scenario.gait.model()?;
-    let cycle_time = gait.cycle_time_s();
+    let gait = config.scenario.gait.plan()?;
+    let cycle_time = gait.initial.cycle_time_s();
     let mut controller = Controller::new(gait, config.policy.reference()?);
     let mut sim = Simulator::new(
         Arc::new(model),

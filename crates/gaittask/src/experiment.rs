@@ -183,7 +183,7 @@ impl ExperimentConfig {
     pub fn task(&self) -> anyhow::Result<TaskSettings> {
         let e = &self.scenario.episode;
         Ok(TaskSettings {
-            gait: self.scenario.gait.model()?,
+            gait: self.scenario.gait.plan()?,
             reward: self.reward,
             integrator: self.scenario.integrator,
             sample_rate_hz: e.sample_rate_hz,

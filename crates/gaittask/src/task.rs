@@ -14,7 +14,7 @@ use std::f64::consts::TAU;
 use std::sync::Arc;
 
 use enac::{Environment, Transition};
-use gait::{GaitModel, LinearReference};
+use gait::LinearReference;
 use hexsim::{
     Accumulator, Integrator, Interval, Model, N_LEGS, SimError, SimState, Simulator, Terrain,
 };
@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::config::ConstantPolicy;
-use crate::controller::Controller;
-use crate::episode::{Trajectory, start_state};
+use crate::controller::{Controller, GaitPlan};
+use crate::episode::{Trajectory, drive, start_state};
 use crate::reward::RewardConfig;
 
 /// Names of the observed states, in order (Eq. 4-9).
@@ -87,7 +87,7 @@ pub enum TaskError {
 #[derive(Debug, Clone)]
 pub struct TaskSettings {
     /// The gait.
-    pub gait: GaitModel,
+    pub gait: GaitPlan,
     /// The reward.
     pub reward: RewardConfig,
     /// The integrator.
@@ -161,7 +161,7 @@ impl HexapodEnv {
         let measures = Accumulator::new(
             &model,
             &SimState::at_rest(settings.start_height_m),
-            settings.gait.cycle_time_s(),
+            settings.gait.initial.cycle_time_s(),
         );
         let sim = Simulator::new(model, terrain, settings.integrator)?;
         let samples = ((settings.duration_s * settings.sample_rate_hz).round() as usize).max(1);
@@ -245,7 +245,8 @@ impl Environment for HexapodEnv {
             self.randomize_start.then_some(seed),
         );
         self.controller = Controller::new(s.gait.clone(), initial_reference());
-        self.measures = Accumulator::new(self.sim.model(), &self.state, s.gait.cycle_time_s());
+        self.measures =
+            Accumulator::new(self.sim.model(), &self.state, s.gait.initial.cycle_time_s());
         self.trajectory = self.record_interval_s.map(Trajectory::new);
         self.times = sample_times(
             self.samples,
@@ -272,11 +273,11 @@ impl Environment for HexapodEnv {
         let mut interval = Interval::default();
         let t_end = self.times[self.k + 1];
         let (measures, trajectory) = (&mut self.measures, &mut self.trajectory);
-        let controller = &mut self.controller;
-        self.sim.advance(
+        drive(
+            &mut self.sim,
+            &mut self.controller,
             &mut self.state,
             t_end,
-            |t| controller.references(t),
             |before, report, after| {
                 measures.record(&model, before, report, after)?;
                 if let Some(t) = trajectory.as_mut() {
@@ -289,7 +290,7 @@ impl Environment for HexapodEnv {
         let terms = self
             .settings
             .reward
-            .evaluate(&interval, self.settings.gait.ground_time_s());
+            .evaluate(&interval, self.settings.gait.initial.ground_time_s());
         self.k += 1;
         let info = StepInfo {
             t_s: self.state.t,

@@ -134,7 +134,7 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     c.scenario.robot.contact.friction = Some(0.6);
     let world = c.scenario.world().unwrap();
     let mut controller = gaittask::controller::Controller::new(
-        c.scenario.gait.model().unwrap(),
+        c.scenario.gait.plan().unwrap(),
         c.policy.reference().unwrap(),
     );
     let mut sim =
@@ -237,4 +237,34 @@ fn thesis_back_emf_is_selectable() {
     };
     let thesis = run(&c);
     assert_ne!(ours.mean_power, thesis.mean_power);
+}
+
+#[test]
+fn gait_switches_and_feedback_are_reachable_from_the_config() {
+    // tripod, then tetrapod from 4 s, wave from 9 s: the episode runs and is another one
+    let mut switching = SimulateConfig::default();
+    for (at_s, gait) in [(4.0, "tetrapod"), (9.0, "wave")] {
+        switching
+            .scenario
+            .gait
+            .switches
+            .push(gaittask::config::GaitSwitch {
+                at_s,
+                gait: gait.into(),
+                flight_time_s: 0.6,
+                double_stance_s: 0.2,
+            });
+    }
+    let walk = run(&SimulateConfig::default());
+    let switched = run(&switching);
+    assert!(
+        switched.mean_velocity < 0.8 * walk.mean_velocity,
+        "{switched:?}"
+    );
+    // feedback: the schedule waits for legs that land late
+    let mut feedback = SimulateConfig::default();
+    feedback.scenario.gait.feedback = true;
+    let waited = run(&feedback);
+    assert_ne!(waited.mean_velocity, walk.mean_velocity);
+    assert_eq!(run(&feedback), waited, "deterministic");
 }
