@@ -19,15 +19,55 @@ pub enum Termination {
     StoppedByObserver,
 }
 
+/// Algorithm 4-2's criterion: stop once the mean return of the last update differs from the
+/// one `horizon` updates before by less than `epsilon`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReturnCriterion {
+    /// ε_J: the change of the mean return that counts as none. Range (0, 1].
+    pub epsilon: f64,
+    /// τ_J: how many updates back it compares with. Range 1..=100.
+    pub horizon: usize,
+}
+
+impl ReturnCriterion {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), crate::ConfigError> {
+        if !(self.epsilon > 0.0 && self.epsilon <= 1.0) {
+            return Err(crate::ConfigError {
+                field: "return_criterion.epsilon",
+                value: self.epsilon.to_string(),
+                expected: "a change of the mean return in (0, 1]",
+            });
+        }
+        if !(1..=100).contains(&self.horizon) {
+            return Err(crate::ConfigError {
+                field: "return_criterion.horizon",
+                value: self.horizon.to_string(),
+                expected: "1..=100 updates",
+            });
+        }
+        Ok(())
+    }
+
+    /// Whether `history` meets it.
+    pub fn met<R: UpdateStats>(&self, history: &[R]) -> bool {
+        let n = history.len();
+        n > self.horizon
+            && (history[n - 1 - self.horizon].mean_return() - history[n - 1].mean_return()).abs()
+                < self.epsilon
+    }
+}
+
 /// The update loop's limits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Executor {
     /// Number of parameter updates (Section 5-1: 20).
     pub max_updates: usize,
-    /// Optional return criterion `(ε_J, τ_J)` of Algorithm 4-2 on the updates' mean returns;
-    /// the thesis fixes the number of updates instead (Section 5-1).
-    pub return_criterion: Option<(f64, usize)>,
+    /// Optional return criterion of Algorithm 4-2 on the updates' mean returns; the thesis
+    /// fixes the number of updates instead (Section 5-1).
+    pub return_criterion: Option<ReturnCriterion>,
 }
 
 impl Default for Executor {
@@ -52,23 +92,23 @@ impl Executor {
         history: &mut Vec<L::Record>,
         observer: &mut impl Observer<E::Info, L::Record>,
     ) -> Result<Termination, LearnError<E::Error>> {
+        let converged =
+            |history: &[L::Record]| self.return_criterion.is_some_and(|c| c.met(history));
         for update in history.len()..self.max_updates {
+            // (checked before the update too, so that a resumed run stops where it stopped)
+            if converged(history) {
+                return Ok(Termination::ReturnConverged);
+            }
             let step = Step { run_seed, update };
             let record = learner.update(env, policy, step, history.last(), observer)?;
             let keep_going = observer.on_update(update, &record, policy);
             history.push(record);
-            if let Some((eps, tau)) = self.return_criterion
-                && history.len() > tau
-            {
-                let j = history[history.len() - 1].mean_return();
-                let earlier = history[history.len() - 1 - tau].mean_return();
-                if (earlier - j).abs() < eps {
-                    return Ok(Termination::ReturnConverged);
-                }
-            }
             if !keep_going {
                 return Ok(Termination::StoppedByObserver);
             }
+        }
+        if converged(history) {
+            return Ok(Termination::ReturnConverged);
         }
         Ok(Termination::MaxUpdatesReached)
     }

@@ -32,7 +32,7 @@ pub use enac::{
     Safeguard, Setting, StepRule, UpdateRecord, run_deterministic, run_episode,
 };
 pub use env::{Environment, Transition};
-pub use executor::{Executor, Termination};
+pub use executor::{Executor, ReturnCriterion, Termination};
 pub use features::{FeatureConfig, FeatureMap};
 pub use learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
 pub use policy::{GaussianPolicy, PolicyError, PolicyParams};

@@ -3,7 +3,7 @@
 
 use enac::{
     Enac, EnacConfig, Environment, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer,
-    Safeguard, StepRule, Transition, UpdateRecord, Verdict,
+    ReturnCriterion, Safeguard, StepRule, Termination, Transition, UpdateRecord, Verdict,
 };
 use nalgebra::DVector;
 
@@ -160,4 +160,46 @@ fn a_step_that_lowers_the_return_is_undone_and_delta_halves() {
     assert_eq!(means.1[0].rejected.len(), 4);
     assert_eq!(means.1[0].next_delta_rad, Some(0.05));
     assert_eq!(means.1[1].delta_rad, Some(0.05));
+}
+
+#[test]
+fn the_return_criterion_stops_a_run_and_a_resumed_one_where_it_stopped() {
+    let solver = Enac::new(config(0.05, None)).unwrap();
+    let executor = Executor {
+        max_updates: 10,
+        // the mean return moves by far less than 10 per update
+        return_criterion: Some(ReturnCriterion {
+            epsilon: 10.0,
+            horizon: 2,
+        }),
+    };
+    assert!(
+        executor.return_criterion.unwrap().validate().is_err(),
+        "epsilon > 1"
+    );
+    let executor = Executor {
+        return_criterion: Some(ReturnCriterion {
+            epsilon: 1.0,
+            horizon: 2,
+        }),
+        ..executor
+    };
+    let mut history = Vec::new();
+    let mut means = Means(Vec::new(), Vec::new(), |_: &GaussianPolicy| Verdict {
+        value: 0.0,
+        failure: None,
+    });
+    let mut p = policy();
+    let end = executor
+        .run(&solver, &mut Bandit, &mut p, 3, &mut history, &mut means)
+        .unwrap();
+    assert_eq!(end, Termination::ReturnConverged);
+    assert_eq!(history.len(), 3, "stops once 2 updates back are within 1");
+    // resumed from its records, it runs no episode and says why it stopped
+    let before = means.1.len();
+    let again = executor
+        .run(&solver, &mut Bandit, &mut p, 3, &mut history, &mut means)
+        .unwrap();
+    assert_eq!(again, Termination::ReturnConverged);
+    assert_eq!((history.len(), means.1.len()), (3, before));
 }

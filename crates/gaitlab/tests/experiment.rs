@@ -256,3 +256,43 @@ fn bad_experiment_configs_are_clear_errors() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("nothing to resume"));
     let _ = std::fs::remove_dir_all(&base);
 }
+
+#[test]
+fn the_return_criterion_stops_runs_and_resumes_where_they_stopped() {
+    let base = temp_dir("return-criterion");
+    let criterion = toml::Value::Table(toml::toml! { epsilon = 1.0
+    horizon = 1 });
+    let config = small_config(
+        &base,
+        "exp1-flat.toml",
+        &[("experiment", "return_criterion", criterion)],
+    );
+    let dir = base.join("run");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "experiment",
+            config.to_str().unwrap(),
+            "--runs",
+            "2",
+            "--updates",
+            "5",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let run = |extra: &[&str]| {
+        let a = args(extra);
+        ok(gaitlab(&a.iter().map(String::as_str).collect::<Vec<_>>()))
+    };
+    run(&[]);
+    let first = results(&dir);
+    for r in first["runs"].as_array().unwrap() {
+        assert_eq!(r["updates"].as_array().unwrap().len(), 2, "{r}");
+        assert_eq!(r["stopped_by_return_criterion"], true);
+    }
+    run(&["--resume"]);
+    assert_eq!(results(&dir), first, "a resumed run stays where it stopped");
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -15,7 +15,7 @@ use std::sync::Arc;
 use anyhow::Context;
 use enac::{
     Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Learner, Observer,
-    PolicyParams, UpdateRecord, UpdateStats, Verdict, episode_seed,
+    PolicyParams, ReturnCriterion, Termination, UpdateRecord, UpdateStats, Verdict, episode_seed,
 };
 use hexsim::Integrator;
 use serde::{Deserialize, Serialize};
@@ -46,6 +46,10 @@ pub struct ExperimentSection {
     /// ground than this (m), not only one that touches: on rough ground the lowest point of
     /// a fast gait differs between integrators by millimetres. Range [0, 0.05].
     pub body_margin_m: f64,
+    /// Stop a run early by Algorithm 4-2's return criterion (`{ epsilon, horizon }`); none by
+    /// default: the thesis runs a fixed number of updates (Section 5-1). A run that stopped
+    /// keeps its last returns in the summary's means over the later updates.
+    pub return_criterion: Option<ReturnCriterion>,
     /// A landscape of constant policies (`gaitlab landscape`'s landscape.json, relative to
     /// the configuration's folder): the summary reports the fraction of its best feasible
     /// return reached, and the report draws the runs' paths over it.
@@ -61,6 +65,7 @@ impl Default for ExperimentSection {
             seed: 1,
             reference_check: false,
             body_margin_m: 0.0,
+            return_criterion: None,
             landscape: None,
         }
     }
@@ -170,6 +175,10 @@ impl ExperimentConfig {
             "experiment.body_margin_m = {}: expected [0, 0.05] m",
             self.experiment.body_margin_m
         );
+        if let Some(c) = &self.experiment.return_criterion {
+            c.validate()
+                .map_err(|e| anyhow::anyhow!("experiment.{e}"))?;
+        }
         self.policy.initial.reference()?;
         match self.learner {
             LearnerConfig::Enac(c) => {
@@ -315,6 +324,9 @@ pub struct RunRecord<R = LearnerRecord> {
     /// The final policy re-simulated with the reference integrator, when asked for.
     #[serde(default)]
     pub reference_check: Option<ReferenceCheck>,
+    /// The run stopped before its last update by `experiment.return_criterion`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stopped_by_return_criterion: bool,
 }
 
 /// The final deterministic policy of a run re-simulated with the reference integrator
@@ -522,11 +534,12 @@ fn run_with<L: Learner>(
             learner: Vec::new(),
             policy: policy.params(),
             reference_check: None,
+            stopped_by_return_criterion: false,
         },
     };
     let executor = Executor {
         max_updates: config.experiment.updates,
-        return_criterion: None,
+        return_criterion: config.experiment.return_criterion,
     };
     let mut env = HexapodEnv::new(
         Arc::clone(&world.model),
@@ -550,6 +563,8 @@ fn run_with<L: Learner>(
         &mut observer,
     );
     let mut record = observer.record;
+    record.stopped_by_return_criterion = matches!(outcome, Ok(Termination::ReturnConverged))
+        && record.updates.len() < config.experiment.updates;
     record.status = match (outcome, observer.error) {
         (Err(e), _) => RunStatus::Failed {
             error: e.to_string(),
@@ -699,9 +714,14 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
         .iter()
         .filter(|r| matches!(r.status, RunStatus::Valid))
         .collect();
-    let updates = valid.iter().map(|r| r.updates.len()).min().unwrap_or(0);
+    // a run that the return criterion stopped early keeps its last update's figures
+    let updates = valid.iter().map(|r| r.updates.len()).max().unwrap_or(0);
     let column = |u: usize, f: &dyn Fn(&UpdateSummary) -> f64| -> Vec<f64> {
-        valid.iter().map(|r| f(&r.updates[u])).collect()
+        valid
+            .iter()
+            .filter_map(|r| r.updates.get(u).or(r.updates.last()))
+            .map(f)
+            .collect()
     };
     let (mut mean_return, mut std_return, mut mean_det) = (Vec::new(), Vec::new(), Vec::new());
     for u in 0..updates {
@@ -897,6 +917,7 @@ mod tests {
                 sigma: vec![0.1, 0.1],
             },
             reference_check: None,
+            stopped_by_return_criterion: false,
         }
     }
 
@@ -937,6 +958,18 @@ mod tests {
             "one in the second update of each valid run"
         );
         assert_eq!(s.initial_return, Some(0.2));
+    }
+
+    #[test]
+    fn a_run_stopped_early_keeps_its_last_returns_in_the_means() {
+        let mut short = run(1, RunStatus::Valid, &[0.3]);
+        short.stopped_by_return_criterion = true;
+        let records = [run(0, RunStatus::Valid, &[0.2, 0.4, 0.6]), short];
+        let s = summarize(&records, Targets::default());
+        assert_eq!(s.mean_return.len(), 3);
+        assert!((s.mean_return[0] - 0.25).abs() < 1e-12);
+        assert!((s.mean_return[2] - 0.45).abs() < 1e-12);
+        assert_eq!(s.episodes_per_run, 20.0);
     }
 
     #[test]
