@@ -45,6 +45,8 @@ impl Layout {
     pub const CHECKPOINTS: &'static str = "runs";
     /// The folder of the recorded episodes of the runs shown.
     pub const EPISODES: &'static str = "episodes";
+    /// The lock a command holds while it writes the folder.
+    pub const LOCK: &'static str = ".lock";
 
     /// The stem of run `r`'s files: `run-007`.
     pub fn run(r: usize) -> String {
@@ -84,12 +86,75 @@ pub struct Meta<'a> {
 }
 
 impl RunFolder {
-    /// Creates (if needed) the folder `dir`.
-    pub fn create(dir: &Path) -> anyhow::Result<Self> {
+    /// Checks that `dir` can take a new result: it must not exist, or be an empty folder, so
+    /// that nothing already there is overwritten. Creates nothing.
+    pub fn ensure_new(dir: &Path) -> anyhow::Result<()> {
+        if dir.exists() {
+            let empty = std::fs::read_dir(dir)
+                .map(|mut d| d.next().is_none())
+                .unwrap_or(false);
+            anyhow::ensure!(
+                dir.is_dir() && empty,
+                "{} already exists{}: choose another --out; nothing was written",
+                dir.display(),
+                if dir.is_dir() {
+                    " and holds files"
+                } else {
+                    " and is not a folder"
+                }
+            );
+        }
+        Ok(())
+    }
+
+    /// Creates the folder `dir` for a new result ([`RunFolder::ensure_new`]).
+    pub fn create_new(dir: &Path) -> anyhow::Result<Self> {
+        Self::ensure_new(dir)?;
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         Ok(Self {
             dir: dir.to_path_buf(),
         })
+    }
+
+    /// An existing run folder: one that holds `expected` (the file its kind of result
+    /// needs).
+    pub fn open(dir: &Path, expected: &str) -> anyhow::Result<Self> {
+        anyhow::ensure!(
+            dir.is_dir(),
+            "{}: no such folder (expected a run folder written by gaitlab)",
+            dir.display()
+        );
+        anyhow::ensure!(
+            dir.join(expected).is_file(),
+            "{} holds no {expected}: not a run folder of this kind",
+            dir.display()
+        );
+        Ok(Self {
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// Takes the folder's lock for as long as the returned file lives (the operating system
+    /// releases it when the process ends, however it ends): a second command on the same
+    /// folder is refused while one runs.
+    pub fn lock(&self) -> anyhow::Result<std::fs::File> {
+        let path = self.dir.join(Layout::LOCK);
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        match file.try_lock() {
+            Ok(()) => Ok(file),
+            Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
+                "{} is in use by another gaitlab command; wait for it to finish",
+                self.dir.display()
+            ),
+            Err(std::fs::TryLockError::Error(e)) => {
+                Err(e).with_context(|| format!("locking {}", path.display()))
+            }
+        }
     }
 
     /// The folder.
@@ -101,9 +166,17 @@ impl RunFolder {
     pub fn write(&self, name: &str, contents: &[u8]) -> anyhow::Result<PathBuf> {
         let path = self.dir.join(name);
         let tmp = self.dir.join(format!("{name}.tmp"));
-        std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("renaming to {}", path.display()))?;
-        Ok(path)
+        let written = std::fs::write(&tmp, contents)
+            .with_context(|| format!("writing {}", tmp.display()))
+            .and_then(|()| {
+                std::fs::rename(&tmp, &path)
+                    .with_context(|| format!("renaming to {}", path.display()))
+            });
+        if written.is_err() {
+            // a full disk leaves no half-written file behind, under any name
+            let _ = std::fs::remove_file(&tmp);
+        }
+        written.map(|()| path)
     }
 
     /// Writes a value as pretty JSON.
@@ -159,7 +232,7 @@ mod tests {
     #[test]
     fn a_profile_is_copied_and_named_relative_to_the_folder() {
         let dir = std::env::temp_dir().join(format!("gaitlab-output-{}", std::process::id()));
-        let folder = RunFolder::create(&dir.join("run")).unwrap();
+        let folder = RunFolder::create_new(&dir.join("run")).unwrap();
         let source = dir.join("ground.csv");
         std::fs::write(&source, "x,z\n0,0\n1,0.01\n").unwrap();
         let mut terrain = TerrainConfig::Profile {
@@ -176,6 +249,10 @@ mod tests {
             std::fs::read(folder.path().join(Layout::TERRAIN)).unwrap(),
             std::fs::read(&source).unwrap()
         );
+        // a write that fails (here: its name is taken by a folder) leaves no temporary file
+        std::fs::create_dir_all(folder.path().join("taken/inside")).unwrap();
+        assert!(folder.write("taken", b"data").is_err());
+        assert!(!folder.path().join("taken.tmp").exists());
         let mut flat = TerrainConfig::default();
         folder.keep_terrain(&mut flat).unwrap();
         assert_eq!(flat, TerrainConfig::default());

@@ -31,11 +31,12 @@ pub const STATE_FEATURES: ([&str; 8], [bool; 8]) = (STATE_NAMES, PERIODIC);
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExperimentSection {
-    /// A name for reports.
+    /// A name for reports and the default folder `runs/<name>`: letters, digits, `-`, `_`
+    /// and `.`, not starting with `.`.
     pub name: String,
-    /// Independent runs (Table 5-4: 30; Table 5-6: 5).
+    /// Independent runs (Table 5-4: 30; Table 5-6: 5). Range 1..=10000.
     pub runs: usize,
-    /// Parameter updates per run (Section 5-1: 20).
+    /// Parameter updates per run (Section 5-1: 20). Range 1..=10000.
     pub updates: usize,
     /// Seed of the experiment; run r uses `episode_seed(seed, r, u64::MAX)`.
     pub seed: u64,
@@ -162,9 +163,24 @@ impl ExperimentConfig {
             self.scenario.episode.seed.is_none(),
             "episode.seed: an experiment draws its episodes' start states from experiment.seed; remove episode.seed"
         );
+        let name = &self.experiment.name;
         anyhow::ensure!(
-            self.experiment.runs > 0,
-            "experiment.runs = 0: expected at least one run"
+            !name.is_empty()
+                && !name.starts_with('.')
+                && name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)),
+            "experiment.name = {name:?}: expected a folder name of letters, digits, '-', '_' and '.', not starting with '.' (it names runs/<name>)"
+        );
+        anyhow::ensure!(
+            (1..=10_000).contains(&self.experiment.runs),
+            "experiment.runs = {}: expected 1..=10000 runs",
+            self.experiment.runs
+        );
+        anyhow::ensure!(
+            self.experiment.updates <= 10_000,
+            "experiment.updates = {}: expected 1..=10000 updates",
+            self.experiment.updates
         );
         anyhow::ensure!(
             self.experiment.updates > 0,

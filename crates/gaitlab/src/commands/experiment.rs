@@ -1,6 +1,7 @@
 //! `gaitlab experiment`: the thesis's learning experiments (Chapter 5), runs in parallel.
 
 use std::fmt::Write as _;
+use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -8,6 +9,7 @@ use std::time::Instant;
 use crate::output::{Layout, Meta, RunFolder, code_version};
 use anyhow::{Context, bail};
 use clap::Args;
+use gaittask::config::TerrainConfig;
 use gaittask::experiment::{
     ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunRecord, RunStatus, Targets,
     chosen_runs, record_episode, run_one, summarize,
@@ -41,33 +43,80 @@ pub struct ExperimentArgs {
     pub resume: bool,
 }
 
-fn load_checkpoint(dir: &Path, r: usize) -> anyhow::Result<Option<RunRecord>> {
+/// Run `r`'s checkpoint, if it has one; a checkpoint of another run or seed is an error.
+fn load_checkpoint(
+    config: &ExperimentConfig,
+    dir: &Path,
+    r: usize,
+) -> anyhow::Result<Option<RunRecord>> {
     let path = dir.join(Layout::checkpoint(r));
     if !path.exists() {
         return Ok(None);
     }
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let record =
+    let record: RunRecord =
         serde_json::from_str(&text).with_context(|| format!("checkpoint {}", path.display()))?;
+    let seed = config.run_seed(r);
+    anyhow::ensure!(
+        record.run == r && record.seed == seed,
+        "checkpoint {} is of run {} with seed {}, expected run {r} with seed {seed}: it was edited or copied from elsewhere",
+        path.display(),
+        record.run,
+        record.seed
+    );
     Ok(Some(record))
 }
 
-/// The resolved configuration of a new or resumed experiment, and its folder.
-fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder)> {
+/// The sections of `given` that differ from `saved` (the configuration a resumed folder
+/// holds), the runs, seed and number of updates apart (flags set those, and are checked on
+/// their own); the folder's copies of the ground and the landscape
+/// count as the files they were copied from when their contents are equal.
+fn differing_sections(given: &ExperimentConfig, saved: &ExperimentConfig) -> Vec<String> {
+    let table = |c: &ExperimentConfig| {
+        let mut c = c.clone();
+        (c.experiment.runs, c.experiment.seed, c.experiment.updates) = (0, 0, 0);
+        if let TerrainConfig::Profile { file } = &mut c.scenario.terrain {
+            *file = PathBuf::from(std::fs::read_to_string(&*file).unwrap_or_default());
+        }
+        c.experiment.landscape = c.experiment.landscape.map(|l| {
+            PathBuf::from(
+                Landscape::load(&l)
+                    .ok()
+                    .and_then(|l| serde_json::to_string(&l).ok())
+                    .unwrap_or_default(),
+            )
+        });
+        toml::Table::try_from(c).unwrap_or_default()
+    };
+    let (a, b) = (table(given), table(saved));
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .cloned()
+        .collect()
+}
+
+/// The resolved configuration of a new or resumed experiment, its folder, and the folder's
+/// lock (held while the experiment runs).
+fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder, File)> {
     let mut config = ExperimentConfig::load(&args.config)?;
     let dir = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(&config.experiment.name));
     let saved = dir.join(Layout::CONFIG);
-    if args.resume {
+    let (folder, lock) = if args.resume {
         if !saved.exists() {
             bail!(
                 "--resume: {} has no config.toml; nothing to resume",
                 dir.display()
             );
         }
+        let folder = RunFolder::open(&dir, Layout::CONFIG)?;
+        let lock = folder.lock()?;
         let previous = ExperimentConfig::load(&saved)?;
         if let Some(seed) = args.seed
             && seed != previous.experiment.seed
@@ -85,7 +134,27 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
                 previous.experiment.runs
             );
         }
+        let differ = differing_sections(&config, &previous);
+        if !differ.is_empty() {
+            bail!(
+                "--resume: {} differs from the experiment in {} (in [{}]); resume with its own configuration, {}, or start a new --out",
+                args.config.display(),
+                dir.display(),
+                differ.join("], ["),
+                saved.display()
+            );
+        }
+        if let Some(v) = args.updates
+            && v < previous.experiment.updates
+        {
+            bail!(
+                "--updates {v} is fewer than the {} the experiment in {} runs to: a resume can only extend it",
+                previous.experiment.updates,
+                dir.display()
+            );
+        }
         config = previous;
+        (folder, lock)
     } else {
         if saved.exists() {
             bail!(
@@ -99,12 +168,18 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
         if let Some(v) = args.seed {
             config.experiment.seed = v;
         }
-    }
+        if let Some(v) = args.updates {
+            config.experiment.updates = v;
+        }
+        config.validate()?;
+        let folder = RunFolder::create_new(&dir)?;
+        let lock = folder.lock()?;
+        (folder, lock)
+    };
     if let Some(v) = args.updates {
         config.experiment.updates = v;
     }
     config.validate()?;
-    let folder = RunFolder::create(&dir)?;
     std::fs::create_dir_all(dir.join(Layout::CHECKPOINTS))?;
     // the folder stands alone: the ground profile and the landscape are copied into it, and
     // its config.toml names the copies
@@ -119,7 +194,7 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
         saved.experiment.landscape = Some(PathBuf::from(Layout::LANDSCAPE));
     }
     folder.write_toml(Layout::CONFIG, &saved)?;
-    Ok((config, folder))
+    Ok((config, folder, lock))
 }
 
 /// The name of a run's status in tables and logs.
@@ -151,7 +226,7 @@ pub fn run_experiment(
         (0..config.experiment.runs)
             .into_par_iter()
             .map(|r| {
-                let checkpoint = load_checkpoint(&dir, r)?;
+                let checkpoint = load_checkpoint(config, &dir, r)?;
                 if let Some(c) = &checkpoint {
                     progress.inc(c.updates.len() as u64);
                 }
@@ -193,7 +268,7 @@ pub fn run_experiment(
 
 /// Runs `gaitlab experiment`.
 pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
-    let (config, folder) = prepare(args)?;
+    let (config, folder, _lock) = prepare(args)?;
     let total = (config.experiment.runs * config.experiment.updates) as u64;
     let progress = ProgressBar::new(total);
     progress.set_style(

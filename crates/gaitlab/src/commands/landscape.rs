@@ -45,6 +45,7 @@ pub fn run(args: &LandscapeArgs) -> anyhow::Result<String> {
     let dir = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("{}-landscape", config.experiment.name))
     });
+    RunFolder::ensure_new(&dir)?;
     let progress = ProgressBar::new((phi_l.n * phi_t.n) as u64);
     progress.set_style(
         ProgressStyle::with_template(
@@ -55,7 +56,7 @@ pub fn run(args: &LandscapeArgs) -> anyhow::Result<String> {
     );
     let landscape = compute(&config, phi_l, phi_t, args.jobs, &|| progress.inc(1))?;
     progress.finish_and_clear();
-    let folder = RunFolder::create(&dir)?;
+    let folder = RunFolder::create_new(&dir)?;
     let mut saved = config.clone();
     folder.keep_terrain(&mut saved.scenario.terrain)?;
     folder.write_toml(Layout::CONFIG, &saved)?;

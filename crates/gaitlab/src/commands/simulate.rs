@@ -92,9 +92,13 @@ impl SimulateArgs {
 /// Runs `gaitlab simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
     let config = args.resolve()?;
+    // the folder is checked before the episode runs, and written only after it succeeded
+    if let Some(dir) = &args.out {
+        RunFolder::ensure_new(dir)?;
+    }
     let (summary, csv) = simulate(&config, args.out.is_some())?;
     if let Some(dir) = &args.out {
-        let folder = RunFolder::create(dir)?;
+        let folder = RunFolder::create_new(dir)?;
         folder.write(Layout::TRAJECTORY, csv.expect("recorded").as_bytes())?;
         let mut saved = config.clone();
         folder.keep_terrain(&mut saved.scenario.terrain)?;

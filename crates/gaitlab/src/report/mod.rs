@@ -1041,7 +1041,7 @@ fn before_after_html(
 /// `results.json`, an episode's if it holds `trajectory.csv`. Figures are SVG, and also PNG
 /// with `png`.
 pub fn write_report(dir: &Path, png: bool) -> anyhow::Result<()> {
-    let folder = RunFolder::create(dir)?;
+    let folder = RunFolder::open(dir, Layout::CONFIG)?;
     if dir.join(Layout::RESULTS).exists() {
         experiment_report(&folder, png)
     } else if dir.join(Layout::TRAJECTORY).exists() {
