@@ -20,12 +20,41 @@ use serde::{Deserialize, Serialize};
 pub struct FeatureConfig {
     /// One constant feature (Table 5-2: yes).
     pub constant: bool,
-    /// Order n of the polynomial in each non-periodic state (Table 5-2: 2).
+    /// Order n of the polynomial in each non-periodic state (Table 5-2: 2). Range 0..=8.
     pub polynomial_order: usize,
-    /// Order n of the Fourier series in each periodic state (Table 5-2: 2).
+    /// Order n of the Fourier series in each periodic state (Table 5-2: 2). Range 0..=8.
     pub fourier_order: usize,
     /// The bilinear parts of Eq. 4-27..4-29 (Table 5-2: no).
     pub bilinear: bool,
+}
+
+/// The highest polynomial or Fourier order a feature map takes (the thesis uses 2).
+pub const MAX_FEATURE_ORDER: usize = 8;
+
+impl FeatureConfig {
+    /// Checks the orders (0..=[`MAX_FEATURE_ORDER`]) and that there is a feature at all.
+    pub fn validate(&self) -> Result<(), crate::ConfigError> {
+        for (field, order) in [
+            ("features.polynomial_order", self.polynomial_order),
+            ("features.fourier_order", self.fourier_order),
+        ] {
+            if order > MAX_FEATURE_ORDER {
+                return Err(crate::ConfigError {
+                    field,
+                    value: order.to_string(),
+                    expected: "an order in 0..=8",
+                });
+            }
+        }
+        if !self.constant && self.polynomial_order == 0 && self.fourier_order == 0 {
+            return Err(crate::ConfigError {
+                field: "features",
+                value: "no constant and orders 0".into(),
+                expected: "at least one feature: constant = true or an order above 0",
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for FeatureConfig {

@@ -33,7 +33,7 @@ pub use enac::{
 };
 pub use env::{Environment, Transition};
 pub use executor::{Executor, ReturnCriterion, Termination};
-pub use features::{FeatureConfig, FeatureMap};
+pub use features::{FeatureConfig, FeatureMap, MAX_FEATURE_ORDER};
 pub use learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
 pub use policy::{GaussianPolicy, PolicyError, PolicyParams};
 pub use seeds::episode_seed;

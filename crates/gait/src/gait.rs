@@ -84,10 +84,20 @@ pub enum GaitError {
         /// The robot's number of legs.
         n_legs: usize,
     },
+    /// A named gait for a robot that has not six legs.
+    #[error(
+        "the named gait {name:?} is for six legs; for a robot of {n_legs} legs give its leg sets, e.g. {{1,4}} < {{2,3}} for four"
+    )]
+    NamedForSixLegs {
+        /// The name given.
+        name: String,
+        /// The robot's number of legs.
+        n_legs: usize,
+    },
+    /// A name that is not a named gait.
     #[error(
         "unknown gait name {name:?}: expected one of {known} or a gait such as {{1,4,5}} < {{2,3,6}}"
     )]
-    /// A name that is not a named gait.
     UnknownName {
         /// The name given.
         name: String,
@@ -209,9 +219,9 @@ impl Gait {
         } else {
             let gait = Self::named(text.trim())?;
             if gait.n_legs != n_legs {
-                return Err(GaitError::UnknownName {
-                    name: format!("{text} for {n_legs} legs"),
-                    known: "named gaits are for six legs".to_string(),
+                return Err(GaitError::NamedForSixLegs {
+                    name: text.trim().to_string(),
+                    n_legs,
                 });
             }
             Ok(gait)
@@ -279,13 +289,17 @@ fn tokenize(text: &str) -> Result<Vec<(usize, Tok)>, GaitError> {
             ',' => out.push((pos, Tok::Comma)),
             '<' | '≺' => out.push((pos, Tok::Precedes)),
             c if c.is_ascii_digit() => {
-                let mut value: usize = 0;
+                let start = i;
                 while i < chars.len() && chars[i].1.is_ascii_digit() {
-                    let digit = chars[i].1.to_digit(10).expect("digit") as usize;
-                    value = value.saturating_mul(10).saturating_add(digit);
                     i += 1;
                 }
-                out.push((pos, Tok::Leg(value)));
+                let digits: String = chars[start..i].iter().map(|&(_, c)| c).collect();
+                let leg = digits.parse().map_err(|_| GaitError::BadToken {
+                    position: pos,
+                    found: format!("leg number {digits}"),
+                    expected: "a leg number of the robot",
+                })?;
+                out.push((pos, Tok::Leg(leg)));
                 continue;
             }
             other => {

@@ -23,6 +23,6 @@ mod reference;
 mod schedule;
 
 pub use gait::{Gait, GaitError, NAMED_GAITS};
-pub use model::{EventTimes, GaitModel, ModelError, Timing};
+pub use model::{EventTimes, GaitModel, MAX_TIME_S, ModelError, Timing};
 pub use reference::{LinearReference, Reference, ReferenceError, ReferenceGenerator};
 pub use schedule::{EventKind, LegPhase, PhaseKind, ScheduleError, Scheduler};

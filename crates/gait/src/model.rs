@@ -33,20 +33,21 @@ impl Timing {
         n_sets as f64 * (self.flight_time_s + self.double_stance_s) - self.flight_time_s
     }
 
-    /// Checks the parameters for a gait of `n_sets` leg sets.
+    /// Checks the parameters for a gait of `n_sets` leg sets: τ_f in (0, 10⁴] s, τ_Δ in
+    /// [−10⁴, 10⁴] s, and a positive ground time (Eq. 2-56).
     pub fn validate(&self, n_sets: usize) -> Result<(), ModelError> {
-        if !(self.flight_time_s.is_finite() && self.flight_time_s > 0.0) {
+        if !(self.flight_time_s > 0.0 && self.flight_time_s <= MAX_TIME_S) {
             return Err(ModelError::InvalidTiming {
                 field: "flight_time",
                 value: self.flight_time_s,
-                expected: "a positive, finite time in seconds",
+                expected: "a time in (0, 10000] seconds",
             });
         }
-        if !self.double_stance_s.is_finite() {
+        if !(-MAX_TIME_S..=MAX_TIME_S).contains(&self.double_stance_s) {
             return Err(ModelError::InvalidTiming {
                 field: "double_stance",
                 value: self.double_stance_s,
-                expected: "a finite time in seconds",
+                expected: "a time in [-10000, 10000] seconds",
             });
         }
         let ground = self.ground_time_s(n_sets);
@@ -62,10 +63,14 @@ impl Timing {
     }
 }
 
+/// The longest flight or double stance time the model accepts (s): event times stay far
+/// from overflowing whatever the number of cycles asked for.
+pub const MAX_TIME_S: f64 = 1e4;
+
 /// Why a gait model could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ModelError {
-    #[error("invalid {field}: {value}; expected {expected}")]
+    #[error("invalid {field}: {value:?}; expected {expected}")]
     /// A timing that is not a usable time.
     InvalidTiming {
         /// The timing field.
@@ -76,7 +81,7 @@ pub enum ModelError {
         expected: &'static str,
     },
     #[error(
-        "double_stance {double_stance_s} s gives a ground time of {ground_time_s} s for {n_sets} leg set(s) (Eq. 2-56); it must exceed {min_double_stance_s} s"
+        "double_stance {double_stance_s} s gives a ground time of {ground_time_s} s for {n_sets} leg set(s) (Eq. 2-56): the double stance time must exceed {min_double_stance_s} s"
     )]
     /// The timing leaves no time on the ground (Eq. 2-56).
     NonPositiveGroundTime {

@@ -82,13 +82,37 @@ pub struct PolicyConfig {
     /// start at 0.
     #[serde(flatten)]
     pub initial: ConstantPolicy,
-    /// Initial standard deviations σ_φl, σ_φt (Table 5-2: 0.02).
+    /// Initial standard deviations σ_φl, σ_φt (Table 5-2: 0.02); range (0, 1] rad.
     pub sigma: [f64; 2],
     /// Whether σ is learned (Eq. 4-38, 4-39: yes).
     pub learn_sigma: bool,
     /// Floor of σ after each update (σ must not reach zero: the policy gradient's
-    /// `1/σ` terms would blow up); default 10% of 0.02.
+    /// `1/σ` terms would blow up); default 10% of 0.02; range (0, min σ].
     pub sigma_floor: f64,
+}
+
+impl PolicyConfig {
+    /// Checks the angles, the features, σ in (0, 1] rad and the floor in (0, min σ].
+    pub fn validate(&self) -> anyhow::Result<()> {
+        self.initial.reference()?;
+        self.features
+            .validate()
+            .map_err(|e| anyhow::anyhow!("policy.{e}"))?;
+        for s in self.sigma {
+            anyhow::ensure!(
+                s > 0.0 && s <= 1.0,
+                "policy.sigma = {:?}: expected standard deviations in (0, 1] rad",
+                self.sigma
+            );
+        }
+        let least = self.sigma[0].min(self.sigma[1]);
+        anyhow::ensure!(
+            self.sigma_floor > 0.0 && self.sigma_floor <= least,
+            "policy.sigma_floor = {:?}: expected a floor in (0, {least}] rad, at most the smallest sigma",
+            self.sigma_floor
+        );
+        Ok(())
+    }
 }
 
 impl Default for PolicyConfig {
@@ -195,7 +219,8 @@ impl ExperimentConfig {
             c.validate()
                 .map_err(|e| anyhow::anyhow!("experiment.{e}"))?;
         }
-        self.policy.initial.reference()?;
+        self.reward.validate()?;
+        self.policy.validate()?;
         match self.learner {
             LearnerConfig::Enac(c) => {
                 Enac::new(c).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
@@ -544,7 +569,9 @@ fn run_with<L: Learner>(
             run: r,
             seed,
             status: RunStatus::InProgress,
-            initial: evaluator.evaluate(&policy)?,
+            initial: evaluator
+                .evaluate(&policy)
+                .with_context(|| format!("run {r}: the initial policy's deterministic episode"))?,
             final_evaluation: None,
             updates: Vec::new(),
             learner: Vec::new(),

@@ -89,6 +89,47 @@ pub struct RewardTerms {
 }
 
 impl RewardConfig {
+    /// Checks the ranges: α in [0, 1], ẋ_min < ẋ_max, 0 ≤ P_min < P_max, finite penalties.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        let penalty = match *self {
+            Self::WeightedAverage {
+                alpha,
+                x_dot_min,
+                x_dot_max,
+                p_min,
+                p_max,
+                penalty,
+            } => {
+                anyhow::ensure!(
+                    (0.0..=1.0).contains(&alpha),
+                    "reward.alpha = {alpha:?}: expected a weight in [0, 1]"
+                );
+                if let Some(max) = x_dot_max {
+                    anyhow::ensure!(
+                        x_dot_min.is_finite() && max.is_finite() && x_dot_min < max,
+                        "reward.x_dot_min = {x_dot_min:?}, x_dot_max = {max:?}: expected finite velocities (m/s) with x_dot_min < x_dot_max"
+                    );
+                }
+                anyhow::ensure!(
+                    x_dot_min.is_finite(),
+                    "reward.x_dot_min = {x_dot_min:?}: expected a velocity (m/s)"
+                );
+                anyhow::ensure!(
+                    p_min.is_finite() && p_max.is_finite() && 0.0 <= p_min && p_min < p_max,
+                    "reward.p_min = {p_min:?}, p_max = {p_max:?}: expected powers (W) with 0 <= p_min < p_max"
+                );
+                penalty
+            }
+            Self::SpecificResistance { penalty }
+            | Self::SpeedWeightedSpecificResistance { penalty } => penalty,
+        };
+        anyhow::ensure!(
+            penalty.is_finite(),
+            "reward.penalty = {penalty:?}: expected a finite reward"
+        );
+        Ok(())
+    }
+
     /// The reward of the sample interval `interval` of a gait whose ground time is
     /// `ground_time_s` (s; the default ẋ_max is half a metre per ground time, Eq. 4-13).
     pub fn evaluate(&self, interval: &Interval, ground_time_s: f64) -> RewardTerms {

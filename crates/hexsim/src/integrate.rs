@@ -77,34 +77,35 @@ fn impacting(e: &Evaluation, anchors: &[Option<f64>; N_LEGS]) -> bool {
         .any(|(k, a)| a.is_some() && k.tip_vel.norm_squared() > IMPACT_SPEED_M_S * IMPACT_SPEED_M_S)
 }
 
-/// The integration scheme and its step.
+/// The integration scheme and its step (`[integrator] scheme = …`; without `scheme`, the
+/// adaptive one).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "scheme", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(
+    tag = "scheme",
+    rename_all = "snake_case",
+    try_from = "IntegratorSection"
+)]
 pub enum Integrator {
     /// Linearly-implicit Euler with step doubling, local extrapolation and step-size control
     /// (module docs, "The adaptive scheme"); touchdowns, lift-offs and the body's first
     /// contact located in time. The default.
     Adaptive {
         /// Bound on the local error estimate per step (without a friction limit): metres or
-        /// radians for the
-        /// coordinates, and the same times [`VELOCITY_ERROR_SCALE_S`] for the velocities.
-        /// Range (0, 1e-2].
-        #[serde(default = "default_tolerance")]
+        /// radians for the coordinates, and the same times [`VELOCITY_ERROR_SCALE_S`] for
+        /// the velocities. Range (0, 1e-2].
         tolerance: f64,
         /// The bound used instead of `tolerance` where the contact has a friction limit
         /// (`[robot.contact] friction`): its stick-slip switches make the scheme fall back
         /// to first order across them, and the default `tolerance` leaves the fast gaits'
         /// velocity 0.7–1.2% off (docs/simulator.md). Range (0, 1e-2].
-        #[serde(default = "default_friction_tolerance")]
         friction_tolerance: f64,
-        /// Longest step (s). Range (0, 0.02].
-        #[serde(default = "default_max_dt")]
+        /// Longest step (s). Range [1e-6, 0.02].
         max_dt_s: f64,
     },
     /// Linearly-implicit Euler with touchdown events, a fixed step `dt_s` (s): the scheme of
     /// the first versions, kept selectable.
     LinearlyImplicit {
-        /// Step (s).
+        /// Step (s). Range [1e-6, 0.02].
         dt_s: f64,
     },
     /// Classical fourth-order Runge–Kutta, contacts fixed over a step; `dt_s` (s). Needs
@@ -115,6 +116,9 @@ pub enum Integrator {
     },
 }
 
+/// The shortest fixed step, or longest adaptive one, accepted (s): a 16 s episode at this
+/// step takes 16 million steps, about a minute.
+pub const MIN_DT_S: f64 = 1e-6;
 /// The default local error bound of [`Integrator::Adaptive`].
 pub const DEFAULT_TOLERANCE: f64 = 1.5e-5;
 /// The default local error bound of [`Integrator::Adaptive`] with a friction limit.
@@ -128,14 +132,58 @@ pub const VELOCITY_ERROR_SCALE_S: f64 = 3e-4;
 /// error estimate.
 const MIN_ADAPTIVE_DT_S: f64 = 1e-6;
 
-fn default_tolerance() -> f64 {
-    DEFAULT_TOLERANCE
+/// The `[integrator]` section as written: every key optional, so that a missing `scheme`
+/// gets a message that says what to write.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct IntegratorSection {
+    scheme: Option<String>,
+    tolerance: Option<f64>,
+    friction_tolerance: Option<f64>,
+    max_dt_s: Option<f64>,
+    dt_s: Option<f64>,
 }
-fn default_friction_tolerance() -> f64 {
-    DEFAULT_FRICTION_TOLERANCE
-}
-fn default_max_dt() -> f64 {
-    DEFAULT_MAX_DT_S
+
+impl TryFrom<IntegratorSection> for Integrator {
+    type Error = String;
+
+    fn try_from(s: IntegratorSection) -> Result<Self, String> {
+        let adaptive_keys =
+            s.tolerance.is_some() || s.friction_tolerance.is_some() || s.max_dt_s.is_some();
+        let fixed = |scheme: &str| {
+            if adaptive_keys {
+                return Err(format!(
+                    "scheme = \"{scheme}\" takes dt_s only, not tolerance, friction_tolerance or max_dt_s"
+                ));
+            }
+            s.dt_s
+                .ok_or_else(|| format!("scheme = \"{scheme}\" needs dt_s, its step in seconds"))
+        };
+        match s.scheme.as_deref() {
+            None | Some("adaptive") => {
+                if s.dt_s.is_some() {
+                    return Err(
+                        "dt_s needs scheme = \"linearly_implicit\" or \"rk4\" (the default scheme, \"adaptive\", takes tolerance, friction_tolerance and max_dt_s)"
+                            .into(),
+                    );
+                }
+                Ok(Self::Adaptive {
+                    tolerance: s.tolerance.unwrap_or(DEFAULT_TOLERANCE),
+                    friction_tolerance: s.friction_tolerance.unwrap_or(DEFAULT_FRICTION_TOLERANCE),
+                    max_dt_s: s.max_dt_s.unwrap_or(DEFAULT_MAX_DT_S),
+                })
+            }
+            Some("linearly_implicit") => Ok(Self::LinearlyImplicit {
+                dt_s: fixed("linearly_implicit")?,
+            }),
+            Some("rk4") => Ok(Self::Rk4 {
+                dt_s: fixed("rk4")?,
+            }),
+            Some(other) => Err(format!(
+                "scheme = {other:?}: expected \"adaptive\", \"linearly_implicit\" or \"rk4\""
+            )),
+        }
+    }
 }
 
 impl Default for Integrator {
@@ -160,7 +208,7 @@ impl Integrator {
     /// Checks the settings.
     pub fn validate(&self) -> Result<(), SimError> {
         let dt = self.max_dt_s();
-        if !(dt.is_finite() && dt > 0.0 && dt <= 0.02) {
+        if !(MIN_DT_S..=0.02).contains(&dt) {
             return Err(SimError::BadStep(dt));
         }
         if let Self::Adaptive {
@@ -203,10 +251,10 @@ pub enum SimError {
         t_s: f64,
     },
     /// The integrator's step is not usable.
-    #[error("integrator step (dt_s or max_dt_s) = {0}: expected a time in (0, 0.02] seconds")]
+    #[error("integrator step (dt_s or max_dt_s) = {0:?}: expected a time in [1e-6, 0.02] seconds")]
     BadStep(f64),
     /// The adaptive integrator's tolerance is not usable.
-    #[error("integrator {field} = {value}: expected a number in (0, 0.01]")]
+    #[error("integrator {field} = {value:?}: expected a number in (0, 0.01]")]
     BadTolerance {
         /// Which tolerance.
         field: &'static str,

@@ -49,6 +49,18 @@ pub enum MaxPlusError {
         /// The value given.
         value: f64,
     },
+    /// A finite entry beyond ±[`crate::MAX_ENTRY`]: results could overflow to +∞.
+    #[error(
+        "entry ({row}, {col}) is {value:e}: expected a magnitude up to 1e15 (or null for ε), so that no sum overflows"
+    )]
+    TooLarge {
+        /// Row index, from 0.
+        row: usize,
+        /// Column index, from 0.
+        col: usize,
+        /// The value given.
+        value: f64,
+    },
     /// The precedence graph has a cycle of positive weight through `node`: `A*` (Eq. 2-46)
     /// does not converge.
     #[error("A* does not exist: the graph has a cycle of positive weight through node {node}")]

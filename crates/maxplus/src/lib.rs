@@ -29,5 +29,5 @@ mod star;
 pub use eigen::Eigen;
 pub use error::MaxPlusError;
 pub use karp::max_cycle_mean_per_node;
-pub use matrix::{Matrix, Vector};
+pub use matrix::{MAX_ENTRY, Matrix, Vector};
 pub use scalar::MaxPlus;

@@ -84,6 +84,10 @@ impl IndexMut<usize> for Vector {
     }
 }
 
+/// The largest magnitude of a finite entry: sums and products of such entries over any
+/// path of any matrix that fits in memory stay finite, so no operation overflows to +∞.
+pub const MAX_ENTRY: f64 = 1e15;
+
 /// A dense max-plus matrix `A ∈ R_max^{rows × cols}`, row-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Matrix {
@@ -116,7 +120,7 @@ impl Matrix {
         Self::identity(n).scale(c)
     }
 
-    /// A matrix from rows of elements.
+    /// A matrix from rows of elements: ε or finite values within ±[`MAX_ENTRY`].
     pub fn from_rows(rows: &[Vec<MaxPlus>]) -> Result<Self, MaxPlusError> {
         let cols = rows.first().map_or(0, Vec::len);
         let mut data = Vec::with_capacity(rows.len() * cols);
@@ -126,6 +130,16 @@ impl Matrix {
                     row: r,
                     len: row.len(),
                     expected: cols,
+                });
+            }
+            if let Some(c) = row
+                .iter()
+                .position(|x| x.is_finite() && x.value().abs() > MAX_ENTRY)
+            {
+                return Err(MaxPlusError::TooLarge {
+                    row: r,
+                    col: c,
+                    value: row[c].value(),
                 });
             }
             data.extend_from_slice(row);

@@ -216,7 +216,6 @@ pub fn run_experiment(
 ) -> anyhow::Result<Vec<RunRecord>> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = jobs {
-        anyhow::ensure!(j > 0, "--jobs must be at least 1");
         pool = pool.num_threads(j);
     }
     let pool = pool.build().context("thread pool")?;
@@ -268,6 +267,12 @@ pub fn run_experiment(
 
 /// Runs `gaitlab experiment`.
 pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
+    if let Some(j) = args.jobs {
+        anyhow::ensure!(
+            (1..=256).contains(&j),
+            "--jobs {j}: expected 1..=256 threads"
+        );
+    }
     let (config, folder, _lock) = prepare(args)?;
     let total = (config.experiment.runs * config.experiment.updates) as u64;
     let progress = ProgressBar::new(total);
@@ -417,9 +422,11 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "best run           {} (run {}){}",
-        percent(s.best_improvement),
-        s.best_run.map_or("-".into(), |r| r.to_string()),
+        "best run           {}{}",
+        s.best_run.map_or("n/a (no valid run)".into(), |r| format!(
+            "{} (run {r})",
+            percent(s.best_improvement)
+        )),
         thesis("best_improvement")
     )?;
     writeln!(

@@ -14,7 +14,7 @@ pub struct GaitArgs {
     /// notation, legs from 1: "{1,4,5}<{2,3,6}".
     #[arg(long, default_value = "tripod")]
     pub gait: String,
-    /// Number of legs of the robot (named gaits are for six).
+    /// Number of legs of the robot, 1..=100 (named gaits are for six).
     #[arg(long, default_value_t = 6)]
     pub legs: usize,
     /// Flight time tau_f (s), Table 5-1.
@@ -23,7 +23,7 @@ pub struct GaitArgs {
     /// Double stance time tau_Delta (s), Table 5-1.
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub double_stance: f64,
-    /// Number of event cycles k = 0..N-1 to list.
+    /// Number of event cycles k = 0..N-1 to list, 1..=10000.
     #[arg(long, default_value_t = 3)]
     pub cycles: usize,
     /// Print one JSON object instead of text.
@@ -57,8 +57,23 @@ pub struct CycleEvents {
     pub liftoff: Vec<f64>,
 }
 
+/// The most legs `gaitlab gait` builds a gait for.
+const MAX_LEGS: usize = 100;
+/// The most cycles it lists.
+const MAX_CYCLES: usize = 10_000;
+
 /// Builds the gait model and its report.
 pub fn report(args: &GaitArgs) -> anyhow::Result<(GaitModel, GaitReport)> {
+    anyhow::ensure!(
+        (1..=MAX_LEGS).contains(&args.legs),
+        "--legs {}: expected 1..={MAX_LEGS} legs",
+        args.legs
+    );
+    anyhow::ensure!(
+        (1..=MAX_CYCLES).contains(&args.cycles),
+        "--cycles {}: expected 1..={MAX_CYCLES} cycles",
+        args.cycles
+    );
     let gait = Gait::from_name_or_notation(&args.gait, args.legs)
         .with_context(|| format!("--gait {:?}", args.gait))?;
     let timing = Timing {
