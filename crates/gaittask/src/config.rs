@@ -255,6 +255,25 @@ pub struct EpisodeConfig {
     /// Random shift of each sample time within ± this share of the sample period, drawn per
     /// episode from its seed; range [0, 0.5); 0: the thesis's fixed rate.
     pub sample_jitter: f64,
+    /// The start state: `rest` (Table 5-3: every leg at φ = 0, the body at
+    /// `start_height_m`) or `on_reference` (every leg on its reference at t = 0).
+    pub start: StartState,
+}
+
+/// How an episode starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartState {
+    /// Table 5-3: all legs at φ = 0 on the ground, the body at `start_height_m`, at rest.
+    /// The first tripod then lifts off against the second, which the schedule moves forward
+    /// at once: the two stall each other at the voltage limit until the first has slipped a
+    /// whole turn (docs/simulator.md, "The start transient"). The thesis's start.
+    #[default]
+    Rest,
+    /// Every leg at its reference angle and rate at t = 0, the body at the height where the
+    /// legs on the ground just touch it, moving forward as they roll (no slip); no start
+    /// transient.
+    OnReference,
 }
 
 impl Default for EpisodeConfig {
@@ -267,6 +286,7 @@ impl Default for EpisodeConfig {
             record_interval_s: 0.005,
             sample_rate_hz: 1.25,
             sample_jitter: 0.0,
+            start: StartState::Rest,
         }
     }
 }

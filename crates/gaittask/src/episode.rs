@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use anyhow::Context;
 use gait::ReferenceGenerator;
-use hexsim::{Accumulator, Measures, SimError, SimState, Simulator, StepReport, Vec9};
+use hexsim::{
+    Accumulator, LegRef, Measures, Model, N_LEGS, SimError, SimState, Simulator, StepReport, Vec9,
+};
 use hexsim::{BETA, NQ, X, Z, phi};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -15,7 +17,7 @@ use rand_distr::{Distribution, Normal};
 
 use serde::Serialize;
 
-use crate::config::SimulateConfig;
+use crate::config::{EpisodeConfig, SimulateConfig, StartState};
 use crate::controller::Controller;
 
 /// The start state of Table 5-3: height `z0` (m), everything else zero; with a seed, the
@@ -33,6 +35,43 @@ pub fn start_state(z0: f64, sigma: f64, seed: Option<u64>) -> SimState {
         s.v = v;
     }
     s
+}
+
+/// Puts the legs of `state` on their references `refs` (angle and rate), lowers or raises
+/// the body until the lowest tip just touches flat ground at height 0, and moves the body
+/// forward at the speed at which that leg rolls without slipping; the velocities already in
+/// `state` (a randomised start) are added.
+pub fn place_on_reference(state: &mut SimState, model: &Model, refs: [LegRef; N_LEGS]) {
+    let l = model.params().legs.length_m;
+    let mut lowest = (f64::NEG_INFINITY, 0.0);
+    for (i, r) in refs.iter().enumerate() {
+        state.q[phi(i)] = r.angle_rad;
+        state.v[phi(i)] += r.rate_rad_s;
+        // the tip lies l cos φ below the hinge (β = 0); it rolls at l cos φ φ̇ backwards
+        let reach = l * r.angle_rad.cos();
+        if reach > lowest.0 {
+            lowest = (reach, l * r.angle_rad.cos() * r.rate_rad_s);
+        }
+    }
+    state.q[Z] = lowest.0;
+    state.q[BETA] = 0.0;
+    state.v[X] += lowest.1;
+}
+
+/// The start state of an episode of `controller` on `model`: Table 5-3's
+/// ([`start_state`]), on the references at t = 0 with [`StartState::OnReference`].
+pub fn initial_state<R: ReferenceGenerator>(
+    episode: &EpisodeConfig,
+    seed: Option<u64>,
+    model: &Model,
+    controller: &mut Controller<R>,
+) -> SimState {
+    let mut state = start_state(episode.start_height_m, episode.start_sigma, seed);
+    if episode.start == StartState::OnReference {
+        let refs = controller.references(state.t);
+        place_on_reference(&mut state, model, refs);
+    }
+    state
 }
 
 /// Steps `state` to `t_end` under `controller` — its references drive the legs, and the
@@ -203,7 +242,7 @@ pub fn simulate(
     )
     .context("integrator")?;
     let e = &config.scenario.episode;
-    let mut state = start_state(e.start_height_m, e.start_sigma, e.seed);
+    let mut state = initial_state(e, e.seed, sim.model(), &mut controller);
     let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
     let started = Instant::now();
     let measures = run(

@@ -236,11 +236,7 @@ impl ExperimentConfig {
             gait: self.scenario.gait.plan()?,
             reward: self.reward,
             integrator: self.scenario.integrator,
-            sample_rate_hz: e.sample_rate_hz,
-            sample_jitter: e.sample_jitter,
-            duration_s: e.duration_s,
-            start_height_m: e.start_height_m,
-            start_sigma: e.start_sigma,
+            episode: e.clone(),
         })
     }
 

@@ -25,9 +25,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::config::ConstantPolicy;
+use crate::config::{ConstantPolicy, EpisodeConfig};
 use crate::controller::{Controller, GaitPlan};
-use crate::episode::{Trajectory, drive, start_state};
+use crate::episode::{Trajectory, drive, initial_state};
 use crate::reward::RewardConfig;
 
 /// Names of the observed states, in order (Eq. 4-9).
@@ -92,18 +92,11 @@ pub struct TaskSettings {
     pub reward: RewardConfig,
     /// The integrator.
     pub integrator: Integrator,
-    /// Actions per second (Table 5-4: 1.25 Hz; Table 5-6: 3.75 Hz).
-    pub sample_rate_hz: f64,
-    /// Each sample time after the first moves by a uniform draw within ± this share of the
-    /// sample period, drawn per episode from its seed (0: the thesis's fixed rate). At a
-    /// rate locked to the gait the samples otherwise repeat the same phases (docs/learning.md).
-    pub sample_jitter: f64,
-    /// Episode length (s).
-    pub duration_s: f64,
-    /// Start height (m), Table 5-3.
-    pub start_height_m: f64,
-    /// σ of the randomised start velocities (Table 5-2); 0 for the nominal start.
-    pub start_sigma: f64,
+    /// Episode length, sampling (Table 5-4: 1.25 Hz; Table 5-6: 3.75 Hz; with
+    /// `sample_jitter` each sample time after the first moves within ± that share of the
+    /// period: at a rate locked to the gait the samples otherwise repeat the same phases,
+    /// docs/learning.md), the start state and its randomisation (σ, Table 5-2).
+    pub episode: EpisodeConfig,
 }
 
 /// The `samples + 1` boundaries of an episode's sample intervals: `k / rate`, each inner one
@@ -160,12 +153,13 @@ impl HexapodEnv {
     ) -> Result<Self, SimError> {
         let measures = Accumulator::new(
             &model,
-            &SimState::at_rest(settings.start_height_m),
+            &SimState::at_rest(settings.episode.start_height_m),
             settings.gait.initial.cycle_time_s(),
         );
         let sim = Simulator::new(model, terrain, settings.integrator)?;
-        let samples = ((settings.duration_s * settings.sample_rate_hz).round() as usize).max(1);
-        let state = SimState::at_rest(settings.start_height_m);
+        let e = &settings.episode;
+        let samples = ((e.duration_s * e.sample_rate_hz).round() as usize).max(1);
+        let state = SimState::at_rest(e.start_height_m);
         let controller = Controller::new(settings.gait.clone(), initial_reference());
         Ok(Self {
             measures,
@@ -239,20 +233,22 @@ impl Environment for HexapodEnv {
 
     fn reset(&mut self, seed: u64) -> Result<DVector<f64>, TaskError> {
         let s = &self.settings;
-        self.state = start_state(
-            s.start_height_m,
-            s.start_sigma,
-            self.randomize_start.then_some(seed),
-        );
         self.controller = Controller::new(s.gait.clone(), initial_reference());
+        let e = &s.episode;
+        self.state = initial_state(
+            e,
+            self.randomize_start.then_some(seed),
+            self.sim.model(),
+            &mut self.controller,
+        );
         self.measures =
             Accumulator::new(self.sim.model(), &self.state, s.gait.initial.cycle_time_s());
         self.trajectory = self.record_interval_s.map(Trajectory::new);
         self.times = sample_times(
             self.samples,
-            s.sample_rate_hz,
-            s.duration_s,
-            s.sample_jitter,
+            e.sample_rate_hz,
+            e.duration_s,
+            e.sample_jitter,
             seed,
         );
         self.k = 0;

@@ -268,3 +268,32 @@ fn gait_switches_and_feedback_are_reachable_from_the_config() {
     assert_ne!(waited.mean_velocity, walk.mean_velocity);
     assert_eq!(run(&feedback), waited, "deterministic");
 }
+
+#[test]
+fn a_start_on_the_reference_has_no_start_transient() {
+    // Table 5-3's start stalls the two tripods against each other (5.7 kW for 0.3 s) until
+    // legs 1, 4, 5 slip a whole turn; from their references no leg slips.
+    let mut c = SimulateConfig::default();
+    c.scenario.episode.start = gaittask::config::StartState::OnReference;
+    let m = run(&c);
+    let rest = run(&SimulateConfig::default());
+    assert!(
+        rest.max_tracking_error > 3.0,
+        "at rest a leg slips: {}",
+        rest.max_tracking_error
+    );
+    assert!(
+        m.max_tracking_error < 0.5,
+        "no slip: {}",
+        m.max_tracking_error
+    );
+    let steady = m.steady_power.unwrap();
+    assert!(
+        (m.mean_power - steady).abs() < 0.1 * steady,
+        "{} vs {steady}",
+        m.mean_power
+    );
+    assert!(rest.mean_power > 3.0 * steady);
+    assert!(!m.body_touched);
+    assert!((m.mean_velocity - rest.mean_velocity).abs() < 0.05 * rest.mean_velocity);
+}

@@ -132,7 +132,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
         "mean velocity      {:.4} m/s   (thesis: 0.11 m/s on flat ground, 0.12 m/s in Exp. 2)",
         m.mean_velocity
     )?;
-    writeln!(out, "mean power         {:.1} W", m.mean_power)?;
+    match m.steady_power {
+        Some(steady) => writeln!(
+            out,
+            "mean power         {:.1} W over the episode, {steady:.1} W after the first cycle{}",
+            m.mean_power,
+            if m.mean_power > 1.5 * steady {
+                " (the start transient dominates the first: docs/simulator.md; episode.start = \"on_reference\" has none)"
+            } else {
+                ""
+            }
+        )?,
+        None => writeln!(out, "mean power         {:.1} W", m.mean_power)?,
+    }
     writeln!(
         out,
         "cost of transport  {}   (after the first cycle)",
