@@ -82,6 +82,20 @@ fn simulate_writes_a_report_with_figures_and_animation() {
     );
     // 3.2 s at one frame per 20 ms: 160 frames
     assert!(html.matches("],[").count() > 150, "frames every 20 ms");
+    // the summary in units, no number written to 17 digits
+    let summary = html.split("<h2>Summary</h2>").nth(1).unwrap();
+    let summary = summary.split("</table>").next().unwrap();
+    assert!(
+        summary.contains(" m/s") && summary.contains(" W over the episode"),
+        "{summary}"
+    );
+    assert!(
+        !summary
+            .as_bytes()
+            .windows(10)
+            .any(|w| w.iter().all(u8::is_ascii_digit)),
+        "{summary}"
+    );
     // redrawn from the saved files
     std::fs::remove_file(dir.join("power.svg")).unwrap();
     ok(&["report", dir.to_str().unwrap()]);
@@ -105,6 +119,21 @@ fn experiment_writes_a_report_next_to_the_thesis() {
     assert!(text.contains("report.html"));
     check_report(&out, &["returns.svg", "runs.svg", "parameters.svg"]);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    // counts as whole numbers, changes in percent, beside the thesis's
+    assert!(
+        html.contains("<tr><th>valid runs</th><td>2</td><td>29</td>"),
+        "valid runs"
+    );
+    assert!(html.contains("<tr><th>runs failed (the simulation)</th><td>0</td>"));
+    let improvement = html
+        .split("<tr><th>mean improvement</th><td>")
+        .nth(1)
+        .unwrap();
+    assert!(improvement.split("</td>").next().unwrap().ends_with('%'));
+    assert!(
+        improvement.contains("<td>+17.0%</td>"),
+        "the thesis's +17% as a percentage"
+    );
     // before / after of the chosen runs: figures and two animations each
     let runs: Vec<String> = std::fs::read_dir(out.join("episodes"))
         .unwrap()

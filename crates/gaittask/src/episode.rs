@@ -15,7 +15,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::config::{EpisodeConfig, SimulateConfig, StartState};
 use crate::controller::Controller;
@@ -209,7 +209,7 @@ impl Trajectory {
 }
 
 /// One simulated episode's figures (what `gaitlab simulate --json` prints).
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct EpisodeSummary {
     #[serde(flatten)]
     /// The episode's measures.

@@ -16,9 +16,9 @@ use anyhow::{Context, bail};
 use hexsim::LegKinematics;
 use hexsim::{Model, N_LEGS, Vec9};
 use plotters::prelude::*;
-use serde_json::Value;
 
 use crate::output::{Layout, RunFolder};
+use gaittask::EpisodeSummary;
 use gaittask::config::SimulateConfig;
 use gaittask::episode::Q_COLUMNS;
 use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus, STATE_FEATURES};
@@ -204,6 +204,31 @@ fn outcome_color(run: &RunRecord, mean: Option<f64>, std: Option<f64>) -> RGBCol
     }
 }
 
+/// How a figure of the summary table is written.
+#[derive(Clone, Copy)]
+enum Shown {
+    /// A whole number (runs, episodes).
+    Count,
+    /// A value to four decimals (returns, velocities).
+    Number,
+    /// A change, as a signed percentage (improvements).
+    Percent,
+    /// A share, as a percentage.
+    Share,
+}
+
+impl Shown {
+    fn format(self, value: Option<f64>) -> String {
+        match (self, value) {
+            (_, None) => "-".into(),
+            (Self::Count, Some(x)) => format!("{x:.0}"),
+            (Self::Number, Some(x)) => format!("{x:.4}"),
+            (Self::Percent, Some(x)) => format!("{:+.1}%", 100.0 * x),
+            (Self::Share, Some(x)) => format!("{:.1}%", 100.0 * x),
+        }
+    }
+}
+
 /// Columns of a CSV file by header name.
 struct Table {
     header: Vec<String>,
@@ -281,7 +306,7 @@ fn figures_html(figures: &[(&str, &str)]) -> String {
 fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let dir = folder.path();
     let config = SimulateConfig::load(&dir.join(Layout::CONFIG))?;
-    let summary: Value =
+    let summary: EpisodeSummary =
         serde_json::from_str(&std::fs::read_to_string(dir.join(Layout::SUMMARY_JSON))?)
             .context(Layout::SUMMARY_JSON)?;
     let t = Table::read(&dir.join(Layout::TRAJECTORY))?;
@@ -369,21 +394,54 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
 
     let every = ((0.02 / config.scenario.episode.record_interval_s).round() as usize).max(1);
     let animation = animation_html("anim", "", &t, &model, &terrain, every)?;
+    let m = &summary.measures;
+    let opt = |v: Option<f64>, unit: &str| v.map_or("-".into(), |x| format!("{x:.3}{unit}"));
+    let body_contact = match m.body_contact_spans_s.first() {
+        None => format!("no (least clearance {:.1} mm)", 1e3 * m.min_body_clearance),
+        Some([t, _]) => format!("yes, {} times, first at {t:.3} s", m.body_contacts),
+    };
+    let lines = [
+        ("mean velocity", format!("{:.4} m/s", m.mean_velocity)),
+        (
+            "mean power",
+            format!(
+                "{:.1} W over the episode, {} after the first cycle",
+                m.mean_power,
+                opt(m.steady_power, " W")
+            ),
+        ),
+        (
+            "cost of transport (after the first cycle)",
+            opt(m.cost_of_transport, ""),
+        ),
+        (
+            "specific resistance (the thesis's time average; thesis 3.63)",
+            opt(m.specific_resistance, ""),
+        ),
+        (
+            "largest tracking error after the first cycle",
+            format!("{:.3} rad", m.settled_max_tracking_error),
+        ),
+        ("body touched the ground", body_contact),
+        (
+            "integrator steps",
+            format!("{} ({} attempts)", m.steps, m.substeps),
+        ),
+        (
+            "wall time",
+            format!(
+                "{:.1} ms ({:.0}× real time)",
+                1e3 * summary.wall_time_s,
+                summary.real_time_factor
+            ),
+        ),
+    ];
     let mut rows = String::new();
-    for key in [
-        "mean_velocity",
-        "mean_power",
-        "cost_of_transport",
-        "specific_resistance",
-        "settled_max_tracking_error",
-        "body_touched",
-        "steps",
-        "wall_time_s",
-    ] {
+    for (label, value) in lines {
         writeln!(
             rows,
-            "<tr><th>{key}</th><td>{}</td></tr>",
-            summary.get(key).map_or("-".into(), Value::to_string)
+            "<tr><th>{label}</th><td>{}</td></tr>",
+            html_escape(&value)
         )?;
     }
     let body = format!(
@@ -681,78 +739,113 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let mut rows = String::new();
     let count = |n: usize| Some(n as f64);
     let (first, last) = (mean.first().copied(), mean.last().copied());
-    let lines: Vec<(&str, Option<f64>, &str)> = vec![
+    use Shown::{Count, Number, Percent, Share};
+    let lines: [(&str, Option<f64>, &str, Shown); 15] = [
+        ("runs in all", count(s.runs), "runs", Count),
+        ("valid runs", count(s.valid), "valid_runs", Count),
+        (
+            "runs discarded (φ_t ≥ φ_l)",
+            count(s.discarded),
+            "discarded_runs",
+            Count,
+        ),
+        (
+            "runs failed (the simulation)",
+            count(s.failed),
+            "failed_runs",
+            Count,
+        ),
         (
             "initial return (deterministic)",
             s.initial_return,
             "initial_return",
+            Number,
         ),
         (
             "initial velocity (m/s)",
             s.initial_velocity,
             "initial_velocity",
+            Number,
         ),
         (
             "initial specific resistance",
             s.initial_specific_resistance,
             "initial_specific_resistance",
+            Number,
         ),
-        ("mean return after update 1", first, "first_mean_return"),
+        (
+            "mean return after update 1",
+            first,
+            "first_mean_return",
+            Number,
+        ),
         (
             "mean return after the last update",
             last,
             "final_mean_return",
+            Number,
         ),
-        ("mean improvement", s.mean_improvement, "mean_improvement"),
+        (
+            "mean improvement",
+            s.mean_improvement,
+            "mean_improvement",
+            Percent,
+        ),
         (
             "best run's improvement",
             s.best_improvement,
             "best_improvement",
+            Percent,
         ),
         (
             "episodes per run",
             Some(s.episodes_per_run),
             "episodes_per_run",
+            Count,
         ),
-        ("valid runs", count(s.valid), "valid_runs"),
         (
             "deterministic return after the last update",
             s.final_deterministic_return,
             "final_deterministic_return",
+            Number,
         ),
         (
             "share of the landscape's best feasible return",
             s.fraction_of_optimum,
             "fraction_of_optimum",
+            Share,
         ),
         (
             "episodes until the thesis's final mean return",
             s.episodes_to_thesis_final,
             "episodes_to_thesis_final",
+            Count,
         ),
+    ];
+    for (label, value, key, shown) in lines.into_iter().chain([
         (
             "final policies holding at RK4 10 µs",
             count(s.reference_agreeing),
             "reference_agreeing",
+            Count,
         ),
         (
             "steps the safeguard rejected",
             count(s.rejected_steps),
             "rejected_steps",
+            Count,
         ),
-    ];
-    for (label, value, key) in lines {
+    ]) {
         let thesis = config.thesis.get(key).copied();
         let diff = match (value, thesis) {
             (Some(a), Some(b)) if b != 0.0 => format!("{:+.1}%", 100.0 * (a - b) / b.abs()),
             _ => "-".into(),
         };
-        let fmt = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.4}"));
         writeln!(
             rows,
             "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{diff}</td></tr>",
-            fmt(value),
-            fmt(thesis)
+            shown.format(value),
+            shown.format(thesis)
         )?;
     }
     let before_after = before_after_html(folder, &config, &results, png)?;
