@@ -77,7 +77,7 @@ fn simulate_writes_a_report_with_figures_and_animation() {
     check_report(&dir, &figures);
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(
-        html.contains("<canvas id=\"anim\"") && html.contains("const FRAMES = [["),
+        html.contains("<canvas id=\"anim\"") && html.contains("gaitlabPlayer('anim', [["),
         "animation embedded"
     );
     // 3.2 s at one frame per 20 ms: 160 frames
@@ -210,9 +210,10 @@ fn dom_after(browser: &str, page: &Path, budget_ms: u32, profile: &Path) -> Stri
 }
 
 fn readout(dom: &str) -> String {
-    dom.split("<span id=\"anim-readout\">")
+    dom.split("<span id=\"anim-readout\"")
         .nth(1)
-        .and_then(|s| s.split("</span>").next())
+        .and_then(|s| s.split_once('>'))
+        .and_then(|(_, s)| s.split("</span>").next())
         .unwrap_or("")
         .to_string()
 }

@@ -283,9 +283,12 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// The robot player every report page carries (`gaitlabPlayer`).
+const PLAYER_JS: &str = include_str!("player.js");
+
 fn page(title: &str, body: &str) -> String {
     format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}th{{background:#eee}}img{{max-width:100%}}pre{{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}}</style></head>\n<body><h1>{t}</h1>\n{body}\n</body></html>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}th{{background:#eee}}img{{max-width:100%}}pre{{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}}</style>\n<script>{PLAYER_JS}</script></head>\n<body><h1>{t}</h1>\n{body}\n</body></html>\n",
         t = html_escape(title)
     )
 }
@@ -354,7 +357,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     )?;
     put(
         "tracking.svg",
-        "Leg 1: reference and actual angle (rad), cf. thesis Figure 4-6",
+        "Leg 1: reference and actual angle (rad), cf. thesis Figure 4-6. From Table 5-3's start (episode.start = \"rest\") legs 1, 4 and 5 stall against the other tripod and slip a whole turn (2π) in the first 0.5 s; the PD's sin term then tracks one turn behind, which is the same angle on the circle (docs/simulator.md, \"The start transient\"; episode.start = \"on_reference\" has no slip)",
         Chart {
             title: "Leg 1 angle",
             x_label: "t (s)",
@@ -510,56 +513,9 @@ fn animation_html(
         .collect();
     Ok(format!(
         r##"<div style="display:inline-block;width:100%"><b>{title}</b><br><canvas id="{id}" width="1000" height="320" style="border:1px solid #ccc;width:100%"></canvas><br>
-<button id="{id}-play">pause</button> <input id="{id}-scrub" type="range" min="0" value="0" style="width:70%"> <span id="{id}-readout"></span></div>
-<script>
-(function () {{
-  const FRAMES = [{frames}];
-  const GEO = {{ body: [{bl}, {bh}], leg: {ll}, hinges: [{hinges}] }};
-  const GROUND = [{ground}];
-  const cv = document.getElementById('{id}'), ctx = cv.getContext('2d');
-  const scrub = document.getElementById('{id}-scrub'), play = document.getElementById('{id}-play'), out = document.getElementById('{id}-readout');
-  scrub.max = FRAMES.length - 1;
-  let i = 0, playing = true;
-  const S = 900; // pixels per metre
-  function draw() {{
-    const f = FRAMES[i], q = f[1], c = f[2];
-    const cx = q[0], W = cv.width, H = cv.height;
-    const X = (x) => W / 2 + (x - cx) * S, Z = (z) => H - 60 - z * S;
-    ctx.clearRect(0, 0, W, H);
-    ctx.strokeStyle = '#8b6b3d'; ctx.lineWidth = 2; ctx.beginPath();
-    GROUND.forEach((g, k) => k ? ctx.lineTo(X(g[0]), Z(g[1])) : ctx.moveTo(X(g[0]), Z(g[1]))); ctx.stroke();
-    const cb = Math.cos(q[2]), sb = Math.sin(q[2]);
-    // legs: left (1, 3, 5) dark and thick, right (2, 4, 6) light; along (sin(beta-phi), -cos(beta-phi));
-    // red dots: tips in contact, green: the ground force on them
-    for (let leg = 0; leg < 6; leg++) {{
-      const p = GEO.hinges[leg], hx = q[0] + p * cb, hz = q[1] + p * sb, th = q[2] - q[3 + leg];
-      const tx = hx + GEO.leg * Math.sin(th), tz = hz - GEO.leg * Math.cos(th);
-      ctx.strokeStyle = leg % 2 === 0 ? '#1f4e79' : '#9ecae1'; ctx.lineWidth = leg % 2 === 0 ? 5 : 3;
-      ctx.beginPath(); ctx.moveTo(X(hx), Z(hz)); ctx.lineTo(X(tx), Z(tz)); ctx.stroke();
-      if (c[leg]) {{
-        ctx.fillStyle = '#d62728'; ctx.beginPath(); ctx.arc(X(tx), Z(tz), 4, 0, 2 * Math.PI); ctx.fill();
-        // ground force on the tip, 1 px per 0.5 N
-        const fx = f[4][leg], fz = f[4][6 + leg];
-        ctx.strokeStyle = '#2ca02c'; ctx.lineWidth = 2; ctx.beginPath();
-        ctx.moveTo(X(tx), Z(tz)); ctx.lineTo(X(tx) + 2 * fx, Z(tz) - 2 * fz); ctx.stroke();
-      }}
-    }}
-    const l = GEO.body[0] / 2, h = GEO.body[1] / 2;
-    ctx.fillStyle = 'rgba(80,80,80,0.85)'; ctx.beginPath();
-    [[-l, -h], [l, -h], [l, h], [-l, h]].forEach((b, k) => {{
-      const x = q[0] + cb * b[0] - sb * b[1], z = q[1] + sb * b[0] + cb * b[1];
-      k ? ctx.lineTo(X(x), Z(z)) : ctx.moveTo(X(x), Z(z));
-    }});
-    ctx.closePath(); ctx.fill();
-    out.textContent = 't = ' + f[0].toFixed(2) + ' s, x = ' + q[0].toFixed(3) + ' m, velocity ' + f[3].toFixed(3) + ' m/s';
-    scrub.value = i;
-  }}
-  function tick() {{ if (playing) {{ i = (i + 1) % FRAMES.length; draw(); }} }}
-  play.onclick = () => {{ playing = !playing; play.textContent = playing ? 'pause' : 'play'; }};
-  scrub.oninput = () => {{ i = +scrub.value; draw(); }};
-  draw(); setInterval(tick, 20);
-}})();
-</script>"##,
+<button id="{id}-play">pause</button> <input id="{id}-scrub" type="range" min="0" value="0" style="width:60%"> <span id="{id}-readout" style="white-space:nowrap;font-family:monospace"></span>
+<br><small>Legs: <span style="color:#1f4e79">&#9632; left (1, 3, 5), dark</span>, <span style="color:#5a9bd5">&#9632; right (2, 4, 6), light</span>; <span style="color:#d62728">&#9679; a tip on the ground</span>, <span style="color:#2ca02c">&#9472; the ground's force on it (1 px per 0.5 N)</span>; the body box in grey.</small></div>
+<script>gaitlabPlayer('{id}', [{frames}], {{ body: [{bl}, {bh}], leg: {ll}, hinges: [{hinges}] }}, [{ground}]);</script>"##,
         frames = frames.join(","),
         bl = p.body.length_m,
         bh = p.body.height_m,
