@@ -41,6 +41,8 @@ pub const STATE_NAMES: [&str; 8] = [
     "phi_bar_dot",
     "phase",
 ];
+/// The units of the observed states, in order.
+pub const STATE_UNITS: [&str; 8] = ["m", "rad", "rad", "m/s", "m/s", "rad/s", "rad/s", "rad"];
 /// Which observed states are periodic (angles): the virtual leg and the gait phase.
 pub const PERIODIC: [bool; 8] = [false, false, true, false, false, false, false, true];
 

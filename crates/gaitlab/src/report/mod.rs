@@ -22,6 +22,7 @@ use gaittask::EpisodeSummary;
 use gaittask::config::SimulateConfig;
 use gaittask::episode::Q_COLUMNS;
 use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus, STATE_FEATURES};
+use gaittask::task::STATE_UNITS;
 
 pub mod landscape;
 
@@ -63,6 +64,8 @@ struct Chart<'a> {
     y_label: &'a str,
     series: &'a [Series],
     bars: &'a [(f64, f64, f64, f64)],
+    /// Whether to draw the legend (where the lines' names tell them apart).
+    legend: bool,
 }
 
 /// DejaVu Sans (its licence is `assets/DejaVuSans-LICENSE.txt`), embedded so that text is laid
@@ -78,7 +81,9 @@ fn register_font() -> anyhow::Result<()> {
     Ok(())
 }
 
-const CHART_SIZE: (u32, u32) = (760, 420);
+const CHART_SIZE: (u32, u32) = (1000, 520);
+/// A line of at most this many points has each point marked.
+const MARKED_POINTS: usize = 60;
 
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
@@ -96,27 +101,51 @@ where
             .chain(c.bars.iter().flat_map(|b| [b.1, b.3])),
     );
     let mut chart = ChartBuilder::on(&root)
-        .caption(c.title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
+        .caption(c.title, ("sans-serif", 26))
+        .margin(14)
+        .x_label_area_size(52)
+        .y_label_area_size(86)
         .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
+    // an axis of whole numbers (updates, features) is labelled in whole numbers only
+    let whole_x = c
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .all(|x| x.fract() == 0.0);
+    let x_label = |x: &f64| {
+        if !whole_x {
+            format!("{x}")
+        } else if (x - x.round()).abs() < 1e-9 {
+            format!("{x:.0}")
+        } else {
+            String::new()
+        }
+    };
     chart
         .configure_mesh()
         .x_desc(c.x_label)
         .y_desc(c.y_label)
+        .x_label_formatter(&x_label)
+        .label_style(("sans-serif", 17))
+        .axis_desc_style(("sans-serif", 19))
         .draw()?;
+    // two lines (before / after) that would hide each other: the first wide and pale below
+    let pair = c.series.len() == 2;
     for (i, s) in c.series.iter().enumerate() {
         let color = s.color.unwrap_or(COLORS[i % COLORS.len()]);
+        let style = if pair && i == 0 {
+            color.mix(0.55).stroke_width(5)
+        } else {
+            color.stroke_width(2)
+        };
         chart
-            .draw_series(LineSeries::new(
-                s.points.iter().copied(),
-                color.stroke_width(2),
-            ))?
+            .draw_series(LineSeries::new(s.points.iter().copied(), style))?
             .label(s.name.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        // a few samples (a policy's actions, rewards): each one marked
+        if s.points.len() <= MARKED_POINTS {
+            chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+        }
     }
     if !c.bars.is_empty() {
         chart.draw_series(
@@ -125,7 +154,7 @@ where
                 .map(|&(x, lo, mid, hi)| ErrorBar::new_vertical(x, lo, mid, hi, BLACK.filled(), 8)),
         )?;
     }
-    if c.series.len() > 1 && c.series.len() <= 8 {
+    if c.legend && c.series.len() > 1 && c.series.len() <= 8 {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))
@@ -288,7 +317,7 @@ const PLAYER_JS: &str = include_str!("player.js");
 
 fn page(title: &str, body: &str) -> String {
     format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}th{{background:#eee}}img{{max-width:100%}}pre{{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}}</style>\n<script>{PLAYER_JS}</script></head>\n<body><h1>{t}</h1>\n{body}\n</body></html>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}th{{background:#eee}}img{{width:100%}}pre{{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}}</style>\n<script>{PLAYER_JS}</script></head>\n<body><h1>{t}</h1>\n{body}\n</body></html>\n",
         t = html_escape(title)
     )
 }
@@ -331,6 +360,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
                 t.series("t", "beta", "beta (rad)")?,
             ],
             bars: &[],
+            legend: true,
         },
     )?;
     put(
@@ -342,6 +372,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             y_label: "x_dot (m/s)",
             series: &[t.series("t", "x_dot", "x_dot")?],
             bars: &[],
+            legend: true,
         },
     )?;
     put(
@@ -353,6 +384,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             y_label: "P (W)",
             series: &[t.series("t", "power", "P")?],
             bars: &[],
+            legend: true,
         },
     )?;
     put(
@@ -367,6 +399,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
                 t.series("t", "phi1", "actual")?,
             ],
             bars: &[],
+            legend: true,
         },
     )?;
     put(
@@ -378,6 +411,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             y_label: "U (V)",
             series: &[t.series("t", "u1", "U")?],
             bars: &[],
+            legend: true,
         },
     )?;
     // Leg 1's tip path over the ground (Figure 5-12e).
@@ -392,6 +426,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             y_label: "z (m)",
             series: &tip_paths(&[("tip", &t)], &model, &terrain)?,
             bars: &[],
+            legend: true,
         },
     )?;
 
@@ -563,6 +598,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             points: bars.iter().map(|b| (b.0, b.2)).collect(),
         }],
         bars: &bars,
+        legend: true,
     };
     save(folder, "returns", &svg, png)?;
     figures.push(("returns.svg", "Mean and standard deviation of the return after each update over the valid runs (thesis Figure 5-3)"));
@@ -587,6 +623,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             y_label: "average return",
             series: &series,
             bars: &[],
+            legend: false,
         },
         png,
     )?;
@@ -623,6 +660,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
                     },
                 ],
                 bars: &[],
+                legend: true,
             },
             png,
         )?;
@@ -655,6 +693,7 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
                     y_label: "weight",
                     series: &top,
                     bars: &[],
+                    legend: true,
                 },
                 png,
             )?;
@@ -849,6 +888,22 @@ fn rejected_steps_html(runs: &[RunRecord]) -> anyhow::Result<String> {
     ))
 }
 
+/// Why run `r` is shown before and after (Section 5-2-2's choice).
+fn why_chosen(results: &Results, r: usize) -> String {
+    let best = results.summary.best_run == Some(r);
+    let closest = gaittask::experiment::chosen_runs(&results.runs, &results.summary)
+        .first()
+        .is_some_and(|&c| c == r);
+    match (closest, best) {
+        (true, true) => "The run closest to the mean over runs, and the best run.".into(),
+        (true, false) => {
+            "The valid run whose final mean return is closest to the mean over the runs.".into()
+        }
+        (false, true) => "The best run: the largest improvement of its mean return.".into(),
+        (false, false) => "A run recorded before and after.".into(),
+    }
+}
+
 /// The before / after section for each run `gaitlab experiment` recorded in `episodes/`:
 /// actions (Figure 5-5), the eight states (5-6), power, the reference of leg 1 and the sampled
 /// rewards (5-7), the influence of each state on the actions (5-9), and the two animations.
@@ -901,18 +956,22 @@ fn before_after_html(
                 y_label: "angle (rad)",
                 series: &actions,
                 bars: &[],
+                legend: true,
             },
         )?;
-        for state in STATE_FEATURES.0 {
+        for (state, unit) in STATE_FEATURES.0.into_iter().zip(STATE_UNITS) {
             put(
                 format!("{stem}-state-{state}.svg"),
-                format!("Run {r}: state {state} before and after (Figure 5-6)"),
+                format!(
+                    "Run {r}: state {state} ({unit}) at each sample before and after (Figure 5-6)"
+                ),
                 Chart {
                     title: state,
                     x_label: "t (s)",
-                    y_label: state,
+                    y_label: &format!("{state} ({unit})"),
                     series: &pair(&sb, &sa, "t", state, state)?,
                     bars: &[],
+                    legend: true,
                 },
             )?;
         }
@@ -925,6 +984,7 @@ fn before_after_html(
                 y_label: "P (W)",
                 series: &pair(&tb, &ta, "t", "power", "P")?,
                 bars: &[],
+                legend: true,
             },
         )?;
         put(
@@ -936,6 +996,7 @@ fn before_after_html(
                 y_label: "phi_ref (rad)",
                 series: &pair(&tb, &ta, "t", "phi_ref1", "phi_ref1")?,
                 bars: &[],
+                legend: true,
             },
         )?;
         put(
@@ -947,6 +1008,7 @@ fn before_after_html(
                 y_label: "r",
                 series: &pair(&sb, &sa, "t", "reward", "r")?,
                 bars: &[],
+                legend: true,
             },
         )?;
         // specific resistance P / (m g ẋ), zoomed to [0, 20] as the thesis's plots are
@@ -977,6 +1039,7 @@ fn before_after_html(
                 y_label: "P / (m g x_dot)",
                 series: &[sr(&tb, "before")?, sr(&ta, "after")?],
                 bars: &[],
+                legend: true,
             },
         )?;
         put(
@@ -988,6 +1051,7 @@ fn before_after_html(
                 y_label: "U (V)",
                 series: &pair(&tb, &ta, "t", "u1", "U")?,
                 bars: &[],
+                legend: true,
             },
         )?;
         put(
@@ -999,6 +1063,7 @@ fn before_after_html(
                 y_label: "z (m)",
                 series: &tip_paths(&[("before", &tb), ("after", &ta)], &model, &terrain)?,
                 bars: &[],
+                legend: true,
             },
         )?;
         // Figure 5-9: each state over its observed range (after), the others at their means.
@@ -1051,6 +1116,7 @@ fn before_after_html(
                     y_label: action,
                     series: &series,
                     bars: &[],
+                    legend: true,
                 },
             )?;
         }
@@ -1077,10 +1143,11 @@ fn before_after_html(
         let figs: Vec<(&str, &str)> = figs.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
         write!(
             html,
-            "<h2>Run {r}: before and after optimisation</h2><p>Episodes of the deterministic policies from the nominal start: <a href=\"{before}\">before</a>, <a href=\"{after}\">after</a>.</p>\n{animations}\n{}",
+            "<h2>Run {r}: before and after optimisation</h2><p>{why} Episodes of the deterministic policies from the nominal start: <a href=\"{before}\">before</a>, <a href=\"{after}\">after</a>.</p>\n{animations}\n{}",
             figures_html(&figs),
             before = Layout::episode(r, "before", "trajectory"),
             after = Layout::episode(r, "after", "trajectory"),
+            why = why_chosen(results, r),
         )?;
     }
     Ok(html)
