@@ -382,8 +382,12 @@ impl Enac {
         if c.angle_horizon == 0 {
             return bad("angle_horizon", &c.angle_horizon, "at least 1");
         }
-        if c.max_episodes == 0 {
-            return bad("max_episodes", &c.max_episodes, "at least 1");
+        if !(1..=100_000).contains(&c.max_episodes) {
+            return bad(
+                "max_episodes",
+                &c.max_episodes,
+                "1..=100000 episodes per update",
+            );
         }
         if let Setting::Discounted { gamma } = c.setting
             && !(gamma > 0.0 && gamma <= 1.0)

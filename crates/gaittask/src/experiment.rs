@@ -127,6 +127,10 @@ impl Default for PolicyConfig {
     }
 }
 
+/// The most simulated time an experiment may ask for (s): about twelve days at 1000 times
+/// real time.
+pub const MAX_SIMULATED_S: f64 = 1e9;
+
 /// The learner and its settings: `[learner] kind = "enac"` and eNAC's fields
 /// ([`enac::EnacConfig`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -221,12 +225,30 @@ impl ExperimentConfig {
         }
         self.reward.validate()?;
         self.policy.validate()?;
+        let (episodes, simulated_s) = self.work();
+        anyhow::ensure!(
+            simulated_s <= MAX_SIMULATED_S,
+            "the experiment asks for up to {episodes:.3e} episodes, {:.3e} s of simulated time (experiment.runs x experiment.updates x learner.max_episodes x episode.duration_s): more than {MAX_SIMULATED_S:e} s, weeks on this machine; make it smaller",
+            simulated_s
+        );
         match self.learner {
             LearnerConfig::Enac(c) => {
                 Enac::new(c).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
             }
         }
         Ok(())
+    }
+
+    /// The most work the experiment can ask for: episodes (the learner's, at most
+    /// `max_episodes` per update, and the deterministic evaluations: one per update, the
+    /// safeguard's trials, the initial one) and the simulated time they take (s).
+    pub fn work(&self) -> (f64, f64) {
+        let LearnerConfig::Enac(c) = self.learner;
+        let trials = c.safeguard.map_or(0, |g| g.max_backtracks + 1);
+        let per_update = (c.max_episodes + 1 + trials) as f64;
+        let runs = self.experiment.runs as f64;
+        let episodes = runs * (1.0 + self.experiment.updates as f64 * per_update);
+        (episodes, episodes * self.scenario.episode.duration_s)
     }
 
     /// The learning task's settings.

@@ -283,6 +283,14 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
         .expect("valid template")
         .progress_chars("=> "),
     );
+    let (episodes, simulated_s) = config.work();
+    eprintln!(
+        "experiment {}: {} runs x {} updates, at most {episodes:.0} episodes ({:.1} simulated hours)",
+        config.experiment.name,
+        config.experiment.runs,
+        config.experiment.updates,
+        simulated_s / 3600.0
+    );
     let started = Instant::now();
     let records = run_experiment(&config, &folder, args.jobs, &progress)?;
     progress.finish_and_clear();
