@@ -362,10 +362,10 @@ impl Enac {
     /// A solver; checks the settings.
     pub fn new(config: EnacConfig) -> Result<Self, ConfigError> {
         let c = &config;
-        let bad = |field, value: &dyn std::fmt::Display, expected| {
+        let bad = |field, value: &dyn std::fmt::Debug, expected| {
             Err(ConfigError {
                 field,
-                value: value.to_string(),
+                value: format!("{value:?}"),
                 expected,
             })
         };

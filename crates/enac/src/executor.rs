@@ -36,7 +36,7 @@ impl ReturnCriterion {
         if !(self.epsilon > 0.0 && self.epsilon <= 1.0) {
             return Err(crate::ConfigError {
                 field: "return_criterion.epsilon",
-                value: self.epsilon.to_string(),
+                value: format!("{:?}", self.epsilon),
                 expected: "a change of the mean return in (0, 1]",
             });
         }

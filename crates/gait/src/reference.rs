@@ -36,7 +36,7 @@ pub enum ReferenceError {
         /// Touchdown angle φ_t (rad).
         phi_t: f64,
     },
-    #[error("{field} = {value} is not a finite angle in radians")]
+    #[error("{field} = {value:?} is not a finite angle in radians")]
     /// An angle is not finite.
     NotFinite {
         /// Which angle.

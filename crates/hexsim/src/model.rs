@@ -226,7 +226,7 @@ impl ModelParams {
 
 /// A parameter that is out of its range; `field` is the path in the configuration.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("model parameter {field} = {value}: expected {expected}")]
+#[error("model parameter {field} = {value:?}: expected {expected}")]
 pub struct ParamError {
     /// The setting's name.
     pub field: &'static str,

@@ -34,7 +34,7 @@ pub enum TerrainError {
     #[error("a terrain profile needs at least 2 points, got {0}")]
     /// A profile needs at least two points.
     TooFewPoints(usize),
-    #[error("point {index} ({x}, {z}) is not finite")]
+    #[error("point {index} ({x:?}, {z:?}) is not finite")]
     /// A point that is not finite.
     NotFinite {
         /// Point index, from 0.
@@ -45,7 +45,7 @@ pub enum TerrainError {
         z: f64,
     },
     #[error(
-        "point {index}: x = {x} m comes before the previous point's x = {previous} m; points must be sorted by x"
+        "point {index}: x = {x:?} m comes before the previous point's x = {previous:?} m; points must be sorted by x"
     )]
     /// Points not in increasing x.
     NotSorted {
@@ -64,7 +64,7 @@ pub enum TerrainError {
         /// What is wrong.
         message: String,
     },
-    #[error("{field} = {value}: expected {expected}")]
+    #[error("{field} = {value:?}: expected {expected}")]
     /// A generator parameter out of its range.
     Parameter {
         /// The parameter.
