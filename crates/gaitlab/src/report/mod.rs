@@ -57,15 +57,35 @@ fn range(points: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A line chart: its title, axis labels, lines and error bars `(x, low, mid, high)`.
-struct Chart<'a> {
-    title: &'a str,
-    x_label: &'a str,
-    y_label: &'a str,
-    series: &'a [Series],
-    bars: &'a [(f64, f64, f64, f64)],
-    /// Whether to draw the legend (where the lines' names tell them apart).
+/// A figure of a report: the file it is saved as (without `.svg`), its caption, and its
+/// line chart: title, axis labels, lines, error bars `(x, low, mid, high)`, and whether a
+/// legend tells the lines apart.
+#[derive(Default)]
+struct Figure {
+    file: String,
+    caption: String,
+    title: String,
+    x_label: String,
+    y_label: String,
+    series: Vec<Series>,
+    bars: Vec<(f64, f64, f64, f64)>,
     legend: bool,
+}
+
+impl Figure {
+    /// An empty chart to be saved as `file` with `caption`.
+    fn new(file: &str, caption: &str) -> Self {
+        Self::default().named(file, caption)
+    }
+
+    /// The same chart saved as `file` with `caption`.
+    fn named(self, file: &str, caption: &str) -> Self {
+        Self {
+            file: file.trim_end_matches(".svg").into(),
+            caption: caption.into(),
+            ..self
+        }
+    }
 }
 
 /// DejaVu Sans (its licence is `assets/DejaVuSans-LICENSE.txt`), embedded so that text is laid
@@ -87,7 +107,7 @@ const MARKED_POINTS: usize = 60;
 
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
-    c: &Chart,
+    c: &Figure,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
@@ -101,7 +121,7 @@ where
             .chain(c.bars.iter().flat_map(|b| [b.1, b.3])),
     );
     let mut chart = ChartBuilder::on(&root)
-        .caption(c.title, ("sans-serif", 26))
+        .caption(&c.title, ("sans-serif", 26))
         .margin(14)
         .x_label_area_size(52)
         .y_label_area_size(86)
@@ -123,8 +143,8 @@ where
     };
     chart
         .configure_mesh()
-        .x_desc(c.x_label)
-        .y_desc(c.y_label)
+        .x_desc(&c.x_label)
+        .y_desc(&c.y_label)
         .x_label_formatter(&x_label)
         .label_style(("sans-serif", 17))
         .axis_desc_style(("sans-serif", 19))
@@ -165,21 +185,26 @@ where
     Ok(())
 }
 
-/// Writes `name.svg` and, with `png`, `name.png` into the folder.
-fn save(folder: &RunFolder, name: &str, c: &Chart, png: bool) -> anyhow::Result<()> {
+/// Draws every figure into the folder (`file.svg` and, with `png`, `file.png`) and returns
+/// the HTML that shows them with their captions: the one place a report's figures are drawn.
+fn draw_figures(folder: &RunFolder, figures: &[Figure], png: bool) -> anyhow::Result<String> {
     register_font()?;
-    let mut svg = String::new();
-    draw(
-        SVGBackend::with_string(&mut svg, CHART_SIZE).into_drawing_area(),
-        c,
-    )?;
-    folder.write(&format!("{name}.svg"), svg.as_bytes())?;
-    if png {
-        let tmp = folder.path().join(format!("{name}.png.tmp.png"));
-        draw(BitMapBackend::new(&tmp, CHART_SIZE).into_drawing_area(), c)?;
-        std::fs::rename(&tmp, folder.path().join(format!("{name}.png")))?;
+    let mut html = String::new();
+    for f in figures {
+        let mut svg = String::new();
+        draw(
+            SVGBackend::with_string(&mut svg, CHART_SIZE).into_drawing_area(),
+            f,
+        )?;
+        folder.write(&format!("{}.svg", f.file), svg.as_bytes())?;
+        if png {
+            let tmp = folder.path().join(format!("{}.png.tmp.png", f.file));
+            draw(BitMapBackend::new(&tmp, CHART_SIZE).into_drawing_area(), f)?;
+            std::fs::rename(&tmp, folder.path().join(format!("{}.png", f.file)))?;
+        }
+        html.push_str(&figures_html(&[(&format!("{}.svg", f.file), &f.caption)]));
     }
-    Ok(())
+    Ok(html)
 }
 
 /// The paths of leg 1's tip (x, z) over trajectory tables, one series each under its label,
@@ -334,104 +359,109 @@ fn figures_html(figures: &[(&str, &str)]) -> String {
         .collect()
 }
 
-/// Draws the report of a `gaitlab simulate --out` folder.
-fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
-    let dir = folder.path();
-    let config = SimulateConfig::load(&dir.join(Layout::CONFIG))?;
-    let summary: EpisodeSummary =
-        serde_json::from_str(&std::fs::read_to_string(dir.join(Layout::SUMMARY_JSON))?)
-            .context(Layout::SUMMARY_JSON)?;
-    let t = Table::read(&dir.join(Layout::TRAJECTORY))?;
+/// The figures of an episode's trajectory `t`: body, velocity, power, leg 1's tracking,
+/// voltage and tip path.
+fn episode_figures(
+    t: &Table,
+    model: &Model,
+    terrain: &hexsim::Terrain,
+) -> anyhow::Result<Vec<Figure>> {
     let mut figures = Vec::new();
-    let mut put = |file: &'static str, caption: &'static str, chart: Chart| -> anyhow::Result<()> {
-        save(folder, file.trim_end_matches(".svg"), &chart, png)?;
-        figures.push((file, caption));
+    let mut put = |file: &str, caption: &str, figure: Figure| -> anyhow::Result<()> {
+        figures.push(figure.named(file, caption));
         Ok(())
     };
     put(
         "body.svg",
         "Body height z (m) and pitch beta (rad) over time",
-        Chart {
-            title: "Body",
-            x_label: "t (s)",
-            y_label: "z (m), beta (rad)",
-            series: &[
+        Figure {
+            title: "Body".into(),
+            x_label: "t (s)".into(),
+            y_label: "z (m), beta (rad)".into(),
+            series: vec![
                 t.series("t", "z", "z (m)")?,
                 t.series("t", "beta", "beta (rad)")?,
             ],
-            bars: &[],
+            bars: Vec::new(),
             legend: true,
+            ..Figure::default()
         },
     )?;
     put(
         "velocity.svg",
         "Forward velocity x_dot (m/s)",
-        Chart {
-            title: "Forward velocity",
-            x_label: "t (s)",
-            y_label: "x_dot (m/s)",
-            series: &[t.series("t", "x_dot", "x_dot")?],
-            bars: &[],
+        Figure {
+            title: "Forward velocity".into(),
+            x_label: "t (s)".into(),
+            y_label: "x_dot (m/s)".into(),
+            series: vec![t.series("t", "x_dot", "x_dot")?],
+            bars: Vec::new(),
             legend: true,
+            ..Figure::default()
         },
     )?;
     put(
         "power.svg",
         "Electrical power: electronics and six motors (W)",
-        Chart {
-            title: "Power",
-            x_label: "t (s)",
-            y_label: "P (W)",
-            series: &[t.series("t", "power", "P")?],
-            bars: &[],
+        Figure {
+            title: "Power".into(),
+            x_label: "t (s)".into(),
+            y_label: "P (W)".into(),
+            series: vec![t.series("t", "power", "P")?],
+            bars: Vec::new(),
             legend: true,
+            ..Figure::default()
         },
     )?;
     put(
         "tracking.svg",
         "Leg 1: reference and actual angle (rad), cf. thesis Figure 4-6. From Table 5-3's start (episode.start = \"rest\") legs 1, 4 and 5 stall against the other tripod and slip a whole turn (2π) in the first 0.5 s; the PD's sin term then tracks one turn behind, which is the same angle on the circle (docs/simulator.md, \"The start transient\"; episode.start = \"on_reference\" has no slip)",
-        Chart {
-            title: "Leg 1 angle",
-            x_label: "t (s)",
-            y_label: "phi (rad)",
-            series: &[
+        Figure {
+            title: "Leg 1 angle".into(),
+            x_label: "t (s)".into(),
+            y_label: "phi (rad)".into(),
+            series: vec![
                 t.series("t", "phi_ref1", "reference")?,
                 t.series("t", "phi1", "actual")?,
             ],
-            bars: &[],
+            bars: Vec::new(),
             legend: true,
+            ..Figure::default()
         },
     )?;
     put(
         "voltage.svg",
         "Leg 1 motor voltage (V), cf. thesis Figure 5-12f",
-        Chart {
-            title: "Leg 1 voltage",
-            x_label: "t (s)",
-            y_label: "U (V)",
-            series: &[t.series("t", "u1", "U")?],
-            bars: &[],
+        Figure {
+            title: "Leg 1 voltage".into(),
+            x_label: "t (s)".into(),
+            y_label: "U (V)".into(),
+            series: vec![t.series("t", "u1", "U")?],
+            bars: Vec::new(),
             legend: true,
+            ..Figure::default()
         },
     )?;
     // Leg 1's tip path over the ground (Figure 5-12e).
-    let model = Model::new(config.scenario.robot)?;
-    let terrain = config.scenario.terrain.build()?;
     put(
         "tip-path.svg",
         "Path of leg 1's tip (x against z) and the ground, cf. thesis Figure 5-12e",
-        Chart {
-            title: "Leg 1 tip path",
-            x_label: "x (m)",
-            y_label: "z (m)",
-            series: &tip_paths(&[("tip", &t)], &model, &terrain)?,
-            bars: &[],
+        Figure {
+            title: "Leg 1 tip path".into(),
+            x_label: "x (m)".into(),
+            y_label: "z (m)".into(),
+            series: tip_paths(&[("tip", t)], model, terrain)?,
+            bars: Vec::new(),
             legend: true,
+            ..Figure::default()
         },
     )?;
 
-    let every = ((0.02 / config.scenario.episode.record_interval_s).round() as usize).max(1);
-    let animation = animation_html("anim", "", &t, &model, &terrain, every)?;
+    Ok(figures)
+}
+
+/// The rows of an episode's summary table, with units.
+fn episode_summary_rows(summary: &EpisodeSummary) -> anyhow::Result<String> {
     let m = &summary.measures;
     let opt = |v: Option<f64>, unit: &str| v.map_or("-".into(), |x| format!("{x:.3}{unit}"));
     let body_contact = match m.body_contact_spans_s.first() {
@@ -482,10 +512,27 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             html_escape(&value)
         )?;
     }
+    Ok(rows)
+}
+
+/// Draws the report of a `gaitlab simulate --out` folder.
+fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
+    let dir = folder.path();
+    let config = SimulateConfig::load(&dir.join(Layout::CONFIG))?;
+    let summary: EpisodeSummary =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(Layout::SUMMARY_JSON))?)
+            .context(Layout::SUMMARY_JSON)?;
+    let t = Table::read(&dir.join(Layout::TRAJECTORY))?;
+    let model = Model::new(config.scenario.robot)?;
+    let terrain = config.scenario.terrain.build()?;
+    let figures = episode_figures(&t, &model, &terrain)?;
+    let every = ((0.02 / config.scenario.episode.record_interval_s).round() as usize).max(1);
+    let animation = animation_html("anim", "", &t, &model, &terrain, every)?;
+    let rows = episode_summary_rows(&summary)?;
     let body = format!(
         "{ERRORS_HTML}<p>One episode of <code>gaitlab simulate</code>. Drawn from the files beside this page: <a href=\"trajectory.csv\">trajectory.csv</a>, <a href=\"summary.json\">summary.json</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary</h2><table>{rows}</table>\n<h2>Animation</h2>\n{anim}\n<h2>Figures</h2>\n{figs}<h2>Settings</h2><pre>{cfg}</pre>",
         anim = animation,
-        figs = figures_html(&figures),
+        figs = draw_figures(folder, &figures, png)?,
         cfg = html_escape(&toml::to_string_pretty(&config)?),
     );
     folder.write(
@@ -564,14 +611,12 @@ fn animation_html(
 const ERRORS_HTML: &str = "<div id=\"errors\" style=\"color:#b00\"></div><script>window.onerror = function (m) { document.getElementById('errors').textContent += 'script error: ' + m + ' '; };</script>\n";
 
 /// Draws the report of a `gaitlab experiment` folder.
-fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
-    let dir = folder.path();
-    let config = ExperimentConfig::load(&dir.join(Layout::CONFIG))?;
-    let path = dir.join(Layout::RESULTS);
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let results: Results =
-        serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+/// The figures of an experiment: its returns (Figures 5-3, 5-4) and the best runs'
+/// parameters (Figure 5-8), with the list of the features' names.
+fn experiment_figures(
+    results: &Results,
+    config: &ExperimentConfig,
+) -> anyhow::Result<(Vec<Figure>, String)> {
     let s = &results.summary;
     let (mean, std) = (&s.mean_return, &s.std_return);
     let valid = || {
@@ -581,27 +626,29 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             .filter(|r| matches!(r.status, RunStatus::Valid))
     };
     let mut figures = Vec::new();
-    let mut landscape_figure: Option<(String, String)> = None;
     let bars: Vec<(f64, f64, f64, f64)> = mean
         .iter()
         .zip(std)
         .enumerate()
         .map(|(u, (m, d))| ((u + 1) as f64, m - d, *m, m + d))
         .collect();
-    let svg = Chart {
-        title: "Mean and standard deviation of the returns (valid runs)",
-        x_label: "parameter update",
-        y_label: "average return",
-        series: &[Series {
+    let svg = Figure {
+        title: "Mean and standard deviation of the returns (valid runs)".into(),
+        x_label: "parameter update".into(),
+        y_label: "average return".into(),
+        series: vec![Series {
             color: None,
             name: "mean".into(),
             points: bars.iter().map(|b| (b.0, b.2)).collect(),
         }],
-        bars: &bars,
+        bars: bars.clone(),
         legend: true,
+        ..Figure::new(
+            "returns",
+            "Mean and standard deviation of the return after each update over the valid runs (thesis Figure 5-3)",
+        )
     };
-    save(folder, "returns", &svg, png)?;
-    figures.push(("returns.svg", "Mean and standard deviation of the return after each update over the valid runs (thesis Figure 5-3)"));
+    figures.push(svg);
     let series: Vec<Series> = valid()
         .map(|r| Series {
             // Figure 5-4's colours: the final return above μ + σ green, below μ − σ red.
@@ -614,23 +661,16 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
                 .collect(),
         })
         .collect();
-    save(
-        folder,
-        "runs",
-        &Chart {
-            title: "Returns of every valid run",
-            x_label: "parameter update",
-            y_label: "average return",
-            series: &series,
-            bars: &[],
-            legend: false,
-        },
-        png,
-    )?;
-    figures.push((
-        "runs.svg",
-        "Mean episode return of every valid run after each update; green: final return above the mean plus one standard deviation, red: below the mean minus one, black: within (thesis Figure 5-4)",
-    ));
+    let caption = "Mean episode return of every valid run after each update; green: final return above the mean plus one standard deviation, red: below the mean minus one, black: within (thesis Figure 5-4)";
+    figures.push(Figure {
+        title: "Returns of every valid run".into(),
+        x_label: "parameter update".into(),
+        y_label: "average return".into(),
+        series,
+        bars: Vec::new(),
+        legend: false,
+        ..Figure::new("runs", caption)
+    });
     let mut names = String::new();
     if let Some(best) = s
         .best_run
@@ -640,31 +680,27 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         let w = &last.weights;
         let half = w.len() / 2;
         let points = |from: usize| (0..half).map(|k| ((k + 1) as f64, w[from + k])).collect();
-        save(
-            folder,
-            "parameters",
-            &Chart {
-                title: "Policy parameters of the best run after the last update",
-                x_label: "feature number",
-                y_label: "weight",
-                series: &[
-                    Series {
-                        color: None,
-                        name: "phi_l".into(),
-                        points: points(0),
-                    },
-                    Series {
-                        color: None,
-                        name: "phi_t".into(),
-                        points: points(half),
-                    },
-                ],
-                bars: &[],
-                legend: true,
-            },
-            png,
-        )?;
-        figures.push(("parameters.svg", "Policy weights of the best run by feature (thesis Figure 5-8b); the numbers are listed below"));
+        let caption = "Policy weights of the best run by feature (thesis Figure 5-8b); the numbers are listed below";
+        figures.push(Figure {
+            title: "Policy parameters of the best run after the last update".into(),
+            x_label: "feature number".into(),
+            y_label: "weight".into(),
+            series: vec![
+                Series {
+                    color: None,
+                    name: "phi_l".into(),
+                    points: points(0),
+                },
+                Series {
+                    color: None,
+                    name: "phi_t".into(),
+                    points: points(half),
+                },
+            ],
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::new("parameters", caption)
+        });
         // Figure 5-8a: every run whose final return is above the mean plus one standard deviation
         let top: Vec<Series> = valid()
             .filter(|r| {
@@ -684,20 +720,17 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             })
             .collect();
         if !top.is_empty() {
-            save(
-                folder,
-                "parameters-top",
-                &Chart {
-                    title: "Policy parameters of the runs above the mean plus one standard deviation",
-                    x_label: "parameter number (phi_l's features, then phi_t's)",
-                    y_label: "weight",
-                    series: &top,
-                    bars: &[],
-                    legend: true,
-                },
-                png,
-            )?;
-            figures.push(("parameters-top.svg", "Final policy weights of every run whose final return is above the mean plus one standard deviation (thesis Figure 5-8a)"));
+            let caption = "Final policy weights of every run whose final return is above the mean plus one standard deviation (thesis Figure 5-8a)";
+            figures.push(Figure {
+                title: "Policy parameters of the runs above the mean plus one standard deviation"
+                    .into(),
+                x_label: "parameter number (phi_l's features, then phi_t's)".into(),
+                y_label: "weight".into(),
+                series: top,
+                bars: Vec::new(),
+                legend: true,
+                ..Figure::new("parameters-top", caption)
+            });
         }
         let feature_names =
             enac::FeatureMap::new(config.policy.features, &STATE_FEATURES.0, &STATE_FEATURES.1);
@@ -705,6 +738,25 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             write!(names, "{}: {}; ", k + 1, html_escape(n))?;
         }
     }
+    Ok((figures, names))
+}
+
+/// The landscape of constant policies with the valid runs' paths over it, if the folder
+/// has one (else nothing).
+fn landscape_html(
+    folder: &RunFolder,
+    results: &Results,
+    config: &ExperimentConfig,
+    png: bool,
+) -> anyhow::Result<String> {
+    let dir = folder.path();
+    let mut landscape_figure: Option<(String, String)> = None;
+    let valid = || {
+        results
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Valid))
+    };
     if dir.join(Layout::LANDSCAPE).exists() {
         let land = gaittask::landscape::Landscape::load(&dir.join(Layout::LANDSCAPE))?;
         let paths: Vec<landscape::Path> = valid()
@@ -731,6 +783,15 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
         );
         landscape_figure = Some((name, caption));
     }
+    Ok(landscape_figure.map_or(String::new(), |(name, caption)| {
+        figures_html(&[(name.as_str(), caption.as_str())])
+    }))
+}
+
+/// The rows of the summary table: gaitlab's figures, the thesis's, their difference.
+fn summary_rows(results: &Results, config: &ExperimentConfig) -> anyhow::Result<String> {
+    let s = &results.summary;
+    let mean = &s.mean_return;
     let mut rows = String::new();
     let count = |n: usize| Some(n as f64);
     let (first, last) = (mean.first().copied(), mean.last().copied());
@@ -843,17 +904,29 @@ fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
             shown.format(thesis)
         )?;
     }
+    Ok(rows)
+}
+
+/// Draws the report of a `gaitlab experiment` folder.
+fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
+    let dir = folder.path();
+    let config = ExperimentConfig::load(&dir.join(Layout::CONFIG))?;
+    let path = dir.join(Layout::RESULTS);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let results: Results =
+        serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+    let (figures, names) = experiment_figures(&results, &config)?;
+    let landscape_html = landscape_html(folder, &results, &config, png)?;
+    let rows = summary_rows(&results, &config)?;
     let before_after = before_after_html(folder, &config, &results, png)?;
-    let landscape_html = landscape_figure.map_or(String::new(), |(name, caption)| {
-        figures_html(&[(name.as_str(), caption.as_str())])
-    });
     let rejected = rejected_steps_html(&results.runs)?;
     let body = format!(
         "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{landscape_html}{figs}<p>Features: {names}</p>\n{rejected}{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
         name = html_escape(&config.experiment.name),
         runs = config.experiment.runs,
         updates = config.experiment.updates,
-        figs = figures_html(&figures),
+        figs = draw_figures(folder, &figures, png)?,
         cfg = html_escape(&toml::to_string_pretty(&config)?),
     );
     folder.write(
@@ -904,6 +977,232 @@ fn why_chosen(results: &Results, r: usize) -> String {
     }
 }
 
+/// The figures of run `r` before and after optimisation, from the samples `(before,
+/// after)` and the trajectories: actions (Figure 5-5), the eight states (5-6), power, the
+/// reference of leg 1 and the sampled rewards (5-7), specific resistance, voltage and the
+/// tip path (5-12).
+fn run_figures(
+    r: usize,
+    (sb, sa): (&Table, &Table),
+    (tb, ta): (&Table, &Table),
+    model: &Model,
+    terrain: &hexsim::Terrain,
+) -> anyhow::Result<Vec<Figure>> {
+    let stem = Layout::run(r);
+    let mut figs = Vec::new();
+    let mut put = |name: String, title: String, figure: Figure| -> anyhow::Result<()> {
+        figs.push(figure.named(&name, &title));
+        Ok(())
+    };
+    let pair =
+        |a: &Table, b: &Table, x: &str, y: &str, label: &str| -> anyhow::Result<Vec<Series>> {
+            Ok(vec![
+                a.series(x, y, &format!("{label} before"))?,
+                b.series(x, y, &format!("{label} after"))?,
+            ])
+        };
+    let mut actions = pair(sb, sa, "t", "phi_l", "phi_l")?;
+    actions.extend(pair(sb, sa, "t", "phi_t", "phi_t")?);
+    put(
+        format!("{stem}-actions.svg"),
+        format!("Run {r}: actions before and after optimisation (Figure 5-5)"),
+        Figure {
+            title: "Actions".into(),
+            x_label: "t (s)".into(),
+            y_label: "angle (rad)".into(),
+            series: actions,
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::default()
+        },
+    )?;
+    for (state, unit) in STATE_FEATURES.0.into_iter().zip(STATE_UNITS) {
+        put(
+            format!("{stem}-state-{state}.svg"),
+            format!("Run {r}: state {state} ({unit}) at each sample before and after (Figure 5-6)"),
+            Figure {
+                title: state.into(),
+                x_label: "t (s)".into(),
+                y_label: format!("{state} ({unit})"),
+                series: pair(sb, sa, "t", state, state)?,
+                bars: Vec::new(),
+                legend: true,
+                ..Figure::default()
+            },
+        )?;
+    }
+    put(
+        format!("{stem}-power.svg"),
+        format!("Run {r}: power before and after (Figure 5-7)"),
+        Figure {
+            title: "Power".into(),
+            x_label: "t (s)".into(),
+            y_label: "P (W)".into(),
+            series: pair(tb, ta, "t", "power", "P")?,
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::default()
+        },
+    )?;
+    put(
+        format!("{stem}-reference.svg"),
+        format!("Run {r}: reference of leg 1 before and after (Figure 5-7)"),
+        Figure {
+            title: "Leg 1 reference".into(),
+            x_label: "t (s)".into(),
+            y_label: "phi_ref (rad)".into(),
+            series: pair(tb, ta, "t", "phi_ref1", "phi_ref1")?,
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::default()
+        },
+    )?;
+    put(
+        format!("{stem}-rewards.svg"),
+        format!("Run {r}: sampled rewards before and after (Figure 5-7)"),
+        Figure {
+            title: "Rewards".into(),
+            x_label: "t (s)".into(),
+            y_label: "r".into(),
+            series: pair(sb, sa, "t", "reward", "r")?,
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::default()
+        },
+    )?;
+    // specific resistance P / (m g ẋ), zoomed to [0, 20] as the thesis's plots are
+    let weight = model.weight_n();
+    let sr = |t: &Table, label: &str| -> anyhow::Result<Series> {
+        let (p, v) = (t.col("power")?, t.col("x_dot")?);
+        Ok(Series {
+            color: None,
+            name: label.into(),
+            points: t
+                .rows
+                .iter()
+                .map(|r| {
+                    let sr = hexsim::specific_resistance(r[p], weight, r[v]);
+                    (r[0], sr.clamp(0.0, 20.0))
+                })
+                .collect(),
+        })
+    };
+    put(
+        format!("{stem}-specific-resistance.svg"),
+        format!(
+            "Run {r}: specific resistance P/(m g x_dot) before and after, clipped to [0, 20] (Figure 5-7)"
+        ),
+        Figure {
+            title: "Specific resistance".into(),
+            x_label: "t (s)".into(),
+            y_label: "P / (m g x_dot)".into(),
+            series: vec![sr(tb, "before")?, sr(ta, "after")?],
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::default()
+        },
+    )?;
+    put(
+        format!("{stem}-voltage.svg"),
+        format!("Run {r}: voltage of leg 1 before and after (Figure 5-12f)"),
+        Figure {
+            title: "Leg 1 voltage".into(),
+            x_label: "t (s)".into(),
+            y_label: "U (V)".into(),
+            series: pair(tb, ta, "t", "u1", "U")?,
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::default()
+        },
+    )?;
+    put(
+        format!("{stem}-tip-path.svg"),
+        format!("Run {r}: path of leg 1's tip over the ground before and after (Figure 5-12e)"),
+        Figure {
+            title: "Leg 1 tip path".into(),
+            x_label: "x (m)".into(),
+            y_label: "z (m)".into(),
+            series: tip_paths(&[("before", tb), ("after", ta)], model, terrain)?,
+            bars: Vec::new(),
+            legend: true,
+            ..Figure::default()
+        },
+    )?;
+    Ok(figs)
+}
+
+/// Figure 5-9 for run `run`: each state swept over its observed range after optimisation
+/// (the samples `sa`), the others at their means, and the policy's actions.
+fn influence_figures(
+    config: &ExperimentConfig,
+    run: &RunRecord,
+    sa: &Table,
+) -> anyhow::Result<Vec<Figure>> {
+    let r = run.run;
+    let stem = Layout::run(r);
+    let mut figs = Vec::new();
+    let mut put = |name: String, title: String, figure: Figure| -> anyhow::Result<()> {
+        figs.push(figure.named(&name, &title));
+        Ok(())
+    };
+    // Figure 5-9: each state over its observed range (after), the others at their means.
+    let mut policy = config.initial_policy()?;
+    policy
+        .set_params(&run.policy)
+        .map_err(|e| anyhow::anyhow!("run {r} in {}: {e}", Layout::RESULTS))?;
+    let cols: Vec<usize> = STATE_FEATURES
+        .0
+        .iter()
+        .map(|n| sa.col(n))
+        .collect::<anyhow::Result<_>>()?;
+    let mean: Vec<f64> = cols
+        .iter()
+        .map(|&c| sa.rows.iter().map(|row| row[c]).sum::<f64>() / sa.rows.len().max(1) as f64)
+        .collect();
+    for (a, action) in ["phi_l", "phi_t"].into_iter().enumerate() {
+        let series: Vec<Series> = cols
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| {
+                let (lo, hi) = sa
+                    .rows
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), row| {
+                        (l.min(row[c]), h.max(row[c]))
+                    });
+                Series {
+                    color: None,
+                    name: STATE_FEATURES.0[i].to_string(),
+                    points: (0..=20)
+                        .map(|k| {
+                            let f = f64::from(k) / 20.0;
+                            let mut s = mean.clone();
+                            s[i] = lo + (hi - lo) * f;
+                            (f, policy.mean(&s)[a])
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        put(
+            format!("{stem}-influence-{action}.svg"),
+            format!(
+                "Run {r}: {action} as each state sweeps its observed range, the others at their means (Figure 5-9)"
+            ),
+            Figure {
+                title: format!("Influence of the states on {action}"),
+                x_label: "fraction of the observed range".into(),
+                y_label: action.into(),
+                series,
+                bars: Vec::new(),
+                legend: true,
+                ..Figure::default()
+            },
+        )?;
+    }
+    Ok(figs)
+}
+
 /// The before / after section for each run `gaitlab experiment` recorded in `episodes/`:
 /// actions (Figure 5-5), the eight states (5-6), power, the reference of leg 1 and the sampled
 /// rewards (5-7), the influence of each state on the actions (5-9), and the two animations.
@@ -919,7 +1218,6 @@ fn before_after_html(
     let mut html = String::new();
     for run in &results.runs {
         let r = run.run;
-        let stem = Layout::run(r);
         let file = |when: &str, what: &str| dir.join(Layout::episode(r, when, what));
         if !file("after", "samples").exists() {
             continue;
@@ -932,194 +1230,8 @@ fn before_after_html(
             Table::read(&file("before", "trajectory"))?,
             Table::read(&file("after", "trajectory"))?,
         );
-        let mut figs = Vec::new();
-        let mut put = |name: String, title: String, chart: Chart| -> anyhow::Result<()> {
-            save(folder, name.trim_end_matches(".svg"), &chart, png)?;
-            figs.push((name, title));
-            Ok(())
-        };
-        let pair =
-            |a: &Table, b: &Table, x: &str, y: &str, label: &str| -> anyhow::Result<Vec<Series>> {
-                Ok(vec![
-                    a.series(x, y, &format!("{label} before"))?,
-                    b.series(x, y, &format!("{label} after"))?,
-                ])
-            };
-        let mut actions = pair(&sb, &sa, "t", "phi_l", "phi_l")?;
-        actions.extend(pair(&sb, &sa, "t", "phi_t", "phi_t")?);
-        put(
-            format!("{stem}-actions.svg"),
-            format!("Run {r}: actions before and after optimisation (Figure 5-5)"),
-            Chart {
-                title: "Actions",
-                x_label: "t (s)",
-                y_label: "angle (rad)",
-                series: &actions,
-                bars: &[],
-                legend: true,
-            },
-        )?;
-        for (state, unit) in STATE_FEATURES.0.into_iter().zip(STATE_UNITS) {
-            put(
-                format!("{stem}-state-{state}.svg"),
-                format!(
-                    "Run {r}: state {state} ({unit}) at each sample before and after (Figure 5-6)"
-                ),
-                Chart {
-                    title: state,
-                    x_label: "t (s)",
-                    y_label: &format!("{state} ({unit})"),
-                    series: &pair(&sb, &sa, "t", state, state)?,
-                    bars: &[],
-                    legend: true,
-                },
-            )?;
-        }
-        put(
-            format!("{stem}-power.svg"),
-            format!("Run {r}: power before and after (Figure 5-7)"),
-            Chart {
-                title: "Power",
-                x_label: "t (s)",
-                y_label: "P (W)",
-                series: &pair(&tb, &ta, "t", "power", "P")?,
-                bars: &[],
-                legend: true,
-            },
-        )?;
-        put(
-            format!("{stem}-reference.svg"),
-            format!("Run {r}: reference of leg 1 before and after (Figure 5-7)"),
-            Chart {
-                title: "Leg 1 reference",
-                x_label: "t (s)",
-                y_label: "phi_ref (rad)",
-                series: &pair(&tb, &ta, "t", "phi_ref1", "phi_ref1")?,
-                bars: &[],
-                legend: true,
-            },
-        )?;
-        put(
-            format!("{stem}-rewards.svg"),
-            format!("Run {r}: sampled rewards before and after (Figure 5-7)"),
-            Chart {
-                title: "Rewards",
-                x_label: "t (s)",
-                y_label: "r",
-                series: &pair(&sb, &sa, "t", "reward", "r")?,
-                bars: &[],
-                legend: true,
-            },
-        )?;
-        // specific resistance P / (m g ẋ), zoomed to [0, 20] as the thesis's plots are
-        let weight = model.weight_n();
-        let sr = |t: &Table, label: &str| -> anyhow::Result<Series> {
-            let (p, v) = (t.col("power")?, t.col("x_dot")?);
-            Ok(Series {
-                color: None,
-                name: label.into(),
-                points: t
-                    .rows
-                    .iter()
-                    .map(|r| {
-                        let sr = hexsim::specific_resistance(r[p], weight, r[v]);
-                        (r[0], sr.clamp(0.0, 20.0))
-                    })
-                    .collect(),
-            })
-        };
-        put(
-            format!("{stem}-specific-resistance.svg"),
-            format!(
-                "Run {r}: specific resistance P/(m g x_dot) before and after, clipped to [0, 20] (Figure 5-7)"
-            ),
-            Chart {
-                title: "Specific resistance",
-                x_label: "t (s)",
-                y_label: "P / (m g x_dot)",
-                series: &[sr(&tb, "before")?, sr(&ta, "after")?],
-                bars: &[],
-                legend: true,
-            },
-        )?;
-        put(
-            format!("{stem}-voltage.svg"),
-            format!("Run {r}: voltage of leg 1 before and after (Figure 5-12f)"),
-            Chart {
-                title: "Leg 1 voltage",
-                x_label: "t (s)",
-                y_label: "U (V)",
-                series: &pair(&tb, &ta, "t", "u1", "U")?,
-                bars: &[],
-                legend: true,
-            },
-        )?;
-        put(
-            format!("{stem}-tip-path.svg"),
-            format!("Run {r}: path of leg 1's tip over the ground before and after (Figure 5-12e)"),
-            Chart {
-                title: "Leg 1 tip path",
-                x_label: "x (m)",
-                y_label: "z (m)",
-                series: &tip_paths(&[("before", &tb), ("after", &ta)], &model, &terrain)?,
-                bars: &[],
-                legend: true,
-            },
-        )?;
-        // Figure 5-9: each state over its observed range (after), the others at their means.
-        let mut policy = config.initial_policy()?;
-        policy
-            .set_params(&run.policy)
-            .map_err(|e| anyhow::anyhow!("run {r} in {}: {e}", Layout::RESULTS))?;
-        let cols: Vec<usize> = STATE_FEATURES
-            .0
-            .iter()
-            .map(|n| sa.col(n))
-            .collect::<anyhow::Result<_>>()?;
-        let mean: Vec<f64> = cols
-            .iter()
-            .map(|&c| sa.rows.iter().map(|row| row[c]).sum::<f64>() / sa.rows.len().max(1) as f64)
-            .collect();
-        for (a, action) in ["phi_l", "phi_t"].into_iter().enumerate() {
-            let series: Vec<Series> = cols
-                .iter()
-                .enumerate()
-                .map(|(i, &c)| {
-                    let (lo, hi) = sa
-                        .rows
-                        .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), row| {
-                            (l.min(row[c]), h.max(row[c]))
-                        });
-                    Series {
-                        color: None,
-                        name: STATE_FEATURES.0[i].to_string(),
-                        points: (0..=20)
-                            .map(|k| {
-                                let f = f64::from(k) / 20.0;
-                                let mut s = mean.clone();
-                                s[i] = lo + (hi - lo) * f;
-                                (f, policy.mean(&s)[a])
-                            })
-                            .collect(),
-                    }
-                })
-                .collect();
-            put(
-                format!("{stem}-influence-{action}.svg"),
-                format!(
-                    "Run {r}: {action} as each state sweeps its observed range, the others at their means (Figure 5-9)"
-                ),
-                Chart {
-                    title: &format!("Influence of the states on {action}"),
-                    x_label: "fraction of the observed range",
-                    y_label: action,
-                    series: &series,
-                    bars: &[],
-                    legend: true,
-                },
-            )?;
-        }
+        let mut figs = run_figures(r, (&sb, &sa), (&tb, &ta), &model, &terrain)?;
+        figs.extend(influence_figures(config, run, &sa)?);
         let every = 1;
         let animations = format!(
             "<table style=\"width:100%\"><tr><td style=\"width:50%\">{}</td><td style=\"width:50%\">{}</td></tr></table>",
@@ -1140,11 +1252,11 @@ fn before_after_html(
                 every
             )?
         );
-        let figs: Vec<(&str, &str)> = figs.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+        let figs = draw_figures(folder, &figs, png)?;
         write!(
             html,
             "<h2>Run {r}: before and after optimisation</h2><p>{why} Episodes of the deterministic policies from the nominal start: <a href=\"{before}\">before</a>, <a href=\"{after}\">after</a>.</p>\n{animations}\n{}",
-            figures_html(&figs),
+            figs,
             before = Layout::episode(r, "before", "trajectory"),
             after = Layout::episode(r, "after", "trajectory"),
             why = why_chosen(results, r),
