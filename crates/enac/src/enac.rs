@@ -31,7 +31,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
+use crate::step::{Direction, RejectedStep, Safeguard, StepRule, StepSettings};
 use crate::{Environment, GaussianPolicy, episode_seed};
 
 /// The return setting (Section 3-1).
@@ -73,74 +74,6 @@ pub enum Baseline {
     /// The running mean of the average rewards of this update's episodes so far, the
     /// current one included (the thesis's listing).
     RunningMean,
-}
-
-/// How far the policy moves along the natural gradient `w`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum StepRule {
-    /// `ϑ ← ϑ + α_a w` (Algorithm 3-3, line 12): the thesis.
-    Fixed,
-    /// `ϑ ← ϑ + √(2κ / wᵀF̂w) · w`: a step of (approximately) `κ` in the KL divergence between
-    /// the old and new distributions of an episode, `F̂ = M_ww / E` being the regression's
-    /// estimate of the trajectory Fisher matrix. The step no longer depends on the reward's
-    /// scale or on σ (with σ = 0.02 the thesis's fixed α_a moves the policy by
-    /// `O(α_a σ² ∂Q/∂a)`, a few milliradians in 20 updates; docs/deviations.md).
-    NormalizedKl {
-        /// The divergence per update.
-        kl: f64,
-    },
-    /// A trust region in action space: `w` is scaled so that the deterministic action moves
-    /// by an RMS of `delta_rad` (radians, over the update's visited states and the actions),
-    /// measured with the exact metric of the policy's mean on those states,
-    /// `(1/(N m)) Σ_k Σ_j (∇_ϑ μ_j(s_k) · w)²`. The step no longer depends on σ or on the
-    /// reward's scale; with a [`Safeguard`] δ adapts.
-    TrustRegion {
-        /// RMS change of the mean action per update (rad), in (0, 1].
-        delta_rad: f64,
-    },
-}
-
-/// A check of every step: after the update the deterministic policy is evaluated; if its
-/// return falls by more than the noise, or the evaluation fails (the simulation blew up, the
-/// body touched the ground), the step is halved and tried again (TRPO's backtracking line
-/// search), at most `max_backtracks` times, else the update is undone. With the trust region
-/// δ is halved with each backtrack and with an undone update, and grows by `grow` after a
-/// step accepted at once, up to `max_delta_rad`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Safeguard {
-    /// "The noise": this many standard errors of the mean of the update's episode returns.
-    /// Range [0, 10].
-    pub noise_factor: f64,
-    /// Halvings of a rejected step before the update is undone. Range 0..=10.
-    pub max_backtracks: usize,
-    /// Growth of δ after a step accepted at once. Range [1, 4].
-    pub grow: f64,
-    /// Largest δ (rad); `None`: twice the configured one.
-    pub max_delta_rad: Option<f64>,
-}
-
-impl Default for Safeguard {
-    fn default() -> Self {
-        Self {
-            noise_factor: 1.0,
-            max_backtracks: 3,
-            grow: 1.5,
-            max_delta_rad: None,
-        }
-    }
-}
-
-/// A step the safeguard rejected.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RejectedStep {
-    /// The factor the gradient was tried with.
-    pub step_size: f64,
-    /// The deterministic return it gave (none where the evaluation failed).
-    pub value: Option<f64>,
-    /// Why it was rejected.
-    pub reason: String,
 }
 
 /// eNAC settings; the defaults are the thesis's (Table 5-2, 5-4).
@@ -336,19 +269,15 @@ pub fn run_episode<E: Environment>(
     Ok(out)
 }
 
-/// What [`Enac::estimate`] found: the update's record (its step not yet chosen), the natural
-/// gradient `w`, and the two measures of a step along it that the step rules use.
+/// What [`Enac::estimate`] found: the update's record (its step not yet chosen) and the
+/// natural gradient `w` with the measures of a step along it.
 #[derive(Debug, Clone)]
 pub struct Estimate {
     /// The update's record, its step not yet taken.
     pub record: UpdateRecord,
-    /// The natural gradient w (Eq. 3-62).
-    pub w: DVector<f64>,
-    /// `wᵀ F̂ w` per episode, `F̂ = M_ww` (the regression's trajectory Fisher estimate).
-    pub kl_quadratic: f64,
-    /// RMS change of the deterministic action per unit step along `w` over the visited
-    /// states (rad).
-    pub action_rms: f64,
+    /// The natural gradient w (Eq. 3-62), `wᵀ F̂ w` per episode (`F̂ = M_ww`, the
+    /// regression's trajectory Fisher estimate) and the RMS action change per unit step.
+    pub direction: Direction,
 }
 
 /// The eNAC solver: its settings only; [`Enac::estimate`] reads the policy and returns the
@@ -369,9 +298,6 @@ impl Enac {
                 expected,
             })
         };
-        if !(c.learning_rate.is_finite() && c.learning_rate > 0.0) {
-            return bad("learning_rate", &c.learning_rate, "a positive number");
-        }
         if !(c.angle_threshold_deg > 0.0 && c.angle_threshold_deg <= 180.0) {
             return bad(
                 "angle_threshold_deg",
@@ -394,36 +320,7 @@ impl Enac {
         {
             return bad("setting.gamma", &gamma, "(0, 1]");
         }
-        if let StepRule::NormalizedKl { kl } = c.step
-            && !(kl.is_finite() && kl > 0.0)
-        {
-            return bad("step.kl", &kl, "a positive divergence");
-        }
-        if let StepRule::TrustRegion { delta_rad } = c.step
-            && !(delta_rad.is_finite() && delta_rad > 0.0 && delta_rad <= 1.0)
-        {
-            return bad(
-                "step.delta_rad",
-                &delta_rad,
-                "an RMS action change in (0, 1] rad",
-            );
-        }
-        if let Some(g) = c.safeguard {
-            if !(0.0..=10.0).contains(&g.noise_factor) {
-                return bad("safeguard.noise_factor", &g.noise_factor, "[0, 10]");
-            }
-            if g.max_backtracks > 10 {
-                return bad("safeguard.max_backtracks", &g.max_backtracks, "0..=10");
-            }
-            if !(1.0..=4.0).contains(&g.grow) {
-                return bad("safeguard.grow", &g.grow, "[1, 4]");
-            }
-            if let Some(d) = g.max_delta_rad
-                && !(d.is_finite() && d > 0.0 && d <= 1.0)
-            {
-                return bad("safeguard.max_delta_rad", &d, "(0, 1] rad");
-            }
-        }
+        self_steps(c).validate(true)?;
         if let Regression::Ridge { lambda } = c.regression
             && !(lambda.is_finite() && lambda > 0.0)
         {
@@ -539,13 +436,11 @@ impl Enac {
             return Err(LearnError::NonFinite { update });
         }
         let fisher = m.view((0, 0), (n, n));
-        let kl_quadratic = w.dot(&(fisher * &w)) / episodes.len() as f64;
-        let action_rms = (visited
-            .iter()
-            .map(|s| policy.mean_change(s.as_slice(), &w).norm_squared())
-            .sum::<f64>()
-            / (visited.len() * policy.n_actions()).max(1) as f64)
-            .sqrt();
+        let direction = Direction {
+            kl_quadratic: Some(w.dot(&(fisher * &w)) / episodes.len() as f64),
+            action_rms: policy.mean_change_rms(&visited, &w),
+            w: w.clone(),
+        };
         Ok(Estimate {
             record: UpdateRecord {
                 episodes,
@@ -560,29 +455,21 @@ impl Enac {
                 rejected: Vec::new(),
                 evaluation: None,
             },
-            w,
-            kl_quadratic,
-            action_rms,
+            direction,
         })
     }
 
-    /// The factor of the step along `w` by the step rule; `delta_rad` is the trust region's
-    /// current δ. Zero where the gradient gives no direction.
-    pub fn step_size(&self, estimate: &Estimate, delta_rad: f64) -> f64 {
-        let ratio = |num: f64, den: f64| if den > 0.0 { num / den } else { 0.0 };
-        match self.config.step {
-            StepRule::Fixed => self.config.learning_rate,
-            StepRule::NormalizedKl { kl } => ratio(2.0 * kl, estimate.kl_quadratic).sqrt(),
-            StepRule::TrustRegion { .. } => ratio(delta_rad, estimate.action_rms),
-        }
+    /// The step rule, its learning rate and the safeguard.
+    pub fn steps(&self) -> StepSettings {
+        self_steps(&self.config)
     }
+}
 
-    /// The trust region's configured δ (rad), if the step rule has one.
-    pub fn initial_delta(&self) -> Option<f64> {
-        match self.config.step {
-            StepRule::TrustRegion { delta_rad } => Some(delta_rad),
-            _ => None,
-        }
+fn self_steps(c: &EnacConfig) -> StepSettings {
+    StepSettings {
+        learning_rate: c.learning_rate,
+        step: c.step,
+        safeguard: c.safeguard,
     }
 }
 
@@ -601,39 +488,25 @@ impl Learner for Enac {
         observer: &mut impl Observer<E::Info, UpdateRecord>,
     ) -> Result<UpdateRecord, LearnError<E::Error>> {
         let baseline = previous.map_or(0.0, |r| r.mean_reward);
-        let delta = previous.map_or(self.initial_delta(), |r| r.next_delta_rad);
-        let current = previous.and_then(|r| r.evaluation);
         let Step { run_seed, update } = step;
-        let mut estimate = self.estimate(env, policy, run_seed, update, baseline, |e, out| {
+        let estimate = self.estimate(env, policy, run_seed, update, baseline, |e, out| {
             observer.on_episode(update, e, out);
         })?;
-        let full = self.step_size(&estimate, delta.unwrap_or(0.0));
-        let mut record = std::mem::replace(&mut estimate.record, UpdateRecord::empty());
-        record.delta_rad = delta;
-        match self.config.safeguard {
-            None => {
-                policy.apply_update(&estimate.w, full);
-                record.step_size = full;
-                record.next_delta_rad = delta;
-            }
-            Some(guard) => {
-                let current = current.unwrap_or_else(|| observer.judge(policy).value);
-                line_search(
-                    guard,
-                    policy,
-                    &estimate.w,
-                    (full, delta, current),
-                    &mut record,
-                    &mut |p| observer.judge(p),
-                );
-            }
-        }
+        let mut record = estimate.record;
+        self.steps().take(
+            policy,
+            &estimate.direction,
+            &mut record,
+            previous,
+            &mut |p| observer.judge(p),
+        );
         Ok(record)
     }
 }
 
 impl UpdateRecord {
-    fn empty() -> Self {
+    /// A record with no episodes and no step yet.
+    pub(crate) fn empty() -> Self {
         Self {
             episodes: Vec::new(),
             converged: false,
@@ -648,72 +521,4 @@ impl UpdateRecord {
             evaluation: None,
         }
     }
-}
-
-/// Standard error of the mean of the episodes' average rewards.
-fn standard_error(episodes: &[EpisodeRecord]) -> f64 {
-    let n = episodes.len() as f64;
-    if n < 2.0 {
-        return 0.0;
-    }
-    let mean = episodes.iter().map(|e| e.average_reward).sum::<f64>() / n;
-    let var = episodes
-        .iter()
-        .map(|e| (e.average_reward - mean).powi(2))
-        .sum::<f64>()
-        / (n - 1.0);
-    (var / n).sqrt()
-}
-
-/// The safeguard's backtracking line search along `w` from the step `full` (trust region
-/// δ `delta`), the policy's current deterministic return being `current`: the first step
-/// whose evaluation is acceptable and does not fall by more than the noise is taken, each
-/// rejected one halved and recorded; none acceptable leaves the policy as it was.
-fn line_search(
-    guard: Safeguard,
-    policy: &mut GaussianPolicy,
-    w: &DVector<f64>,
-    (full, delta, current): (f64, Option<f64>, f64),
-    record: &mut UpdateRecord,
-    evaluate: &mut impl FnMut(&GaussianPolicy) -> Verdict,
-) {
-    let noise = guard.noise_factor * standard_error(&record.episodes);
-    let mut size = full;
-    for halvings in 0..=guard.max_backtracks {
-        let mut trial = policy.clone();
-        trial.apply_update(w, size);
-        let verdict = evaluate(&trial);
-        let reason = verdict.failure.or_else(|| {
-            (verdict.value < current - noise).then(|| {
-                format!(
-                    "the return fell from {current:.4} to {:.4}, by more than the noise {noise:.4}",
-                    verdict.value
-                )
-            })
-        });
-        match reason {
-            None => {
-                *policy = trial;
-                record.step_size = size;
-                record.evaluation = Some(verdict.value);
-                record.next_delta_rad = delta.map(|d| {
-                    if halvings == 0 {
-                        (d * guard.grow).min(guard.max_delta_rad.unwrap_or(f64::INFINITY))
-                    } else {
-                        d * 0.5f64.powi(halvings as i32)
-                    }
-                });
-                return;
-            }
-            Some(reason) => record.rejected.push(RejectedStep {
-                step_size: size,
-                value: verdict.value.is_finite().then_some(verdict.value),
-                reason,
-            }),
-        }
-        size *= 0.5;
-    }
-    record.step_size = 0.0;
-    record.evaluation = Some(current);
-    record.next_delta_rad = delta.map(|d| 0.5 * d);
 }

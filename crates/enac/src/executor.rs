@@ -17,6 +17,8 @@ pub enum Termination {
     ReturnConverged,
     /// An observer asked to stop.
     StoppedByObserver,
+    /// The run's episode budget was spent.
+    EpisodeBudgetSpent,
 }
 
 /// Algorithm 4-2's criterion: stop once the mean return of the last update differs from the
@@ -68,6 +70,10 @@ pub struct Executor {
     /// Optional return criterion of Algorithm 4-2 on the updates' mean returns; the thesis
     /// fixes the number of updates instead (Section 5-1).
     pub return_criterion: Option<ReturnCriterion>,
+    /// The most learner episodes a run may use (the safeguard's deterministic evaluations
+    /// apart): no update starts once they are used, so that learners of different episodes
+    /// per update can be given the same budget. None: no limit.
+    pub max_episodes: Option<usize>,
 }
 
 impl Default for Executor {
@@ -75,6 +81,7 @@ impl Default for Executor {
         Self {
             max_updates: 20,
             return_criterion: None,
+            max_episodes: None,
         }
     }
 }
@@ -94,10 +101,22 @@ impl Executor {
     ) -> Result<Termination, LearnError<E::Error>> {
         let converged =
             |history: &[L::Record]| self.return_criterion.is_some_and(|c| c.met(history));
+        let spent = |history: &[L::Record]| {
+            self.max_episodes.is_some_and(|budget| {
+                history
+                    .iter()
+                    .map(|r| r.episode_returns().len())
+                    .sum::<usize>()
+                    >= budget
+            })
+        };
         for update in history.len()..self.max_updates {
             // (checked before the update too, so that a resumed run stops where it stopped)
             if converged(history) {
                 return Ok(Termination::ReturnConverged);
+            }
+            if spent(history) {
+                return Ok(Termination::EpisodeBudgetSpent);
             }
             let step = Step { run_seed, update };
             let record = learner.update(env, policy, step, history.last(), observer)?;

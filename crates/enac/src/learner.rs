@@ -108,6 +108,13 @@ pub enum LearnError<E: std::error::Error + 'static> {
         /// Update index, from 0.
         update: usize,
     },
+    /// The previous update's record is another learner's (a checkpoint of another
+    /// configuration).
+    #[error("update {update}: the previous update's record is another learner's")]
+    OtherLearner {
+        /// Update index, from 0.
+        update: usize,
+    },
     /// The estimate's linear system has no solution (ridge regression whose matrix is
     /// singular).
     #[error("update {update}: the regression's matrix is singular")]

@@ -18,22 +18,37 @@
 //! - [`lqr`]: the scalar discounted LQR, a problem with a known optimum, and [`lqr::learn`],
 //!   the validation that eNAC finds its Riccati gain (`cargo run --release --example lqr`).
 
+mod any;
+mod ars;
+mod cmaes;
 mod enac;
 mod env;
 mod executor;
+mod explore;
+mod fd;
 mod features;
 mod learner;
 pub mod lqr;
+mod pgpe;
 mod policy;
 mod seeds;
+mod step;
+mod vpg;
 
+pub use any::{AnyLearner, LEARNER_KINDS, LearnerConfig, LearnerRecord};
+pub use ars::{Ars, ArsConfig, ArsRecord};
+pub use cmaes::{CmaState, Cmaes, CmaesConfig, CmaesRecord};
 pub use enac::{
-    Baseline, Enac, EnacConfig, EpisodeOutcome, EpisodeRecord, Estimate, Regression, RejectedStep,
-    Safeguard, Setting, StepRule, UpdateRecord, run_deterministic, run_episode,
+    Baseline, Enac, EnacConfig, EpisodeOutcome, EpisodeRecord, Estimate, Regression, Setting,
+    UpdateRecord, run_deterministic, run_episode,
 };
 pub use env::{Environment, Transition};
 pub use executor::{Executor, ReturnCriterion, Termination};
+pub use fd::{FdConfig, FiniteDifference};
 pub use features::{FeatureConfig, FeatureMap, MAX_FEATURE_ORDER};
 pub use learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
+pub use pgpe::{Pgpe, PgpeConfig, PgpeRecord};
 pub use policy::{GaussianPolicy, PolicyError, PolicyParams};
 pub use seeds::episode_seed;
+pub use step::{Direction, RejectedStep, Safeguard, StepRule, StepSettings};
+pub use vpg::{Vpg, VpgConfig};

@@ -187,6 +187,7 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
     let executor = Executor {
         max_updates: updates,
         return_criterion: None,
+        max_episodes: None,
     };
     executor
         .run(

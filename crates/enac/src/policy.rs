@@ -164,6 +164,52 @@ impl GaussianPolicy {
         Ok(())
     }
 
+    /// The parameters ϑ as one flat vector, in the order of [`Self::grad_log_prob`]: the
+    /// weights (row-major by action), then σ where it is learned.
+    pub fn theta(&self) -> DVector<f64> {
+        let sigma = if self.learn_sigma {
+            &self.sigma[..]
+        } else {
+            &[]
+        };
+        DVector::from_iterator(self.n_params(), self.weights.iter().chain(sigma).copied())
+    }
+
+    /// The same policy with the mean's weights `weights` (a parameter-exploring learner's
+    /// candidate); σ is kept.
+    pub fn with_weights(&self, weights: &[f64]) -> Result<Self, PolicyError> {
+        if weights.len() != self.weights.len() {
+            return Err(PolicyError::Dimension {
+                what: "weights",
+                expected: self.weights.len(),
+                got: weights.len(),
+            });
+        }
+        Ok(Self {
+            weights: weights.to_vec(),
+            ..self.clone()
+        })
+    }
+
+    /// Each weight's exploration scale: the σ of the action it belongs to, so that a
+    /// parameter-space perturbation of one scale unit moves the action as much as the
+    /// policy's own noise.
+    pub fn weight_scale(&self) -> Vec<f64> {
+        let d = self.features.dim();
+        (0..self.weights.len()).map(|i| self.sigma[i / d]).collect()
+    }
+
+    /// RMS over `states` and actions of the change of the deterministic action per unit step
+    /// along `w` (rad per unit, for action-space trust regions).
+    pub fn mean_change_rms(&self, states: &[DVector<f64>], w: &DVector<f64>) -> f64 {
+        (states
+            .iter()
+            .map(|s| self.mean_change(s.as_slice(), w).norm_squared())
+            .sum::<f64>()
+            / (states.len() * self.n_actions).max(1) as f64)
+            .sqrt()
+    }
+
     /// The deterministic policy μ(s) (Eq. 4-31).
     pub fn mean(&self, s: &[f64]) -> DVector<f64> {
         let phi = self.features.eval(s);

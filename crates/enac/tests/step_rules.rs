@@ -73,6 +73,7 @@ fn learn<J: FnMut(&GaussianPolicy) -> Verdict>(
     Executor {
         max_updates: updates,
         return_criterion: None,
+        max_episodes: None,
     }
     .run(
         &solver,
@@ -172,6 +173,7 @@ fn the_return_criterion_stops_a_run_and_a_resumed_one_where_it_stopped() {
             epsilon: 10.0,
             horizon: 2,
         }),
+        max_episodes: None,
     };
     assert!(
         executor.return_criterion.unwrap().validate().is_err(),

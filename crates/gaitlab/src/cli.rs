@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{bench, experiment, gait, landscape, maxplus, report, simulate};
+use crate::commands::{bench, compare, experiment, gait, landscape, maxplus, report, simulate};
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
 #[derive(Debug, Parser)]
@@ -31,6 +31,10 @@ pub enum Command {
     /// Run a learning experiment of the thesis (Chapter 5): independent eNAC runs in
     /// parallel, results, tables and checkpoints in a run folder; `--resume` continues.
     Experiment(experiment::ExperimentArgs),
+    /// Run the same experiment with several learners (the same runs, seeds and episode
+    /// budget): a table of their final returns, episodes to 50% and 90% of the landscape's
+    /// optimum, failed runs and wall time, and their learning curves, in report.html.
+    Compare(compare::CompareArgs),
     /// Redraw the figures and report.html of a run folder from its saved results.
     Report(report::ReportArgs),
     /// Evaluate every constant policy (phi_l, phi_t) of a grid on an experiment's task:
@@ -47,6 +51,7 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Experiment(args) => experiment::run(&args),
+        Command::Compare(args) => compare::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Landscape(args) => landscape::run(&args),
     }

@@ -39,6 +39,8 @@ impl Layout {
     pub const RETURNS: &'static str = "returns.csv";
     /// An experiment's mean returns, a row per update.
     pub const SUMMARY_CSV: &'static str = "summary.csv";
+    /// A comparison of learners (`gaitlab compare`): the table and the curves.
+    pub const COMPARE: &'static str = "compare.json";
     /// The landscape an experiment is compared with, copied.
     pub const LANDSCAPE: &'static str = "landscape.json";
     /// The folder of the runs' checkpoints.

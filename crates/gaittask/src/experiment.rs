@@ -14,9 +14,10 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use enac::{
-    Enac, EnacConfig, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Learner, Observer,
-    PolicyParams, ReturnCriterion, Termination, UpdateRecord, UpdateStats, Verdict, episode_seed,
+    AnyLearner, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Learner, Observer,
+    PolicyParams, ReturnCriterion, Termination, UpdateStats, Verdict, episode_seed,
 };
+pub use enac::{LearnerConfig, LearnerRecord};
 use hexsim::Integrator;
 use serde::{Deserialize, Serialize};
 
@@ -55,6 +56,10 @@ pub struct ExperimentSection {
     /// the configuration's folder): the summary reports the fraction of its best feasible
     /// return reached, and the report draws the runs' paths over it.
     pub landscape: Option<PathBuf>,
+    /// The most learner episodes a run may use (the deterministic evaluations apart): no
+    /// update starts once they are spent; `gaitlab compare` gives every learner the same.
+    /// Range 1..=10000000; none: `updates` alone limits a run.
+    pub episode_budget: Option<usize>,
 }
 
 impl Default for ExperimentSection {
@@ -68,6 +73,7 @@ impl Default for ExperimentSection {
             body_margin_m: 0.0,
             return_criterion: None,
             landscape: None,
+            episode_budget: None,
         }
     }
 }
@@ -130,24 +136,6 @@ impl Default for PolicyConfig {
 /// The most simulated time an experiment may ask for (s): about twelve days at 1000 times
 /// real time.
 pub const MAX_SIMULATED_S: f64 = 1e9;
-
-/// The learner and its settings: `[learner] kind = "enac"` and eNAC's fields
-/// ([`enac::EnacConfig`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum LearnerConfig {
-    /// The episodic Natural Actor-Critic (Chapter 3).
-    Enac(EnacConfig),
-}
-
-impl Default for LearnerConfig {
-    fn default() -> Self {
-        Self::Enac(EnacConfig::default())
-    }
-}
-
-/// The update records of the learners [`LearnerConfig`] offers.
-pub type LearnerRecord = UpdateRecord;
 
 /// Everything `gaitlab experiment` needs: the scenario, the task (reward, policy) and the
 /// learner; `configs/exp1-flat.toml` and `configs/exp2-rough.toml` hold gaitlab's settings,
@@ -219,6 +207,12 @@ impl ExperimentConfig {
             "experiment.body_margin_m = {}: expected [0, 0.05] m",
             self.experiment.body_margin_m
         );
+        if let Some(b) = self.experiment.episode_budget {
+            anyhow::ensure!(
+                (1..=10_000_000).contains(&b),
+                "experiment.episode_budget = {b}: expected 1..=10000000 episodes per run"
+            );
+        }
         if let Some(c) = &self.experiment.return_criterion {
             c.validate()
                 .map_err(|e| anyhow::anyhow!("experiment.{e}"))?;
@@ -231,11 +225,7 @@ impl ExperimentConfig {
             "the experiment asks for up to {episodes:.3e} episodes, {:.3e} s of simulated time (experiment.runs x experiment.updates x learner.max_episodes x episode.duration_s): more than {MAX_SIMULATED_S:e} s, weeks on this machine; make it smaller",
             simulated_s
         );
-        match self.learner {
-            LearnerConfig::Enac(c) => {
-                Enac::new(c).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
-            }
-        }
+        AnyLearner::new(self.learner).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
         Ok(())
     }
 
@@ -243,11 +233,16 @@ impl ExperimentConfig {
     /// `max_episodes` per update, and the deterministic evaluations: one per update, the
     /// safeguard's trials, the initial one) and the simulated time they take (s).
     pub fn work(&self) -> (f64, f64) {
-        let LearnerConfig::Enac(c) = self.learner;
-        let trials = c.safeguard.map_or(0, |g| g.max_backtracks + 1);
-        let per_update = (c.max_episodes + 1 + trials) as f64;
+        // (the features are checked before: validate)
+        let weights = 2 * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
+        let (learner, trials) = self.learner.episodes_per_update(weights);
+        let updates = self.experiment.updates as f64;
+        let learner_episodes = match self.experiment.episode_budget {
+            Some(budget) => (updates * learner as f64).min((budget + learner) as f64),
+            None => updates * learner as f64,
+        };
         let runs = self.experiment.runs as f64;
-        let episodes = runs * (1.0 + self.experiment.updates as f64 * per_update);
+        let episodes = runs * (1.0 + learner_episodes + updates * (1 + trials) as f64);
         (episodes, episodes * self.scenario.episode.duration_s)
     }
 
@@ -543,12 +538,8 @@ pub fn run_one(
     checkpoint: Option<RunRecord>,
     on_checkpoint: impl FnMut(&RunRecord),
 ) -> anyhow::Result<RunRecord> {
-    match config.learner {
-        LearnerConfig::Enac(c) => {
-            let learner = Enac::new(c).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
-            run_with(&learner, config, r, checkpoint, on_checkpoint)
-        }
-    }
+    let learner = AnyLearner::new(config.learner).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+    run_with(&learner, config, r, checkpoint, on_checkpoint)
 }
 
 /// [`run_one`] with `learner`.
@@ -601,6 +592,7 @@ fn run_with<L: Learner>(
     let executor = Executor {
         max_updates: config.experiment.updates,
         return_criterion: config.experiment.return_criterion,
+        max_episodes: config.experiment.episode_budget,
     };
     let mut env = HexapodEnv::new(
         Arc::clone(&world.model),

@@ -180,13 +180,23 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
         config.experiment.updates = v;
     }
     config.validate()?;
-    std::fs::create_dir_all(dir.join(Layout::CHECKPOINTS))?;
-    // the folder stands alone: the ground profile and the landscape are copied into it, and
-    // its config.toml names the copies
+    set_up(&config, &folder, !args.resume)?;
+    Ok((config, folder, lock))
+}
+
+/// Makes `folder` stand alone for `config`: the checkpoints' folder, the ground profile and
+/// (with `copy_landscape`) the landscape copied into it, and its config.toml naming the
+/// copies.
+pub(crate) fn set_up(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    copy_landscape: bool,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(folder.path().join(Layout::CHECKPOINTS))?;
     let mut saved = config.clone();
     folder.keep_terrain(&mut saved.scenario.terrain)?;
     if let Some(path) = &config.experiment.landscape
-        && !args.resume
+        && copy_landscape
     {
         folder.write_json_compact(Layout::LANDSCAPE, &Landscape::load(path)?)?;
     }
@@ -194,7 +204,7 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
         saved.experiment.landscape = Some(PathBuf::from(Layout::LANDSCAPE));
     }
     folder.write_toml(Layout::CONFIG, &saved)?;
-    Ok((config, folder, lock))
+    Ok(())
 }
 
 /// The name of a run's status in tables and logs.
@@ -274,6 +284,18 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
         );
     }
     let (config, folder, _lock) = prepare(args)?;
+    let (results, wall) = execute(&config, &folder, args.jobs)?;
+    summary_text(&config, &folder, &results, wall)
+}
+
+/// Runs the experiment `config` in the folder set up for it (or continues it from its
+/// checkpoints), with a progress bar; writes results, tables, meta.json, the chosen runs'
+/// episodes and the report. Returns the results and the wall time (s).
+pub(crate) fn execute(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    jobs: Option<usize>,
+) -> anyhow::Result<(Results, f64)> {
     let total = (config.experiment.runs * config.experiment.updates) as u64;
     let progress = ProgressBar::new(total);
     progress.set_style(
@@ -292,7 +314,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
         simulated_s / 3600.0
     );
     let started = Instant::now();
-    let records = run_experiment(&config, &folder, args.jobs, &progress)?;
+    let records = run_experiment(config, folder, jobs, &progress)?;
     progress.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let landscape = config
@@ -358,7 +380,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
             seed: Some(config.experiment.seed),
             code_version: code_version(),
             wall_time_s: Some(wall),
-            jobs: Some(args.jobs.unwrap_or_else(rayon::current_num_threads)),
+            jobs: Some(jobs.unwrap_or_else(rayon::current_num_threads)),
         },
     )?;
     std::fs::create_dir_all(folder.path().join(Layout::EPISODES))?;
@@ -371,7 +393,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
                     .set_params(p)
                     .map_err(|e| anyhow::anyhow!("run {r}: {e}"))?;
             }
-            let (trajectory, samples) = record_episode(&config, &policy)?;
+            let (trajectory, samples) = record_episode(config, &policy)?;
             folder.write(
                 &Layout::episode(r, when, "trajectory"),
                 trajectory.as_bytes(),
@@ -380,8 +402,18 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
         }
     }
     crate::report::write_report(folder.path(), false)?;
+    Ok((results, wall))
+}
+
+/// What `gaitlab experiment` prints: the summary next to the thesis's figures.
+fn summary_text(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    results: &Results,
+    wall: f64,
+) -> anyhow::Result<String> {
     let mut out = String::new();
-    let s = summary;
+    let s = &results.summary;
     let number = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));
     let percent = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{:+.1}%", 100.0 * x));
     writeln!(

@@ -1,6 +1,7 @@
 //! The subcommands of the `gaitlab` binary.
 
 pub mod bench;
+pub mod compare;
 pub mod experiment;
 pub mod gait;
 pub mod landscape;

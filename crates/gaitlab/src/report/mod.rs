@@ -24,6 +24,7 @@ use gaittask::episode::Q_COLUMNS;
 use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus, STATE_FEATURES};
 use gaittask::task::STATE_UNITS;
 
+mod compare;
 pub mod landscape;
 
 /// One line of a chart; without a colour it takes the next of the palette.
@@ -69,6 +70,9 @@ struct Figure {
     y_label: String,
     series: Vec<Series>,
     bars: Vec<(f64, f64, f64, f64)>,
+    /// Shaded bands `(x, low, high)` behind the lines, each in the colour of the line of
+    /// the same index (a mean ± standard deviation).
+    bands: Vec<Vec<(f64, f64, f64)>>,
     legend: bool,
 }
 
@@ -118,7 +122,8 @@ where
         c.series
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.1))
-            .chain(c.bars.iter().flat_map(|b| [b.1, b.3])),
+            .chain(c.bars.iter().flat_map(|b| [b.1, b.3]))
+            .chain(c.bands.iter().flatten().flat_map(|b| [b.1, b.2])),
     );
     let mut chart = ChartBuilder::on(&root)
         .caption(&c.title, ("sans-serif", 26))
@@ -149,8 +154,24 @@ where
         .label_style(("sans-serif", 17))
         .axis_desc_style(("sans-serif", 19))
         .draw()?;
+    for (i, band) in c.bands.iter().enumerate() {
+        let color = c
+            .series
+            .get(i)
+            .and_then(|s| s.color)
+            .unwrap_or(COLORS[i % COLORS.len()]);
+        let outline: Vec<(f64, f64)> = band
+            .iter()
+            .map(|b| (b.0, b.2))
+            .chain(band.iter().rev().map(|b| (b.0, b.1)))
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(
+            outline,
+            color.mix(0.18).filled(),
+        )))?;
+    }
     // two lines (before / after) that would hide each other: the first wide and pale below
-    let pair = c.series.len() == 2;
+    let pair = c.series.len() == 2 && c.bands.is_empty();
     for (i, s) in c.series.iter().enumerate() {
         let color = s.color.unwrap_or(COLORS[i % COLORS.len()]);
         let style = if pair && i == 0 {
@@ -383,6 +404,7 @@ fn episode_figures(
                 t.series("t", "beta", "beta (rad)")?,
             ],
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -396,6 +418,7 @@ fn episode_figures(
             y_label: "x_dot (m/s)".into(),
             series: vec![t.series("t", "x_dot", "x_dot")?],
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -409,6 +432,7 @@ fn episode_figures(
             y_label: "P (W)".into(),
             series: vec![t.series("t", "power", "P")?],
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -425,6 +449,7 @@ fn episode_figures(
                 t.series("t", "phi1", "actual")?,
             ],
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -438,6 +463,7 @@ fn episode_figures(
             y_label: "U (V)".into(),
             series: vec![t.series("t", "u1", "U")?],
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -452,6 +478,7 @@ fn episode_figures(
             y_label: "z (m)".into(),
             series: tip_paths(&[("tip", t)], model, terrain)?,
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -642,6 +669,7 @@ fn experiment_figures(
             points: bars.iter().map(|b| (b.0, b.2)).collect(),
         }],
         bars: bars.clone(),
+        bands: Vec::new(),
         legend: true,
         ..Figure::new(
             "returns",
@@ -668,6 +696,7 @@ fn experiment_figures(
         y_label: "average return".into(),
         series,
         bars: Vec::new(),
+        bands: Vec::new(),
         legend: false,
         ..Figure::new("runs", caption)
     });
@@ -698,6 +727,7 @@ fn experiment_figures(
                 },
             ],
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::new("parameters", caption)
         });
@@ -728,6 +758,7 @@ fn experiment_figures(
                 y_label: "weight".into(),
                 series: top,
                 bars: Vec::new(),
+                bands: Vec::new(),
                 legend: true,
                 ..Figure::new("parameters-top", caption)
             });
@@ -941,7 +972,7 @@ fn rejected_steps_html(runs: &[RunRecord]) -> anyhow::Result<String> {
     let mut rows = String::new();
     for r in runs {
         for (u, l) in r.learner.iter().enumerate() {
-            for x in &l.rejected {
+            for x in l.rejected() {
                 writeln!(
                     rows,
                     "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td></tr>",
@@ -957,7 +988,7 @@ fn rejected_steps_html(runs: &[RunRecord]) -> anyhow::Result<String> {
         return Ok(String::new());
     }
     Ok(format!(
-        "<h2>Steps the safeguard rejected</h2><p>Each was halved and tried again (the update is undone after the last halving); the step size multiplies the natural gradient.</p><table><tr><th>run</th><th>update</th><th>step size</th><th>why</th></tr>{rows}</table>\n"
+        "<h2>Steps the safeguard rejected</h2><p>Each was halved and tried again (the update is undone after the last halving); the step size multiplies the learner's gradient.</p><table><tr><th>run</th><th>update</th><th>step size</th><th>why</th></tr>{rows}</table>\n"
     ))
 }
 
@@ -1012,6 +1043,7 @@ fn run_figures(
             y_label: "angle (rad)".into(),
             series: actions,
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1026,6 +1058,7 @@ fn run_figures(
                 y_label: format!("{state} ({unit})"),
                 series: pair(sb, sa, "t", state, state)?,
                 bars: Vec::new(),
+                bands: Vec::new(),
                 legend: true,
                 ..Figure::default()
             },
@@ -1040,6 +1073,7 @@ fn run_figures(
             y_label: "P (W)".into(),
             series: pair(tb, ta, "t", "power", "P")?,
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1053,6 +1087,7 @@ fn run_figures(
             y_label: "phi_ref (rad)".into(),
             series: pair(tb, ta, "t", "phi_ref1", "phi_ref1")?,
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1066,6 +1101,7 @@ fn run_figures(
             y_label: "r".into(),
             series: pair(sb, sa, "t", "reward", "r")?,
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1098,6 +1134,7 @@ fn run_figures(
             y_label: "P / (m g x_dot)".into(),
             series: vec![sr(tb, "before")?, sr(ta, "after")?],
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1111,6 +1148,7 @@ fn run_figures(
             y_label: "U (V)".into(),
             series: pair(tb, ta, "t", "u1", "U")?,
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1124,6 +1162,7 @@ fn run_figures(
             y_label: "z (m)".into(),
             series: tip_paths(&[("before", tb), ("after", ta)], model, terrain)?,
             bars: Vec::new(),
+            bands: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1195,6 +1234,7 @@ fn influence_figures(
                 y_label: action.into(),
                 series,
                 bars: Vec::new(),
+                bands: Vec::new(),
                 legend: true,
                 ..Figure::default()
             },
@@ -1270,13 +1310,15 @@ fn before_after_html(
 /// with `png`.
 pub fn write_report(dir: &Path, png: bool) -> anyhow::Result<()> {
     let folder = RunFolder::open(dir, Layout::CONFIG)?;
-    if dir.join(Layout::RESULTS).exists() {
+    if dir.join(Layout::COMPARE).exists() {
+        compare::compare_report(&folder, png)
+    } else if dir.join(Layout::RESULTS).exists() {
         experiment_report(&folder, png)
     } else if dir.join(Layout::TRAJECTORY).exists() {
         simulate_report(&folder, png)
     } else {
         bail!(
-            "{} holds neither results.json (an experiment) nor trajectory.csv (gaitlab simulate --out)",
+            "{} holds neither compare.json (gaitlab compare), results.json (an experiment) nor trajectory.csv (gaitlab simulate --out)",
             dir.display()
         )
     }

@@ -1,0 +1,153 @@
+//! The finite-difference gradient (Peters and Schaal 2008, "Reinforcement learning of motor
+//! skills with policy gradients", Section 2.1) with central differences: the deterministic
+//! returns of `P` mirrored pairs of weights `θ ± Δθ_i` are measured from the same start
+//! (common random numbers), and the gradient is the least-squares fit of
+//! `(J(θ + Δθ_i) − J(θ − Δθ_i)) / 2 ≈ Δθ_iᵀ g` (the one-sided fit against `J(θ)` is biased by
+//! the curvature: near an optimum it points off by `O(|Δθ|)`). The perturbations are Gaussian,
+//! each weight scaled by its action's σ ([`GaussianPolicy::weight_scale`]) times `scale`. The
+//! step is one of the [`StepRule`]s with the optional [`Safeguard`], as for eNAC.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::explore::{candidate, noise, normal};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, Step};
+use crate::step::{Direction, Safeguard, StepRule, StepSettings};
+use crate::vpg::{check_episodes, check_setting};
+use crate::{Environment, GaussianPolicy, Setting, UpdateRecord};
+
+/// The finite-difference learner's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FdConfig {
+    /// The return setting.
+    pub setting: Setting,
+    /// Mirrored pairs of perturbed episodes per update (two episodes each). Range
+    /// 1..=100000.
+    pub perturbations: usize,
+    /// Perturbation size in units of the policy's σ. Range (0, 100].
+    pub scale: f64,
+    /// The fixed rule's α.
+    pub learning_rate: f64,
+    /// The step along the gradient.
+    pub step: StepRule,
+    /// The line search.
+    pub safeguard: Option<Safeguard>,
+}
+
+impl Default for FdConfig {
+    /// Three pairs of one σ, the trust region of δ = 0.1 rad with the safeguard.
+    fn default() -> Self {
+        Self {
+            setting: Setting::AverageReward,
+            perturbations: 3,
+            scale: 1.0,
+            learning_rate: 0.025,
+            step: StepRule::TrustRegion { delta_rad: 0.1 },
+            safeguard: Some(Safeguard::default()),
+        }
+    }
+}
+
+/// The finite-difference learner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FiniteDifference {
+    config: FdConfig,
+}
+
+impl FiniteDifference {
+    /// A learner; checks the settings.
+    pub fn new(config: FdConfig) -> Result<Self, ConfigError> {
+        check_episodes(config.perturbations, 1).map_err(|e| ConfigError {
+            field: "perturbations",
+            ..e
+        })?;
+        check_setting(config.setting)?;
+        check_scale("scale", config.scale)?;
+        steps(&config).validate(false)?;
+        Ok(Self { config })
+    }
+}
+
+/// Checks a perturbation size in units of σ: (0, 100].
+pub(crate) fn check_scale(field: &'static str, value: f64) -> Result<(), ConfigError> {
+    if value > 0.0 && value <= 100.0 {
+        return Ok(());
+    }
+    Err(ConfigError {
+        field,
+        value: format!("{value:?}"),
+        expected: "a size in (0, 100] policy standard deviations",
+    })
+}
+
+fn steps(c: &FdConfig) -> StepSettings {
+    StepSettings {
+        learning_rate: c.learning_rate,
+        step: c.step,
+        safeguard: c.safeguard,
+    }
+}
+
+impl Learner for FiniteDifference {
+    type Record = UpdateRecord;
+
+    fn update<E: Environment>(
+        &self,
+        env: &mut E,
+        policy: &mut GaussianPolicy,
+        step: Step,
+        previous: Option<&UpdateRecord>,
+        observer: &mut impl Observer<E::Info, UpdateRecord>,
+    ) -> Result<UpdateRecord, LearnError<E::Error>> {
+        let c = &self.config;
+        let theta = DVector::from_column_slice(policy.weights());
+        let scale = DVector::from_vec(policy.weight_scale()) * c.scale;
+        let mut rng = noise(step);
+        let mut record = UpdateRecord::empty();
+        let mut dtheta = DMatrix::zeros(c.perturbations, theta.len());
+        let mut dj = DVector::zeros(c.perturbations);
+        let (mut visited, mut total) = (Vec::new(), 0.0);
+        for i in 0..c.perturbations {
+            let delta = normal(&mut rng, theta.len()).component_mul(&scale);
+            let mut r = [0.0; 2];
+            for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+                let (j, out) = candidate(
+                    env,
+                    policy,
+                    (&theta + sign * &delta).as_slice(),
+                    (step, 2 * i + k, 0),
+                    c.setting,
+                    observer,
+                )?;
+                r[k] = j;
+                total += j;
+                record.episodes.push(out.record);
+                visited.extend(out.observations);
+            }
+            dtheta.set_row(i, &delta.transpose());
+            dj[i] = 0.5 * (r[0] - r[1]);
+        }
+        let g = dtheta
+            .svd(true, true)
+            .solve(&dj, 1e-12)
+            .expect("U and V were computed");
+        if !g.iter().all(|v| v.is_finite()) {
+            return Err(LearnError::NonFinite {
+                update: step.update,
+            });
+        }
+        let w = g.resize_vertically(policy.n_params(), 0.0);
+        let direction = Direction {
+            kl_quadratic: None,
+            action_rms: policy.mean_change_rms(&visited, &w),
+            w,
+        };
+        record.gradient = direction.w.iter().copied().collect();
+        record.mean_reward = total / (2 * c.perturbations) as f64;
+        steps(c).take(policy, &direction, &mut record, previous, &mut |p| {
+            observer.judge(p)
+        });
+        Ok(record)
+    }
+}
