@@ -10,7 +10,7 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use crate::explore::{candidate, mean_std, noise, normal};
+use crate::explore::{mean_std, mirrored_pair, noise, normal};
 use crate::fd::check_scale;
 use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
 use crate::vpg::{check_episodes, check_setting};
@@ -35,13 +35,14 @@ pub struct ArsConfig {
 }
 
 impl Default for ArsConfig {
-    /// Four directions, the best two kept, ν = 1, α = 1, no decay.
+    /// Four directions, the best two kept, ν = 2, α = 1, no decay (ν and α picked on
+    /// Experiment 1, docs/learning.md).
     fn default() -> Self {
         Self {
             setting: Setting::AverageReward,
             directions: 4,
             top: Some(2),
-            noise: 1.0,
+            noise: 2.0,
             step_size: 1.0,
             decay: 1.0,
         }
@@ -123,20 +124,14 @@ impl Learner for Ars {
         let mut directions = Vec::new();
         for i in 0..c.directions {
             let delta = normal(&mut rng, theta.len());
-            let mut r = [0.0; 2];
-            for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-                let x = &theta + (sign * nu) * delta.component_mul(&unit);
-                let (j, out) = candidate(
-                    env,
-                    policy,
-                    x.as_slice(),
-                    (step, 2 * i + k, i),
-                    c.setting,
-                    observer,
-                )?;
-                r[k] = j;
-                episodes.push(out.record);
-            }
+            let r = mirrored_pair(
+                env,
+                policy,
+                (&theta, &(nu * delta.component_mul(&unit))),
+                (step, i, i),
+                c.setting,
+                (&mut *observer, &mut episodes),
+            )?;
             directions.push((delta, r));
         }
         let top = c.top.unwrap_or(c.directions);
@@ -160,7 +155,7 @@ impl Learner for Ars {
             .with_weights((&theta + &dtheta).as_slice())
             .expect("same number of weights");
         Ok(ArsRecord {
-            episodes,
+            episodes: episodes.into_iter().map(|o| o.record).collect(),
             step: dtheta.iter().copied().collect(),
         })
     }

@@ -40,22 +40,17 @@ pub(crate) fn episode_return<I>(out: &EpisodeOutcome<I>, setting: Setting) -> f6
 /// An episode and the return that ranks it.
 pub(crate) type Scored<I> = (f64, EpisodeOutcome<I>);
 
-/// Episode `e` of update `step`: the deterministic policy with mean weights `weights`
-/// from the start of seed `episode_seed(run, update, seed_index)` (a pair of mirrored
-/// candidates shares one), reported to `observer`. Returns its return and the episode.
-pub(crate) fn candidate<E: Environment, R>(
+/// Episode `e` of update `step` of `policy` from the start of seed
+/// `episode_seed(run, update, seed_index)`, exploring or not, reported to `observer`.
+pub(crate) fn episode<E: Environment, R>(
     env: &mut E,
     policy: &GaussianPolicy,
-    weights: &[f64],
     (step, e, seed_index): (Step, usize, usize),
-    setting: Setting,
+    (explore, setting): (bool, Setting),
     observer: &mut impl Observer<E::Info, R>,
-) -> Result<Scored<E::Info>, LearnError<E::Error>> {
-    let trial = policy
-        .with_weights(weights)
-        .expect("a candidate has the policy's number of weights");
+) -> Result<EpisodeOutcome<E::Info>, LearnError<E::Error>> {
     let seed = episode_seed(step.run_seed, step.update as u64, seed_index as u64);
-    let out = run_episode(env, &trial, seed, false, setting, 0.0).map_err(|source| {
+    let out = run_episode(env, policy, seed, explore, setting, 0.0).map_err(|source| {
         LearnError::Environment {
             update: step.update,
             episode: e,
@@ -63,7 +58,56 @@ pub(crate) fn candidate<E: Environment, R>(
         }
     })?;
     observer.on_episode(step.update, e, &out);
+    Ok(out)
+}
+
+/// Episode `e` of update `step`: the deterministic policy with mean weights `weights`
+/// from the start of seed index `seed_index` (a pair of mirrored candidates shares one).
+/// Returns its return and the episode.
+pub(crate) fn candidate<E: Environment, R>(
+    env: &mut E,
+    policy: &GaussianPolicy,
+    weights: &[f64],
+    at: (Step, usize, usize),
+    setting: Setting,
+    observer: &mut impl Observer<E::Info, R>,
+) -> Result<Scored<E::Info>, LearnError<E::Error>> {
+    let trial = policy
+        .with_weights(weights)
+        .expect("a candidate has the policy's number of weights");
+    let out = episode(env, &trial, at, (false, setting), observer)?;
     Ok((episode_return(&out, setting), out))
+}
+
+/// The mirrored pair `i` of update `step`, `centre ± delta`, episodes `2i` and `2i + 1` from
+/// one start (seed index `seed_index`): their returns `[r⁺, r⁻]`; the episodes are appended
+/// to `episodes`.
+pub(crate) fn mirrored_pair<E: Environment, R>(
+    env: &mut E,
+    policy: &GaussianPolicy,
+    (centre, delta): (&DVector<f64>, &DVector<f64>),
+    (step, i, seed_index): (Step, usize, usize),
+    setting: Setting,
+    (observer, episodes): (
+        &mut impl Observer<E::Info, R>,
+        &mut Vec<EpisodeOutcome<E::Info>>,
+    ),
+) -> Result<[f64; 2], LearnError<E::Error>> {
+    let mut r = [0.0; 2];
+    for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+        let weights = centre + sign * delta;
+        let (j, out) = candidate(
+            env,
+            policy,
+            weights.as_slice(),
+            (step, 2 * i + k, seed_index),
+            setting,
+            observer,
+        )?;
+        r[k] = j;
+        episodes.push(out);
+    }
+    Ok(r)
 }
 
 /// Mean and (sample) standard deviation.

@@ -10,7 +10,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::explore::{candidate, noise, normal};
+use crate::explore::{episode_return, mirrored_pair, noise, normal};
 use crate::learner::{ConfigError, LearnError, Learner, Observer, Step};
 use crate::step::{Direction, Safeguard, StepRule, StepSettings};
 use crate::vpg::{check_episodes, check_setting};
@@ -107,27 +107,26 @@ impl Learner for FiniteDifference {
         let mut record = UpdateRecord::empty();
         let mut dtheta = DMatrix::zeros(c.perturbations, theta.len());
         let mut dj = DVector::zeros(c.perturbations);
-        let (mut visited, mut total) = (Vec::new(), 0.0);
+        let mut episodes = Vec::new();
         for i in 0..c.perturbations {
             let delta = normal(&mut rng, theta.len()).component_mul(&scale);
-            let mut r = [0.0; 2];
-            for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-                let (j, out) = candidate(
-                    env,
-                    policy,
-                    (&theta + sign * &delta).as_slice(),
-                    (step, 2 * i + k, 0),
-                    c.setting,
-                    observer,
-                )?;
-                r[k] = j;
-                total += j;
-                record.episodes.push(out.record);
-                visited.extend(out.observations);
-            }
+            let r = mirrored_pair(
+                env,
+                policy,
+                (&theta, &delta),
+                (step, i, 0),
+                c.setting,
+                (&mut *observer, &mut episodes),
+            )?;
             dtheta.set_row(i, &delta.transpose());
             dj[i] = 0.5 * (r[0] - r[1]);
         }
+        let total: f64 = episodes.iter().map(|o| episode_return(o, c.setting)).sum();
+        let visited: Vec<DVector<f64>> = episodes
+            .iter()
+            .flat_map(|o| o.observations.clone())
+            .collect();
+        record.episodes = episodes.into_iter().map(|o| o.record).collect();
         let g = dtheta
             .svd(true, true)
             .solve(&dj, 1e-12)

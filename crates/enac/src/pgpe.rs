@@ -14,7 +14,7 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use crate::explore::{candidate, mean_std, noise, normal};
+use crate::explore::{mean_std, mirrored_pair, noise, normal};
 use crate::fd::check_scale;
 use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
 use crate::vpg::{check_episodes, check_setting};
@@ -37,13 +37,14 @@ pub struct PgpeConfig {
 }
 
 impl Default for PgpeConfig {
-    /// Five pairs, `s` = σ, α_μ = 1, α_s = 0.2 (Sehnke et al. use α_s ≈ 0.1–0.2).
+    /// Five pairs, `s` = 2σ, α_μ = 3 (picked on Experiment 1, docs/learning.md), α_s = 0.2
+    /// (Sehnke et al. use α_s ≈ 0.1–0.2).
     fn default() -> Self {
         Self {
             setting: Setting::AverageReward,
             pairs: 5,
-            scale: 1.0,
-            mean_rate: 1.0,
+            scale: 2.0,
+            mean_rate: 3.0,
             sigma_rate: 0.2,
         }
     }
@@ -118,19 +119,14 @@ impl Learner for Pgpe {
         let mut pairs = Vec::new();
         for i in 0..c.pairs {
             let eps = normal(&mut rng, mu.len()).component_mul(&s);
-            let mut r = [0.0; 2];
-            for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-                let (j, out) = candidate(
-                    env,
-                    policy,
-                    (&mu + sign * &eps).as_slice(),
-                    (step, 2 * i + k, i),
-                    c.setting,
-                    observer,
-                )?;
-                r[k] = j;
-                episodes.push(out.record);
-            }
+            let r = mirrored_pair(
+                env,
+                policy,
+                (&mu, &eps),
+                (step, i, i),
+                c.setting,
+                (&mut *observer, &mut episodes),
+            )?;
             pairs.push((eps, r));
         }
         let all: Vec<f64> = pairs.iter().flat_map(|(_, r)| *r).collect();
@@ -158,7 +154,7 @@ impl Learner for Pgpe {
             .with_weights((&mu + &dmu).as_slice())
             .expect("same number of weights");
         Ok(PgpeRecord {
-            episodes,
+            episodes: episodes.into_iter().map(|o| o.record).collect(),
             step: dmu.iter().copied().collect(),
             sigma: s_next.iter().copied().collect(),
             baseline: mean,

@@ -8,9 +8,10 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
+use crate::explore::episode;
 use crate::learner::{ConfigError, LearnError, Learner, Observer, Step};
 use crate::step::{Direction, Safeguard, StepRule, StepSettings};
-use crate::{Environment, GaussianPolicy, Setting, UpdateRecord, episode_seed, run_episode};
+use crate::{Environment, GaussianPolicy, Setting, UpdateRecord};
 
 /// REINFORCE's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -111,15 +112,7 @@ impl Learner for Vpg {
         let (mut psis, mut returns, mut visited) = (Vec::new(), Vec::new(), Vec::new());
         let (mut reward_sum, mut steps_taken) = (0.0, 0usize);
         for e in 0..c.episodes {
-            let seed = episode_seed(step.run_seed, step.update as u64, e as u64);
-            let out = run_episode(env, policy, seed, true, c.setting, 0.0).map_err(|source| {
-                LearnError::Environment {
-                    update: step.update,
-                    episode: e,
-                    source,
-                }
-            })?;
-            observer.on_episode(step.update, e, &out);
+            let out = episode(env, policy, (step, e, e), (true, c.setting), observer)?;
             reward_sum += out.record.average_reward * out.record.steps as f64;
             steps_taken += out.record.steps;
             returns.push(out.record.target);

@@ -148,8 +148,11 @@ fn configs(setting: Setting, delta: f64, fd_scale: f64) -> Vec<LearnerConfig> {
             safeguard: guard,
             ..FdConfig::default()
         }),
+        // (the defaults are Experiment 1's; these problems want smaller exploration)
         LearnerConfig::Pgpe(PgpeConfig {
             setting,
+            scale: 1.0,
+            mean_rate: 1.0,
             ..PgpeConfig::default()
         }),
         LearnerConfig::Cmaes(CmaesConfig {
@@ -160,6 +163,7 @@ fn configs(setting: Setting, delta: f64, fd_scale: f64) -> Vec<LearnerConfig> {
         LearnerConfig::Ars(ArsConfig {
             setting,
             decay: 0.9,
+            noise: 1.0,
             ..ArsConfig::default()
         }),
     ]

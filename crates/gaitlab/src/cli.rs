@@ -3,7 +3,9 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{bench, compare, experiment, gait, landscape, maxplus, report, simulate};
+use crate::commands::{
+    bench, compare, experiment, gait, landscape, maxplus, pareto, report, simulate,
+};
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
 #[derive(Debug, Parser)]
@@ -35,6 +37,10 @@ pub enum Command {
     /// budget): a table of their final returns, episodes to 50% and 90% of the landscape's
     /// optimum, failed runs and wall time, and their learning curves, in report.html.
     Compare(compare::CompareArgs),
+    /// The velocity-power trade-off: one policy learned per weight alpha of the weighted
+    /// reward, the front (velocity against steady power and cost of transport) over the
+    /// landscape's constant policies, in report.html.
+    Pareto(pareto::ParetoArgs),
     /// Redraw the figures and report.html of a run folder from its saved results.
     Report(report::ReportArgs),
     /// Evaluate every constant policy (phi_l, phi_t) of a grid on an experiment's task:
@@ -52,6 +58,7 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
         Command::Bench(args) => bench::run(&args),
         Command::Experiment(args) => experiment::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Pareto(args) => pareto::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Landscape(args) => landscape::run(&args),
     }

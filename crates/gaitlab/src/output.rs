@@ -41,6 +41,8 @@ impl Layout {
     pub const SUMMARY_CSV: &'static str = "summary.csv";
     /// A comparison of learners (`gaitlab compare`): the table and the curves.
     pub const COMPARE: &'static str = "compare.json";
+    /// A velocity–power front (`gaitlab pareto`).
+    pub const PARETO: &'static str = "pareto.json";
     /// The landscape an experiment is compared with, copied.
     pub const LANDSCAPE: &'static str = "landscape.json";
     /// The folder of the runs' checkpoints.

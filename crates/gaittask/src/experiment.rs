@@ -708,8 +708,26 @@ pub struct Summary {
     /// The landscape's best feasible constant policy's return, if one was given, and the
     /// share of it the valid runs' final deterministic returns reach on average.
     pub landscape_best_return: Option<f64>,
-    /// The final deterministic return over the landscape's best.
+    /// The share of the landscape's best the final deterministic return reaches: final /
+    /// best for a positive best, best / final for a negative one (a cost such as the cost of
+    /// transport), so that 1 is the optimum and less is worse either way.
     pub fraction_of_optimum: Option<f64>,
+    /// Mean over the valid runs of the final policy's steady cost of transport, velocity
+    /// (m/s) and steady power (W), and the same of the initial policy.
+    #[serde(default)]
+    pub final_cost_of_transport: Option<f64>,
+    /// The final mean velocity (m/s).
+    #[serde(default)]
+    pub final_velocity: Option<f64>,
+    /// The final steady power (W).
+    #[serde(default)]
+    pub final_steady_power: Option<f64>,
+    /// The initial policy's steady cost of transport.
+    #[serde(default)]
+    pub initial_cost_of_transport: Option<f64>,
+    /// The initial policy's steady power (W).
+    #[serde(default)]
+    pub initial_steady_power: Option<f64>,
     /// Learner episodes until a run's deterministic return first reached the thesis's final
     /// mean return (`thesis.final_mean_return`), mean over the valid runs that reached it,
     /// and how many did.
@@ -819,6 +837,15 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
                 .collect()
         })
         .unwrap_or_default();
+    // a mean over the valid runs' final evaluations, none if any lacks the figure
+    let final_mean = |f: &dyn Fn(&Evaluation) -> Option<f64>| -> Option<f64> {
+        let v: Option<Vec<f64>> = valid
+            .iter()
+            .map(|r| r.final_evaluation.as_ref().and_then(f))
+            .collect();
+        v.filter(|v| !v.is_empty())
+            .map(|v| v.iter().sum::<f64>() / v.len() as f64)
+    };
     let checks: Vec<&ReferenceCheck> = valid
         .iter()
         .filter_map(|r| r.reference_check.as_ref())
@@ -853,7 +880,12 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
         fraction_of_optimum: targets
             .landscape_best_return
             .zip(final_det)
-            .map(|(b, f)| f / b),
+            .map(|(b, f)| if b < 0.0 { b / f } else { f / b }),
+        final_cost_of_transport: final_mean(&|e| e.cost_of_transport),
+        final_velocity: final_mean(&|e| Some(e.mean_velocity)),
+        final_steady_power: final_mean(&|e| e.steady_power),
+        initial_cost_of_transport: initial.and_then(|e| e.cost_of_transport),
+        initial_steady_power: initial.and_then(|e| e.steady_power),
         episodes_to_thesis_final: (!reached.is_empty())
             .then(|| reached.iter().sum::<f64>() / reached.len() as f64),
         runs_reaching_thesis_final: reached.len(),

@@ -2,7 +2,9 @@
 //! of one sample interval's record ([`hexsim::Interval`], summed by hexsim's measures): the
 //! weighted average of velocity and power (Eq. 4-17), the specific resistance (Eq. 4-21) and
 //! the speed-weighted specific resistance (Eq. 4-22), averaged over the interval (Eq. 5-1),
-//! each with its body-contact penalty. A new reward is a variant of [`RewardConfig`] and a
+//! and gaitlab's cost of transport with a velocity floor, each with its body-contact penalty.
+//! docs/learning.md says why the thesis's ratio rewards fail and what the cost of transport
+//! does instead. A new reward is a variant of [`RewardConfig`] and a
 //! branch of [`RewardConfig::evaluate`].
 
 use hexsim::Interval;
@@ -38,6 +40,25 @@ pub enum RewardConfig {
         /// Reward of a sample in which the body touched the ground.
         penalty: f64,
     },
+    /// The cost of transport of the interval with a velocity floor `ẋ_f`:
+    /// `−E / (m g max(d, ẋ_f T)) − λ max(0, ẋ_f − d/T) / ẋ_f`, `E` the interval's electrical
+    /// energy, `d` its forward distance, `T` its duration. A ratio of the interval's sums, not
+    /// a mean of instantaneous ratios (the thesis's Eq. 4-21 divides by a velocity that
+    /// passes through zero within every stride); the floor keeps the ratio bounded as the
+    /// robot slows, and the shortfall term `λ` makes standing still or walking backwards
+    /// cost more than walking.
+    CostOfTransport {
+        /// ẋ_f (m/s), range (0, 10]; default 0.1.
+        #[serde(default = "default_velocity_floor")]
+        velocity_floor_m_s: f64,
+        /// λ, the cost of a full shortfall of the floor (cost-of-transport units), range
+        /// [0, 1000]; default 10.
+        #[serde(default = "default_shortfall")]
+        shortfall_penalty: f64,
+        /// Reward of a sample in which the body touched the ground; default −20.
+        #[serde(default = "default_cot_penalty")]
+        penalty: f64,
+    },
     /// `−P / (m g ẋ³)` (Eq. 4-22); penalty −10000.
     SpeedWeightedSpecificResistance {
         #[serde(default = "default_swsr_penalty")]
@@ -57,6 +78,15 @@ fn default_wa_penalty() -> f64 {
 }
 fn default_sr_penalty() -> f64 {
     -100.0
+}
+fn default_velocity_floor() -> f64 {
+    0.1
+}
+fn default_shortfall() -> f64 {
+    10.0
+}
+fn default_cot_penalty() -> f64 {
+    -20.0
 }
 fn default_swsr_penalty() -> f64 {
     -10_000.0
@@ -122,6 +152,21 @@ impl RewardConfig {
             }
             Self::SpecificResistance { penalty }
             | Self::SpeedWeightedSpecificResistance { penalty } => penalty,
+            Self::CostOfTransport {
+                velocity_floor_m_s,
+                shortfall_penalty,
+                penalty,
+            } => {
+                anyhow::ensure!(
+                    velocity_floor_m_s > 0.0 && velocity_floor_m_s <= 10.0,
+                    "reward.velocity_floor_m_s = {velocity_floor_m_s:?}: expected a velocity in (0, 10] m/s"
+                );
+                anyhow::ensure!(
+                    (0.0..=1000.0).contains(&shortfall_penalty),
+                    "reward.shortfall_penalty = {shortfall_penalty:?}: expected [0, 1000]"
+                );
+                penalty
+            }
         };
         anyhow::ensure!(
             penalty.is_finite(),
@@ -156,6 +201,16 @@ impl RewardConfig {
                 -(interval.speed_weighted_specific_resistance_s / interval.duration_s),
                 penalty,
             ),
+            Self::CostOfTransport {
+                velocity_floor_m_s: floor,
+                shortfall_penalty,
+                penalty,
+            } => {
+                let distance = interval.distance_m.max(floor * interval.duration_s);
+                let cost = interval.energy_j / (interval.weight_n * distance);
+                let shortfall = (floor - interval.mean_velocity()).max(0.0) / floor;
+                (-cost - shortfall_penalty * shortfall, penalty)
+            }
         };
         RewardTerms {
             reward: if interval.body_touched {
@@ -182,6 +237,7 @@ mod tests {
             specific_resistance_s: 0.8 * 100.0 / (100.0 * 0.2),
             speed_weighted_specific_resistance_s: 0.8 * 100.0 / (100.0 * 0.2f64.powi(3)),
             body_touched,
+            weight_n: 100.0,
         }
     }
 
@@ -220,5 +276,35 @@ mod tests {
             (t.reward, t.velocity_term, t.power_term),
             (-10_000.0, 0.0, 0.0)
         );
+    }
+
+    #[test]
+    fn cost_of_transport_with_a_velocity_floor() {
+        let cot = |floor| RewardConfig::CostOfTransport {
+            velocity_floor_m_s: floor,
+            shortfall_penalty: 10.0,
+            penalty: -20.0,
+        };
+        // 80 J over 0.16 m at 100 N: 5; above the floor nothing else
+        assert!(close(cot(0.1).evaluate(&interval(false), 1.0).reward, -5.0));
+        // a floor of 0.4 m/s: the distance counts as 0.32 m, and half the floor is missing
+        assert!(close(
+            cot(0.4).evaluate(&interval(false), 1.0).reward,
+            -80.0 / (100.0 * 0.32) - 10.0 * 0.5
+        ));
+        // backwards: bounded, and worse than standing still
+        let mut back = interval(false);
+        back.distance_m = -0.16;
+        let still = Interval {
+            distance_m: 0.0,
+            ..interval(false)
+        };
+        let (b, s) = (
+            cot(0.1).evaluate(&back, 1.0).reward,
+            cot(0.1).evaluate(&still, 1.0).reward,
+        );
+        assert!(b.is_finite() && b < s && s < -5.0, "{b} {s}");
+        assert_eq!(cot(0.1).evaluate(&interval(true), 1.0).reward, -20.0);
+        assert!(cot(0.0).validate().is_err() && cot(0.1).validate().is_ok());
     }
 }

@@ -39,6 +39,9 @@ pub struct Interval {
     pub speed_weighted_specific_resistance_s: f64,
     /// Whether the body touched the ground.
     pub body_touched: bool,
+    /// The robot's weight m g (N), for the cost of transport.
+    #[serde(default)]
+    pub weight_n: f64,
 }
 
 impl Interval {
@@ -53,6 +56,7 @@ impl Interval {
     ) {
         let dt = report.dt_s;
         let v = before.v[X];
+        self.weight_n = weight_n;
         self.duration_s += dt;
         self.distance_m += after.q[X] - before.q[X];
         self.energy_j += report.power_w * dt;

@@ -269,6 +269,10 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<String> {
         .budget
         .or(base.experiment.episode_budget)
         .unwrap_or(200);
+    anyhow::ensure!(
+        (1..=10_000_000).contains(&budget),
+        "--budget {budget}: expected 1..=10000000 learner episodes per run"
+    );
     let configs: Vec<ExperimentConfig> = kinds
         .iter()
         .map(|k| learner_config(&base, k, budget))

@@ -483,6 +483,18 @@ fn summary_text(
             100.0 * f
         )?;
     }
+    if let (Some(a), Some(b)) = (s.initial_cost_of_transport, s.final_cost_of_transport) {
+        writeln!(
+            out,
+            "steady gait        cost of transport {a:.3} -> {b:.3}, velocity {} -> {} m/s, steady power {} -> {} W",
+            number(s.initial_velocity),
+            number(s.final_velocity),
+            s.initial_steady_power
+                .map_or("n/a".into(), |p| format!("{p:.1}")),
+            s.final_steady_power
+                .map_or("n/a".into(), |p| format!("{p:.1}"))
+        )?;
+    }
     writeln!(
         out,
         "episodes per run   {:.0}{}",

@@ -6,5 +6,6 @@ pub mod experiment;
 pub mod gait;
 pub mod landscape;
 pub mod maxplus;
+pub mod pareto;
 pub mod report;
 pub mod simulate;

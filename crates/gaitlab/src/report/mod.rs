@@ -26,6 +26,7 @@ use gaittask::task::STATE_UNITS;
 
 mod compare;
 pub mod landscape;
+mod pareto;
 
 /// One line of a chart; without a colour it takes the next of the palette.
 struct Series {
@@ -73,7 +74,18 @@ struct Figure {
     /// Shaded bands `(x, low, high)` behind the lines, each in the colour of the line of
     /// the same index (a mean ± standard deviation).
     bands: Vec<Vec<(f64, f64, f64)>>,
+    /// Points drawn as dots, each cloud with its name (none: not in the legend), colour and
+    /// dot radius (px).
+    clouds: Vec<Cloud>,
     legend: bool,
+}
+
+/// Dots of a scatter plot.
+struct Cloud {
+    name: String,
+    points: Vec<(f64, f64)>,
+    color: RGBColor,
+    radius: u32,
 }
 
 impl Figure {
@@ -117,13 +129,19 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
-    let xs = range(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+    let xs = range(
+        c.series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
+            .chain(c.clouds.iter().flat_map(|d| d.points.iter().map(|p| p.0))),
+    );
     let ys = range(
         c.series
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.1))
             .chain(c.bars.iter().flat_map(|b| [b.1, b.3]))
-            .chain(c.bands.iter().flatten().flat_map(|b| [b.1, b.2])),
+            .chain(c.bands.iter().flatten().flat_map(|b| [b.1, b.2]))
+            .chain(c.clouds.iter().flat_map(|d| d.points.iter().map(|p| p.1))),
     );
     let mut chart = ChartBuilder::on(&root)
         .caption(&c.title, ("sans-serif", 26))
@@ -170,6 +188,16 @@ where
             color.mix(0.18).filled(),
         )))?;
     }
+    for d in &c.clouds {
+        let style = d.color.filled();
+        let radius = d.radius as i32;
+        let drawn = chart.draw_series(d.points.iter().map(|&p| Circle::new(p, d.radius, style)))?;
+        if !d.name.is_empty() {
+            drawn
+                .label(d.name.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), radius, style));
+        }
+    }
     // two lines (before / after) that would hide each other: the first wide and pale below
     let pair = c.series.len() == 2 && c.bands.is_empty();
     for (i, s) in c.series.iter().enumerate() {
@@ -195,7 +223,8 @@ where
                 .map(|&(x, lo, mid, hi)| ErrorBar::new_vertical(x, lo, mid, hi, BLACK.filled(), 8)),
         )?;
     }
-    if c.legend && c.series.len() > 1 && c.series.len() <= 8 {
+    let named = c.series.len() + c.clouds.iter().filter(|d| !d.name.is_empty()).count();
+    if c.legend && named > 1 && named <= 8 {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))
@@ -405,6 +434,7 @@ fn episode_figures(
             ],
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -419,6 +449,7 @@ fn episode_figures(
             series: vec![t.series("t", "x_dot", "x_dot")?],
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -433,6 +464,7 @@ fn episode_figures(
             series: vec![t.series("t", "power", "P")?],
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -450,6 +482,7 @@ fn episode_figures(
             ],
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -464,6 +497,7 @@ fn episode_figures(
             series: vec![t.series("t", "u1", "U")?],
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -479,6 +513,7 @@ fn episode_figures(
             series: tip_paths(&[("tip", t)], model, terrain)?,
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -670,6 +705,7 @@ fn experiment_figures(
         }],
         bars: bars.clone(),
         bands: Vec::new(),
+        clouds: Vec::new(),
         legend: true,
         ..Figure::new(
             "returns",
@@ -697,6 +733,7 @@ fn experiment_figures(
         series,
         bars: Vec::new(),
         bands: Vec::new(),
+        clouds: Vec::new(),
         legend: false,
         ..Figure::new("runs", caption)
     });
@@ -728,6 +765,7 @@ fn experiment_figures(
             ],
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::new("parameters", caption)
         });
@@ -759,6 +797,7 @@ fn experiment_figures(
                 series: top,
                 bars: Vec::new(),
                 bands: Vec::new(),
+                clouds: Vec::new(),
                 legend: true,
                 ..Figure::new("parameters-top", caption)
             });
@@ -1044,6 +1083,7 @@ fn run_figures(
             series: actions,
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1059,6 +1099,7 @@ fn run_figures(
                 series: pair(sb, sa, "t", state, state)?,
                 bars: Vec::new(),
                 bands: Vec::new(),
+                clouds: Vec::new(),
                 legend: true,
                 ..Figure::default()
             },
@@ -1074,6 +1115,7 @@ fn run_figures(
             series: pair(tb, ta, "t", "power", "P")?,
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1088,6 +1130,7 @@ fn run_figures(
             series: pair(tb, ta, "t", "phi_ref1", "phi_ref1")?,
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1102,6 +1145,7 @@ fn run_figures(
             series: pair(sb, sa, "t", "reward", "r")?,
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1135,6 +1179,7 @@ fn run_figures(
             series: vec![sr(tb, "before")?, sr(ta, "after")?],
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1149,6 +1194,7 @@ fn run_figures(
             series: pair(tb, ta, "t", "u1", "U")?,
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1163,6 +1209,7 @@ fn run_figures(
             series: tip_paths(&[("before", tb), ("after", ta)], model, terrain)?,
             bars: Vec::new(),
             bands: Vec::new(),
+            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1235,6 +1282,7 @@ fn influence_figures(
                 series,
                 bars: Vec::new(),
                 bands: Vec::new(),
+                clouds: Vec::new(),
                 legend: true,
                 ..Figure::default()
             },
@@ -1312,13 +1360,15 @@ pub fn write_report(dir: &Path, png: bool) -> anyhow::Result<()> {
     let folder = RunFolder::open(dir, Layout::CONFIG)?;
     if dir.join(Layout::COMPARE).exists() {
         compare::compare_report(&folder, png)
+    } else if dir.join(Layout::PARETO).exists() {
+        pareto::pareto_report(&folder, png)
     } else if dir.join(Layout::RESULTS).exists() {
         experiment_report(&folder, png)
     } else if dir.join(Layout::TRAJECTORY).exists() {
         simulate_report(&folder, png)
     } else {
         bail!(
-            "{} holds neither compare.json (gaitlab compare), results.json (an experiment) nor trajectory.csv (gaitlab simulate --out)",
+            "{} holds neither compare.json (gaitlab compare), pareto.json (gaitlab pareto), results.json (an experiment) nor trajectory.csv (gaitlab simulate --out)",
             dir.display()
         )
     }
