@@ -37,14 +37,14 @@ pub struct PgpeConfig {
 }
 
 impl Default for PgpeConfig {
-    /// Five pairs, `s` = 2σ, α_μ = 3 (picked on Experiment 1, docs/learning.md), α_s = 0.2
+    /// Five pairs, `s` = 3σ, α_μ = 1 (picked on Experiment 1, docs/learning.md), α_s = 0.2
     /// (Sehnke et al. use α_s ≈ 0.1–0.2).
     fn default() -> Self {
         Self {
             setting: Setting::AverageReward,
             pairs: 5,
-            scale: 2.0,
-            mean_rate: 3.0,
+            scale: 3.0,
+            mean_rate: 1.0,
             sigma_rate: 0.2,
         }
     }

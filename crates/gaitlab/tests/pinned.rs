@@ -65,6 +65,12 @@ fn gaitlab_experiment_2() {
 }
 
 #[test]
+fn power_aware_experiments() {
+    pin_experiment("exp1-cot.toml");
+    pin_experiment("exp1-weighted.toml");
+}
+
+#[test]
 fn thesis_experiment_1() {
     pin_experiment("thesis/exp1-flat.toml");
 }

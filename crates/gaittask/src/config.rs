@@ -258,6 +258,11 @@ pub struct EpisodeConfig {
     /// The start state: `rest` (Table 5-3: every leg at φ = 0, the body at
     /// `start_height_m`) or `on_reference` (every leg on its reference at t = 0).
     pub start: StartState,
+    /// The learner's warm-up (s): a sample interval that ends within it earns no reward
+    /// (only the body-contact penalty), so that the start transient is not what a power
+    /// reward optimises (docs/learning.md, "Power-aware learning"). Range [0, duration);
+    /// 0: the thesis.
+    pub warm_up_s: f64,
 }
 
 /// How an episode starts.
@@ -287,6 +292,7 @@ impl Default for EpisodeConfig {
             sample_rate_hz: 1.25,
             sample_jitter: 0.0,
             start: StartState::Rest,
+            warm_up_s: 0.0,
         }
     }
 }
@@ -345,6 +351,13 @@ impl EpisodeConfig {
             bail!(
                 "episode.sample_jitter = {}: expected a share of the sample period in [0, 0.5)",
                 self.sample_jitter
+            );
+        }
+        if !(self.warm_up_s >= 0.0 && self.warm_up_s < self.duration_s) {
+            bail!(
+                "episode.warm_up_s = {:?}: expected a time in [0, duration_s = {:?}) s",
+                self.warm_up_s,
+                self.duration_s
             );
         }
         Ok(())

@@ -118,6 +118,21 @@ pub struct RewardTerms {
     pub power_term: f64,
 }
 
+impl RewardTerms {
+    /// The terms of an interval within the episode's warm-up: no reward, unless the body
+    /// touched the ground (then the penalty stands).
+    pub fn in_warm_up(self, body_touched: bool) -> Self {
+        if body_touched {
+            self
+        } else {
+            Self {
+                reward: 0.0,
+                ..self
+            }
+        }
+    }
+}
+
 impl RewardConfig {
     /// Checks the ranges: α in [0, 1], ẋ_min < ẋ_max, 0 ≤ P_min < P_max, finite penalties.
     pub fn validate(&self) -> anyhow::Result<()> {
@@ -275,6 +290,19 @@ mod tests {
         assert_eq!(
             (t.reward, t.velocity_term, t.power_term),
             (-10_000.0, 0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn a_warm_up_interval_earns_only_the_penalty() {
+        let r = RewardConfig::default();
+        assert_eq!(
+            r.evaluate(&interval(false), 1.0).in_warm_up(false).reward,
+            0.0
+        );
+        assert_eq!(
+            r.evaluate(&interval(true), 1.0).in_warm_up(true).reward,
+            -1.0
         );
     }
 

@@ -285,10 +285,13 @@ impl Environment for HexapodEnv {
                 Ok(())
             },
         )?;
-        let terms = self
+        let mut terms = self
             .settings
             .reward
             .evaluate(&interval, self.settings.gait.initial.ground_time_s());
+        if t_end <= self.settings.episode.warm_up_s {
+            terms = terms.in_warm_up(interval.body_touched);
+        }
         self.k += 1;
         let info = StepInfo {
             t_s: self.state.t,
