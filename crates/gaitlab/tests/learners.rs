@@ -206,5 +206,32 @@ fn bad_learner_and_weight_lists_are_clear_errors() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("learner.population = 1"));
     assert!(!base.join("x").exists(), "nothing written");
+    // the thesis's specific resistance from a start at rest divides by a velocity of 0
+    let sr = base.join("sr");
+    std::fs::create_dir_all(&sr).unwrap();
+    let mut reward = toml::Table::new();
+    reward.insert(
+        "kind".into(),
+        toml::Value::String("specific_resistance".into()),
+    );
+    let config = small_config(&sr, "exp1-flat.toml", &[]);
+    let mut table: toml::Table =
+        toml::from_str(&std::fs::read_to_string(&config).unwrap()).unwrap();
+    table.insert("reward".into(), toml::Value::Table(reward));
+    std::fs::write(&config, toml::to_string(&table).unwrap()).unwrap();
+    let out = gaitlab(&[
+        "experiment",
+        config.to_str().unwrap(),
+        "--runs",
+        "1",
+        "--out",
+        sr.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("the reward of the sample interval is -inf"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&base);
 }

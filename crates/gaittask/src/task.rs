@@ -83,6 +83,17 @@ pub enum TaskError {
         /// Touchdown angle φ_t (rad).
         phi_t: f64,
     },
+    /// The reward of a sample interval is not a number (a ratio reward whose velocity was
+    /// zero): never averaged in.
+    #[error(
+        "t = {t_s:.3} s: the reward of the sample interval is {reward} (the specific resistance divides by the instantaneous velocity, which is 0 at a start from rest: use [reward] kind = \"cost_of_transport\" or [episode] warm_up_s)"
+    )]
+    NonFiniteReward {
+        /// Simulated time at the interval's end (s).
+        t_s: f64,
+        /// The reward.
+        reward: f64,
+    },
 }
 
 /// The task's settings.
@@ -291,6 +302,12 @@ impl Environment for HexapodEnv {
             .evaluate(&interval, self.settings.gait.initial.ground_time_s());
         if t_end <= self.settings.episode.warm_up_s {
             terms = terms.in_warm_up(interval.body_touched);
+        }
+        if !terms.reward.is_finite() {
+            return Err(TaskError::NonFiniteReward {
+                t_s: self.state.t,
+                reward: terms.reward,
+            });
         }
         self.k += 1;
         let info = StepInfo {
