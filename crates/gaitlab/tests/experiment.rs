@@ -169,9 +169,9 @@ fn resume_reaches_the_same_results_as_an_uninterrupted_run() {
 
 #[test]
 fn the_trust_region_learner_with_jittered_samples_is_reproducible() {
-    // gaitlab's own Experiment 1 learner (trust region, safeguard, constant features) with
-    // sample times jittered per episode: the same results with one or two threads, and after
-    // an interruption.
+    // gaitlab's eNAC on Experiment 1 (trust region, safeguard, constant features; the
+    // configuration's [[learners]] entry, chosen by --learner) with sample times jittered per
+    // episode: the same results with one or two threads, and after an interruption.
     let base = temp_dir("trust");
     let config = small_config(
         &base,
@@ -193,11 +193,21 @@ fn the_trust_region_learner_with_jittered_samples_is_reproducible() {
         ok(gaitlab(&all));
         results(&dir)
     };
-    let one = run("jobs1", &["--updates", "3", "--jobs", "1"]);
-    let two = run("jobs2", &["--updates", "3", "--jobs", "2"]);
+    let one = run(
+        "jobs1",
+        &["--learner", "enac", "--updates", "3", "--jobs", "1"],
+    );
+    let two = run(
+        "jobs2",
+        &["--learner", "enac", "--updates", "3", "--jobs", "2"],
+    );
     assert_eq!(one, two, "bit-identical whatever --jobs is");
-    run("resumed", &["--updates", "2"]);
-    let resumed = run("resumed", &["--resume", "--updates", "3"]);
+    assert_eq!(one["experiment"], "exp1-flat-enac");
+    run("resumed", &["--learner", "enac", "--updates", "2"]);
+    let resumed = run(
+        "resumed",
+        &["--learner", "enac", "--resume", "--updates", "3"],
+    );
     assert_eq!(one, resumed, "bit-identical after a resume");
     // it learned: the deterministic return rose
     let s = &one["summary"];

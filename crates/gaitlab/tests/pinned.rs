@@ -34,7 +34,15 @@ fn check(name: &str, actual: &Value) {
 }
 
 fn pin_experiment(config: &str) {
-    let name = config.replace('/', "-").replace(".toml", "");
+    pin_experiment_with(config, None);
+}
+
+/// [`pin_experiment`] with `--learner kind`, pinned as `<config>-<kind>.json`.
+fn pin_experiment_with(config: &str, learner: Option<&str>) {
+    let mut name = config.replace('/', "-").replace(".toml", "");
+    if let Some(kind) = learner {
+        name = format!("{name}-{kind}");
+    }
     let base = temp_dir(&format!("pinned-{name}"));
     let small = small_config(&base, config, &[]);
     let out = base.join("run");
@@ -47,7 +55,10 @@ fn pin_experiment(config: &str) {
         "2",
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ]
+    .into_iter()
+    .chain(learner.into_iter().flat_map(|k| ["--learner", k]))
+    .collect::<Vec<_>>());
     let results: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     check(&format!("{name}.json"), &results);
@@ -57,6 +68,11 @@ fn pin_experiment(config: &str) {
 #[test]
 fn gaitlab_experiment_1() {
     pin_experiment("exp1-flat.toml");
+}
+
+#[test]
+fn gaitlab_experiment_1_with_enac() {
+    pin_experiment_with("exp1-flat.toml", Some("enac"));
 }
 
 #[test]

@@ -154,6 +154,10 @@ pub struct ExperimentConfig {
     pub policy: PolicyConfig,
     /// The learner.
     pub learner: LearnerConfig,
+    /// The settings of other learners (`[[learners]]` tables, each with its `kind`), for
+    /// `gaitlab compare` and `gaitlab experiment --learner KIND`; a kind not listed runs with
+    /// its defaults (for eNAC, the thesis's).
+    pub learners: Vec<LearnerConfig>,
     /// The thesis's figures for this experiment (docs/learning.md), reported next to ours.
     pub thesis: BTreeMap<String, f64>,
 }
@@ -226,6 +230,16 @@ impl ExperimentConfig {
             simulated_s
         );
         AnyLearner::new(self.learner).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+        let mut kinds = vec![self.learner.kind()];
+        for (i, l) in self.learners.iter().enumerate() {
+            anyhow::ensure!(
+                !kinds.contains(&l.kind()),
+                "learners[{i}]: a second {} learner; list each kind once, and not [learner]'s",
+                l.kind()
+            );
+            kinds.push(l.kind());
+            AnyLearner::new(*l).map_err(|e| anyhow::anyhow!("learners[{i}].{e}"))?;
+        }
         Ok(())
     }
 
@@ -244,6 +258,29 @@ impl ExperimentConfig {
         let runs = self.experiment.runs as f64;
         let episodes = runs * (1.0 + learner_episodes + updates * (1 + trials) as f64);
         (episodes, episodes * self.scenario.episode.duration_s)
+    }
+
+    /// The settings of learner `kind` (one of [`enac::LEARNER_KINDS`]): `[learner]`'s if it
+    /// is of that kind, else the `[[learners]]` entry of that kind, else the kind's
+    /// defaults.
+    pub fn learner_of(&self, kind: &str) -> Option<LearnerConfig> {
+        std::iter::once(&self.learner)
+            .chain(&self.learners)
+            .find(|l| l.kind() == kind)
+            .copied()
+            .or_else(|| LearnerConfig::default_of(kind))
+    }
+
+    /// The same experiment with learner `kind` ([`Self::learner_of`]), named
+    /// `<name>-<kind>` where that is not `[learner]`'s kind; `None` for an unknown kind.
+    pub fn with_learner(&self, kind: &str) -> Option<Self> {
+        let mut c = self.clone();
+        c.learner = self.learner_of(kind)?;
+        c.learners.clear();
+        if kind != self.learner.kind() {
+            c.experiment.name = format!("{}-{kind}", self.experiment.name);
+        }
+        Some(c)
     }
 
     /// The learning task's settings.

@@ -19,9 +19,9 @@ use crate::output::{Layout, Meta, RunFolder, code_version};
 /// Arguments of `gaitlab compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// Experiment configuration (TOML), e.g. configs/exp1-flat.toml; its `[learner]` is
-    /// used for the learner of its kind, the others run with their defaults
-    /// (docs/learning.md).
+    /// Experiment configuration (TOML), e.g. configs/exp1-flat.toml; each learner runs with
+    /// the configuration's settings of its kind (`[learner]` or a `[[learners]]` entry), or
+    /// with its defaults (docs/learning.md).
     pub config: PathBuf,
     /// The learners, comma-separated: enac, vpg, fd, pgpe, cmaes, ars.
     #[arg(long, default_value = "enac,vpg,fd,pgpe,cmaes,ars")]
@@ -245,13 +245,11 @@ fn outcome(
     }
 }
 
-/// The configuration of learner `kind` in the comparison: the base's own learner if it is
-/// of that kind, else the kind's defaults; the budget, and as many updates as it allows.
+/// The configuration of learner `kind` in the comparison: the base's settings of that kind
+/// ([`ExperimentConfig::with_learner`]), named `<name>-<kind>`, with the budget and as many
+/// updates as it allows.
 fn learner_config(base: &ExperimentConfig, kind: &str, budget: usize) -> ExperimentConfig {
-    let mut c = base.clone();
-    if base.learner.kind() != kind {
-        c.learner = LearnerConfig::default_of(kind).expect("a parsed kind");
-    }
+    let mut c = base.with_learner(kind).expect("a parsed kind");
     c.experiment.name = format!("{}-{kind}", base.experiment.name);
     c.experiment.episode_budget = Some(budget);
     c.experiment.updates = budget.min(10_000);

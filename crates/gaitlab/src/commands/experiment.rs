@@ -41,6 +41,11 @@ pub struct ExperimentArgs {
     /// Continue the interrupted experiment in --out (its saved configuration is used).
     #[arg(long)]
     pub resume: bool,
+    /// Run another learner of the configuration: its `[[learners]]` entry of this kind (or
+    /// the kind's defaults), into runs/<name>-<kind>; one of enac, vpg, fd, pgpe, cmaes, ars.
+    /// A resume names it again.
+    #[arg(long)]
+    pub learner: Option<String>,
 }
 
 /// Run `r`'s checkpoint, if it has one; a checkpoint of another run or seed is an error.
@@ -103,6 +108,14 @@ fn differing_sections(given: &ExperimentConfig, saved: &ExperimentConfig) -> Vec
 /// lock (held while the experiment runs).
 fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder, File)> {
     let mut config = ExperimentConfig::load(&args.config)?;
+    if let Some(kind) = &args.learner {
+        config = config.with_learner(kind).with_context(|| {
+            format!(
+                "--learner {kind:?}: expected one of {}",
+                enac::LEARNER_KINDS.join(", ")
+            )
+        })?;
+    }
     let dir = args
         .out
         .clone()
@@ -236,8 +249,12 @@ pub fn run_experiment(
             .into_par_iter()
             .map(|r| {
                 let checkpoint = load_checkpoint(config, &dir, r)?;
+                let step = |u: &gaittask::experiment::UpdateSummary| match config.experiment.episode_budget {
+                    Some(_) => u.episodes as u64,
+                    None => 1,
+                };
                 if let Some(c) = &checkpoint {
-                    progress.inc(c.updates.len() as u64);
+                    progress.inc(c.updates.iter().map(step).sum());
                 }
                 let mut written: anyhow::Result<()> = Ok(());
                 let record = run_one(config, r, checkpoint, |rec| {
@@ -250,7 +267,7 @@ pub fn run_experiment(
                     {
                         let mut n = episodes.lock().expect("not poisoned");
                         *n += u.episodes;
-                        progress.inc(1);
+                        progress.inc(step(u));
                         progress.set_message(format!(
                             "{} episodes, run {r} update {}: mean return {:.4}",
                             *n,
@@ -296,12 +313,17 @@ pub(crate) fn execute(
     folder: &RunFolder,
     jobs: Option<usize>,
 ) -> anyhow::Result<(Results, f64)> {
-    let total = (config.experiment.runs * config.experiment.updates) as u64;
-    let progress = ProgressBar::new(total);
+    // with an episode budget the bar counts episodes: the updates a budget allows depend on
+    // the learner
+    let (per_run, unit) = match config.experiment.episode_budget {
+        Some(b) => (b, "episodes"),
+        None => (config.experiment.updates, "updates"),
+    };
+    let progress = ProgressBar::new((config.experiment.runs * per_run) as u64);
     progress.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} updates, ETA {eta} | {msg}",
-        )
+        ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {unit}, ETA {{eta}} | {{msg}}"
+        ))
         .expect("valid template")
         .progress_chars("=> "),
     );
