@@ -120,8 +120,8 @@ impl LearnerRecord {
 }
 
 impl UpdateStats for LearnerRecord {
-    fn episode_returns(&self) -> Vec<f64> {
-        self.stats().episode_returns()
+    fn episodes(&self) -> &[crate::EpisodeRecord] {
+        self.stats().episodes()
     }
     fn converged(&self) -> bool {
         self.stats().converged()

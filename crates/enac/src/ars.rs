@@ -59,8 +59,8 @@ pub struct ArsRecord {
 }
 
 impl UpdateStats for ArsRecord {
-    fn episode_returns(&self) -> Vec<f64> {
-        self.episodes.iter().map(|e| e.average_reward).collect()
+    fn episodes(&self) -> &[EpisodeRecord] {
+        &self.episodes
     }
     fn converged(&self) -> bool {
         false

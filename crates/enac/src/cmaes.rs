@@ -71,8 +71,8 @@ pub struct CmaesRecord {
 }
 
 impl UpdateStats for CmaesRecord {
-    fn episode_returns(&self) -> Vec<f64> {
-        self.episodes.iter().map(|e| e.average_reward).collect()
+    fn episodes(&self) -> &[EpisodeRecord] {
+        &self.episodes
     }
     fn converged(&self) -> bool {
         false

@@ -182,8 +182,8 @@ pub struct UpdateRecord {
 }
 
 impl UpdateStats for UpdateRecord {
-    fn episode_returns(&self) -> Vec<f64> {
-        self.episodes.iter().map(|e| e.average_reward).collect()
+    fn episodes(&self) -> &[EpisodeRecord] {
+        &self.episodes
     }
     fn converged(&self) -> bool {
         self.converged

@@ -19,6 +19,8 @@ pub enum Termination {
     StoppedByObserver,
     /// The run's episode budget was spent.
     EpisodeBudgetSpent,
+    /// The run's budget of environment steps (simulated time) was spent.
+    StepBudgetSpent,
 }
 
 /// Algorithm 4-2's criterion: stop once the mean return of the last update differs from the
@@ -74,6 +76,10 @@ pub struct Executor {
     /// apart): no update starts once they are used, so that learners of different episodes
     /// per update can be given the same budget. None: no limit.
     pub max_episodes: Option<usize>,
+    /// The most environment steps (samples) the learner's episodes may take, a budget of
+    /// simulated time for a task of a fixed sample rate; counted as `max_episodes`. None: no
+    /// limit.
+    pub max_steps: Option<usize>,
 }
 
 impl Default for Executor {
@@ -82,6 +88,7 @@ impl Default for Executor {
             max_updates: 20,
             return_criterion: None,
             max_episodes: None,
+            max_steps: None,
         }
     }
 }
@@ -102,21 +109,25 @@ impl Executor {
         let converged =
             |history: &[L::Record]| self.return_criterion.is_some_and(|c| c.met(history));
         let spent = |history: &[L::Record]| {
-            self.max_episodes.is_some_and(|budget| {
-                history
-                    .iter()
-                    .map(|r| r.episode_returns().len())
-                    .sum::<usize>()
-                    >= budget
-            })
+            let used = |count: fn(&L::Record) -> usize| history.iter().map(count).sum::<usize>();
+            if self
+                .max_episodes
+                .is_some_and(|b| used(|r| r.episodes().len()) >= b)
+            {
+                Some(Termination::EpisodeBudgetSpent)
+            } else if self.max_steps.is_some_and(|b| used(|r| r.steps()) >= b) {
+                Some(Termination::StepBudgetSpent)
+            } else {
+                None
+            }
         };
         for update in history.len()..self.max_updates {
             // (checked before the update too, so that a resumed run stops where it stopped)
             if converged(history) {
                 return Ok(Termination::ReturnConverged);
             }
-            if spent(history) {
-                return Ok(Termination::EpisodeBudgetSpent);
+            if let Some(reason) = spent(history) {
+                return Ok(reason);
             }
             let step = Step { run_seed, update };
             let record = learner.update(env, policy, step, history.last(), observer)?;

@@ -6,7 +6,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use thiserror::Error;
 
-use crate::{Environment, EpisodeOutcome, GaussianPolicy};
+use crate::{Environment, EpisodeOutcome, EpisodeRecord, GaussianPolicy};
 
 /// A policy's judgement for a learner's safeguard: its deterministic return, or why it is
 /// unacceptable (`failure`).
@@ -39,8 +39,16 @@ pub trait Observer<I, R> {
 /// What every learner's update record tells: the summaries, the return criterion and the
 /// reports read these, whatever the learner.
 pub trait UpdateStats {
+    /// The update's episodes (the learner's; a safeguard's deterministic trials apart).
+    fn episodes(&self) -> &[EpisodeRecord];
     /// The average reward of every episode of the update.
-    fn episode_returns(&self) -> Vec<f64>;
+    fn episode_returns(&self) -> Vec<f64> {
+        self.episodes().iter().map(|e| e.average_reward).collect()
+    }
+    /// The environment steps (samples) the episodes took.
+    fn steps(&self) -> usize {
+        self.episodes().iter().map(|e| e.steps).sum()
+    }
     /// Their mean.
     fn mean_return(&self) -> f64 {
         let r = self.episode_returns();

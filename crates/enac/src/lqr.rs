@@ -188,6 +188,7 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
         max_updates: updates,
         return_criterion: None,
         max_episodes: None,
+        max_steps: None,
     };
     executor
         .run(

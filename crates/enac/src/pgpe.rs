@@ -64,8 +64,8 @@ pub struct PgpeRecord {
 }
 
 impl UpdateStats for PgpeRecord {
-    fn episode_returns(&self) -> Vec<f64> {
-        self.episodes.iter().map(|e| e.average_reward).collect()
+    fn episodes(&self) -> &[EpisodeRecord] {
+        &self.episodes
     }
     fn converged(&self) -> bool {
         false

@@ -289,3 +289,28 @@ fn the_episode_budget_stops_a_run() {
     assert_eq!(end, enac::Termination::EpisodeBudgetSpent);
     assert_eq!(history.len(), 4, "6 + 6 + 6 < 20 <= 24 episodes");
 }
+
+#[test]
+fn the_step_budget_stops_a_run() {
+    let config = configs(Setting::AverageReward, 0.1, 1.0)[4]; // CMA-ES: 6 one-step episodes
+    let learner = AnyLearner::new(config).unwrap();
+    let executor = Executor {
+        max_updates: 100,
+        max_steps: Some(13),
+        ..Executor::default()
+    };
+    let make = || Bandit(ChaCha8Rng::seed_from_u64(0));
+    let mut history = Vec::new();
+    let end = executor
+        .run(
+            &learner,
+            &mut make(),
+            &mut bandit_policy(),
+            7,
+            &mut history,
+            &mut Judge(make, Setting::AverageReward),
+        )
+        .unwrap();
+    assert_eq!(end, enac::Termination::StepBudgetSpent);
+    assert_eq!(history.len(), 3, "12 < 13 <= 18 steps");
+}

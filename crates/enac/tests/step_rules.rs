@@ -74,6 +74,7 @@ fn learn<J: FnMut(&GaussianPolicy) -> Verdict>(
         max_updates: updates,
         return_criterion: None,
         max_episodes: None,
+        max_steps: None,
     }
     .run(
         &solver,
@@ -174,6 +175,7 @@ fn the_return_criterion_stops_a_run_and_a_resumed_one_where_it_stopped() {
             horizon: 2,
         }),
         max_episodes: None,
+        max_steps: None,
     };
     assert!(
         executor.return_criterion.unwrap().validate().is_err(),

@@ -74,6 +74,29 @@ fn every_learner_is_bit_identical_across_jobs_and_resume() {
 }
 
 #[test]
+fn a_budget_of_simulated_time_ends_the_runs() {
+    let base = temp_dir("simulated-budget");
+    let config = learner_config(&base, "cmaes");
+    let mut table: toml::Table =
+        toml::from_str(&std::fs::read_to_string(&config).unwrap()).unwrap();
+    // 3.2 s episodes: 32 s are 10 episodes, which CMA-ES's 6 a generation pass in 2
+    table["experiment"]
+        .as_table_mut()
+        .unwrap()
+        .insert("simulated_budget_s".into(), toml::Value::Float(32.0));
+    table["experiment"]
+        .as_table_mut()
+        .unwrap()
+        .remove("episode_budget");
+    std::fs::write(&config, toml::to_string(&table).unwrap()).unwrap();
+    let r = experiment(&config, &base.join("out"), &["--updates", "10"]);
+    for run in r["runs"].as_array().unwrap() {
+        assert_eq!(run["updates"].as_array().unwrap().len(), 2);
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
 fn compare_runs_every_learner_on_the_same_seeds_and_budget() {
     let base = temp_dir("compare");
     let config = small_config(&base, "exp1-flat.toml", &[]);

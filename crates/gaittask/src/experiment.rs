@@ -60,6 +60,10 @@ pub struct ExperimentSection {
     /// update starts once they are spent; `gaitlab compare` gives every learner the same.
     /// Range 1..=10000000; none: `updates` alone limits a run.
     pub episode_budget: Option<usize>,
+    /// The most simulated time a run's learner episodes may take (s; the deterministic
+    /// evaluations apart): `episode.sample_rate_hz` times it is the executor's budget of
+    /// samples. Range (0, 10⁹] s; none: no limit.
+    pub simulated_budget_s: Option<f64>,
 }
 
 impl Default for ExperimentSection {
@@ -74,6 +78,7 @@ impl Default for ExperimentSection {
             return_criterion: None,
             landscape: None,
             episode_budget: None,
+            simulated_budget_s: None,
         }
     }
 }
@@ -215,6 +220,12 @@ impl ExperimentConfig {
             anyhow::ensure!(
                 (1..=10_000_000).contains(&b),
                 "experiment.episode_budget = {b}: expected 1..=10000000 episodes per run"
+            );
+        }
+        if let Some(b) = self.experiment.simulated_budget_s {
+            anyhow::ensure!(
+                b > 0.0 && b <= MAX_SIMULATED_S,
+                "experiment.simulated_budget_s = {b:?}: expected (0, 1e9] s of simulated time per run"
             );
         }
         if let Some(c) = &self.experiment.return_criterion {
@@ -630,6 +641,10 @@ fn run_with<L: Learner>(
         max_updates: config.experiment.updates,
         return_criterion: config.experiment.return_criterion,
         max_episodes: config.experiment.episode_budget,
+        max_steps: config
+            .experiment
+            .simulated_budget_s
+            .map(|s| (s * config.scenario.episode.sample_rate_hz).ceil() as usize),
     };
     let mut env = HexapodEnv::new(
         Arc::clone(&world.model),
