@@ -83,9 +83,8 @@ pub struct LearnerOutcome {
     /// The final return over the landscape's best feasible one.
     pub fraction_of_optimum: Option<f64>,
     /// For each of [`SHARES`]: the learner episodes until a valid run's deterministic
-    /// return first reached that share of the optimum (mean over the runs that did), and
-    /// how many did.
-    pub episodes_to_share: Vec<(f64, Option<f64>, usize)>,
+    /// return first reached that share of the optimum.
+    pub episodes_to_share: Vec<ShareReached>,
     /// Mean learner episodes per valid run.
     pub episodes_per_run: f64,
     /// Simulated time per valid run, the deterministic evaluations included (h).
@@ -96,6 +95,61 @@ pub struct LearnerOutcome {
     pub by_episodes: Curve,
     /// The curve against simulated hours.
     pub by_hours: Curve,
+}
+
+/// When the valid runs first reached a share of the landscape's optimum.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShareReached {
+    /// The share.
+    pub share: f64,
+    /// The median over all valid runs of the learner episodes until it, a run that never
+    /// reached it counting as later than any; none where half the runs or more never did.
+    pub median: Option<f64>,
+    /// The mean over the runs that reached it.
+    pub mean: Option<f64>,
+    /// How many reached it.
+    pub runs: usize,
+}
+
+impl ShareReached {
+    /// The episodes to `share` of `best` of runs given as `(episodes, return)` points.
+    fn of(share: f64, best: f64, runs: &[Vec<(f64, f64)>]) -> Self {
+        let mut firsts: Vec<f64> = runs
+            .iter()
+            .map(|p| {
+                p.iter()
+                    .find(|q| q.1 >= share * best)
+                    .map_or(f64::INFINITY, |q| q.0)
+            })
+            .collect();
+        firsts.sort_by(f64::total_cmp);
+        let reached: Vec<f64> = firsts.iter().copied().filter(|e| e.is_finite()).collect();
+        let n = firsts.len();
+        let median = (n > 0)
+            .then(|| {
+                if n % 2 == 1 {
+                    firsts[n / 2]
+                } else {
+                    0.5 * (firsts[n / 2 - 1] + firsts[n / 2])
+                }
+            })
+            .filter(|m| m.is_finite());
+        Self {
+            share,
+            median,
+            mean: (!reached.is_empty()).then(|| reached.iter().sum::<f64>() / reached.len() as f64),
+            runs: reached.len(),
+        }
+    }
+
+    /// As tables show it: `72 (8/10)`, the median and the runs that reached the share;
+    /// `never (2/10)` where half the runs or more did not.
+    pub fn text(&self, valid: usize) -> String {
+        match self.median {
+            Some(m) => format!("{m:.0} ({}/{valid})", self.runs),
+            None => format!("never ({}/{valid})", self.runs),
+        }
+    }
 }
 
 /// compare.json.
@@ -193,22 +247,16 @@ fn outcome(
         .collect();
     let n = finals.len() as f64;
     let final_stats = mean_std(&finals);
-    let episodes_to_share = SHARES
+    let by_episodes: Vec<Vec<(f64, f64)>> = points
         .iter()
-        .map(|&share| {
-            let reached: Vec<f64> = best
-                .map(|b| {
-                    points
-                        .iter()
-                        .filter_map(|p| p.iter().find(|q| q.2 >= share * b).map(|q| q.0))
-                        .collect()
-                })
-                .unwrap_or_default();
-            let mean =
-                (!reached.is_empty()).then(|| reached.iter().sum::<f64>() / reached.len() as f64);
-            (share, mean, reached.len())
-        })
+        .map(|p| p.iter().map(|q| (q.0, q.2)).collect())
         .collect();
+    let episodes_to_share = best.map_or(Vec::new(), |b| {
+        SHARES
+            .iter()
+            .map(|&share| ShareReached::of(share, b, &by_episodes))
+            .collect()
+    });
     let hours: Vec<Vec<(f64, f64)>> = points
         .iter()
         .map(|p| p.iter().map(|q| (q.1 / 3600.0, q.2)).collect())
@@ -222,10 +270,6 @@ fn outcome(
         .filter_map(|h| h.last().map(|p| p.0))
         .sum::<f64>()
         / n.max(1.0);
-    let by_episodes: Vec<Vec<(f64, f64)>> = points
-        .iter()
-        .map(|p| p.iter().map(|q| (q.0, q.2)).collect())
-        .collect();
     LearnerOutcome {
         kind: config.learner.kind().into(),
         learner: config.learner,
@@ -342,8 +386,9 @@ fn table_text(c: &Comparison, dir: &std::path::Path) -> anyhow::Result<String> {
     )?;
     for l in &c.learners {
         let share = |i: usize| {
-            let (_, mean, n) = l.episodes_to_share[i];
-            mean.map_or("-".to_string(), |m| format!("{m:.0} ({n}/{})", l.valid))
+            l.episodes_to_share
+                .get(i)
+                .map_or("n/a".to_string(), |s| s.text(l.valid))
         };
         writeln!(
             out,
@@ -375,6 +420,17 @@ mod tests {
         let e = parse_learners("enac,sgd").unwrap_err().to_string();
         assert!(e.contains("\"sgd\"") && e.contains("pgpe"), "{e}");
         assert!(parse_learners("ars,ars").is_err());
+    }
+
+    #[test]
+    fn the_median_counts_runs_that_never_reach_the_share() {
+        let run = |e: f64| vec![(0.0, 0.0), (e, 1.0)];
+        let never = vec![(0.0, 0.0), (10.0, 0.5)];
+        let s = ShareReached::of(0.9, 1.0, &[run(10.0), run(30.0), never.clone()]);
+        assert_eq!((s.median, s.mean, s.runs), (Some(30.0), Some(20.0), 2));
+        let s = ShareReached::of(0.9, 1.0, &[run(10.0), never.clone(), never]);
+        assert_eq!((s.median, s.runs), (None, 1));
+        assert_eq!(s.text(3), "never (1/3)");
     }
 
     #[test]

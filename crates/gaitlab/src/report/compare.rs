@@ -58,10 +58,9 @@ fn rows(c: &Comparison) -> anyhow::Result<String> {
     let mut rows = String::new();
     for l in &c.learners {
         let share = |i: usize| {
-            let (_, mean, n) = l.episodes_to_share[i];
-            mean.map_or("not reached".to_string(), |m| {
-                format!("{m:.0} ({n} of {} runs)", l.valid)
-            })
+            l.episodes_to_share
+                .get(i)
+                .map_or("n/a".to_string(), |s| s.text(l.valid))
         };
         writeln!(
             rows,
@@ -120,7 +119,7 @@ pub(super) fn compare_report(folder: &RunFolder, png: bool) -> anyhow::Result<()
         })
         .collect();
     let body = format!(
-        "<p>Experiment <b>{name}</b>: every learner ran the same runs with the same seeds, {budget} learner episodes per run. Each learner's folder (linked) is a full experiment with its own report. Drawn from <a href=\"compare.json\">compare.json</a> and <a href=\"config.toml\">config.toml</a>.{best}</p>\n<h2>Learners</h2><table><tr><th>learner</th><th>final return (mean ± std)</th><th>of the optimum</th><th>episodes to 50%</th><th>episodes to 90%</th><th>runs lost</th><th>episodes per run</th><th>simulated h per run</th><th>wall s</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<h2>Settings</h2>{settings}",
+        "<p>Experiment <b>{name}</b>: every learner ran the same runs with the same seeds, {budget} learner episodes per run. Each learner's folder (linked) is a full experiment with its own report. Drawn from <a href=\"compare.json\">compare.json</a> and <a href=\"config.toml\">config.toml</a>.{best}</p>\n<h2>Learners</h2><table><tr><th>learner</th><th>final return (mean ± std)</th><th>of the optimum</th><th>episodes to 50% (median; runs reaching it)</th><th>episodes to 90% (median; runs reaching it)</th><th>runs lost</th><th>episodes per run</th><th>simulated h per run</th><th>wall s</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<h2>Settings</h2>{settings}",
         name = html_escape(&c.experiment),
         budget = c.budget,
         best = c.landscape_best_return.map_or(String::new(), |b| format!(
