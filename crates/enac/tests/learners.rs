@@ -265,15 +265,11 @@ fn a_run_split_in_two_gives_the_same_bits() {
     }
 }
 
-#[test]
-fn the_episode_budget_stops_a_run() {
-    let config = configs(Setting::AverageReward, 0.1, 1.0)[4]; // CMA-ES, 6 episodes an update
+/// Runs CMA-ES (6 one-step episodes an update) on the bandit under `executor`'s budget:
+/// why it stopped and after how many updates.
+fn budgeted(executor: Executor) -> (enac::Termination, usize) {
+    let config = configs(Setting::AverageReward, 0.1, 1.0)[4];
     let learner = AnyLearner::new(config).unwrap();
-    let executor = Executor {
-        max_updates: 100,
-        max_episodes: Some(20),
-        ..Executor::default()
-    };
     let make = || Bandit(ChaCha8Rng::seed_from_u64(0));
     let mut history = Vec::new();
     let end = executor
@@ -286,31 +282,23 @@ fn the_episode_budget_stops_a_run() {
             &mut Judge(make, Setting::AverageReward),
         )
         .unwrap();
-    assert_eq!(end, enac::Termination::EpisodeBudgetSpent);
-    assert_eq!(history.len(), 4, "6 + 6 + 6 < 20 <= 24 episodes");
+    (end, history.len())
 }
 
 #[test]
-fn the_step_budget_stops_a_run() {
-    let config = configs(Setting::AverageReward, 0.1, 1.0)[4]; // CMA-ES: 6 one-step episodes
-    let learner = AnyLearner::new(config).unwrap();
-    let executor = Executor {
+fn the_episode_and_step_budgets_stop_a_run() {
+    let episodes = budgeted(Executor {
+        max_updates: 100,
+        max_episodes: Some(20),
+        ..Executor::default()
+    });
+    // 6 + 6 + 6 < 20 <= 24 episodes
+    assert_eq!(episodes, (enac::Termination::EpisodeBudgetSpent, 4));
+    let steps = budgeted(Executor {
         max_updates: 100,
         max_steps: Some(13),
         ..Executor::default()
-    };
-    let make = || Bandit(ChaCha8Rng::seed_from_u64(0));
-    let mut history = Vec::new();
-    let end = executor
-        .run(
-            &learner,
-            &mut make(),
-            &mut bandit_policy(),
-            7,
-            &mut history,
-            &mut Judge(make, Setting::AverageReward),
-        )
-        .unwrap();
-    assert_eq!(end, enac::Termination::StepBudgetSpent);
-    assert_eq!(history.len(), 3, "12 < 13 <= 18 steps");
+    });
+    // 12 < 13 <= 18 steps
+    assert_eq!(steps, (enac::Termination::StepBudgetSpent, 3));
 }

@@ -152,6 +152,27 @@ impl ShareReached {
     }
 }
 
+impl LearnerOutcome {
+    /// The table's figures as text: the final return (mean ± std), the share of the
+    /// optimum, and the episodes to 50% and to 90% of it.
+    pub fn cells(&self) -> [String; 4] {
+        let share = |i: usize| {
+            self.episodes_to_share
+                .get(i)
+                .map_or("n/a".to_string(), |s| s.text(self.valid))
+        };
+        [
+            self.final_return.map_or("n/a".into(), |m| {
+                format!("{m:.4} ± {:.4}", self.final_return_std.unwrap_or(0.0))
+            }),
+            self.fraction_of_optimum
+                .map_or("n/a".into(), |f| format!("{:.1}%", 100.0 * f)),
+            share(0),
+            share(1),
+        ]
+    }
+}
+
 /// compare.json.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Comparison {
@@ -385,27 +406,19 @@ fn table_text(c: &Comparison, dir: &std::path::Path) -> anyhow::Result<String> {
         "learner", "final return", "optimum", "eps to 50%", "eps to 90%", "lost", "wall s"
     )?;
     for l in &c.learners {
-        let share = |i: usize| {
-            l.episodes_to_share
-                .get(i)
-                .map_or("n/a".to_string(), |s| s.text(l.valid))
-        };
+        let [final_return, optimum, half, most] = l.cells();
         writeln!(
             out,
-            "{:<7} {:>17} {:>8} {:>12} {:>12} {:>7} {:>8.0}",
+            "{:<7} {final_return:>17} {optimum:>8} {half:>12} {most:>12} {:>7} {:>8.0}",
             l.kind,
-            l.final_return.map_or("n/a".into(), |m| format!(
-                "{m:.4} ± {:.4}",
-                l.final_return_std.unwrap_or(0.0)
-            )),
-            l.fraction_of_optimum
-                .map_or("n/a".into(), |f| format!("{:.1}%", 100.0 * f)),
-            share(0),
-            share(1),
             l.discarded + l.failed,
             l.wall_s
         )?;
     }
+    writeln!(
+        out,
+        "(episodes to a share: the median over the runs, and the runs that reached it)"
+    )?;
     writeln!(out, "report  {}", dir.join(Layout::REPORT).display())?;
     Ok(out)
 }

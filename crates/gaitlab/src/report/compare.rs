@@ -57,23 +57,12 @@ fn curves_figure(
 fn rows(c: &Comparison) -> anyhow::Result<String> {
     let mut rows = String::new();
     for l in &c.learners {
-        let share = |i: usize| {
-            l.episodes_to_share
-                .get(i)
-                .map_or("n/a".to_string(), |s| s.text(l.valid))
-        };
+        let [final_return, optimum, half, most] = l.cells();
         writeln!(
             rows,
-            "<tr><td><a href=\"{kind}/report.html\">{kind}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0}</td><td>{:.2}</td><td>{:.0}</td></tr>",
-            l.final_return.map_or("n/a".into(), |m| format!(
-                "{m:.4} ± {:.4}",
-                l.final_return_std.unwrap_or(0.0)
-            )),
-            l.fraction_of_optimum
-                .map_or("n/a".into(), |f| format!("{:.1}%", 100.0 * f)),
-            share(0),
-            share(1),
-            format_args!("{} of {}", l.discarded + l.failed, l.runs),
+            "<tr><td><a href=\"{kind}/report.html\">{kind}</a></td><td>{final_return}</td><td>{optimum}</td><td>{half}</td><td>{most}</td><td>{} of {}</td><td>{:.0}</td><td>{:.2}</td><td>{:.0}</td></tr>",
+            l.discarded + l.failed,
+            l.runs,
             l.episodes_per_run,
             l.simulated_hours_per_run,
             l.wall_s,
