@@ -8,11 +8,17 @@ use gaittask::experiment::ExperimentConfig;
 use gaittask::landscape::{Landscape, point};
 use gaittask::simulate;
 
-fn exp1() -> ExperimentConfig {
+fn load(name: &str) -> ExperimentConfig {
     ExperimentConfig::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/exp1-flat.toml"),
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../configs")
+            .join(name),
     )
     .unwrap()
+}
+
+fn exp1() -> ExperimentConfig {
+    load("exp1-flat.toml")
 }
 
 #[test]
@@ -46,13 +52,19 @@ fn a_landscape_point_is_the_simulated_episode() {
 }
 
 #[test]
-fn the_shipped_landscape_is_the_current_simulators() {
-    let config = exp1();
+fn the_shipped_landscapes_are_the_current_simulators() {
+    for name in ["exp1-flat.toml", "exp1-cot.toml", "exp1-weighted.toml"] {
+        check_shipped(&load(name));
+    }
+}
+
+fn check_shipped(config: &ExperimentConfig) {
+    let config = config.clone();
     let shipped = Landscape::load(config.experiment.landscape.as_ref().unwrap()).unwrap();
     let world = config.scenario.world().unwrap();
     let best = shipped.best.clone().unwrap();
     // its best point and a corner, recomputed bit for bit (else: rerun
-    // `gaitlab landscape configs/exp1-flat.toml` and copy its landscape.json there)
+    // `gaitlab landscape configs/<name>.toml` and copy its landscape.json there)
     for p in [best, shipped.points[0].clone()] {
         let now = point(&config, &world, p.phi_l, p.phi_t).unwrap();
         assert_eq!(now, p);
