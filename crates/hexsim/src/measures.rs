@@ -95,6 +95,8 @@ pub struct Accumulator {
     /// Leg-seconds over which the tracking error was summed.
     tracking_samples: f64,
     max_commanded_v: f64,
+    /// The largest electrical power of a step after the first cycle (W).
+    peak_power_w: f64,
     saturated_s: f64,
     body_touched: bool,
     last_touching: bool,
@@ -138,6 +140,10 @@ pub struct Measures {
     pub settled_max_tracking_error: f64,
     /// Largest |U| the PD asked for, before the limit (V).
     pub max_commanded_voltage: f64,
+    /// The largest electrical power of an integrator step after the first cycle (W): the
+    /// spikes at touchdown.
+    #[serde(default)]
+    pub peak_power: f64,
     /// Share of leg-time spent at the voltage limit.
     pub saturated_fraction: f64,
     /// Whether the body box touched the ground.
@@ -178,6 +184,7 @@ impl Accumulator {
             sum_sq_tracking: 0.0,
             tracking_samples: 0.0,
             max_commanded_v: 0.0,
+            peak_power_w: 0.0,
             saturated_s: 0.0,
             body_touched: false,
             last_touching: false,
@@ -209,6 +216,7 @@ impl Accumulator {
         self.energy_j += report.power_w * dt;
         if report.t_s >= self.settle_s {
             self.settled.record(self.weight_n, before, report, after);
+            self.peak_power_w = self.peak_power_w.max(report.power_w);
         }
         let limit = model.params().motor.voltage_limit_v;
         let settled = report.t_s >= self.settle_s;
@@ -301,6 +309,7 @@ impl Accumulator {
             .sqrt(),
             settled_max_tracking_error: self.settled_max_tracking_error_rad,
             max_commanded_voltage: self.max_commanded_v,
+            peak_power: self.peak_power_w,
             saturated_fraction: self.saturated_s / duration,
             body_touched: self.body_touched,
             body_contacts: self.body_spans.len() as u32,
