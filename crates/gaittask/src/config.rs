@@ -9,8 +9,8 @@ use std::sync::Arc;
 use anyhow::{Context, bail};
 use gait::{Gait, GaitModel, LinearReference, Timing};
 
-use crate::controller::{GaitPlan, ImpactWindow};
-use hexsim::{DriveMode, Integrator, Model, ModelParams, Profile, Terrain};
+use crate::controller::GaitPlan;
+use hexsim::{Integrator, Model, ModelParams, Profile, Terrain};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -33,45 +33,6 @@ pub struct GaitConfig {
     /// air after its scheduled touchdown holds that touchdown, and every event that depends
     /// on it, until it lands. Off by default: the thesis's open-loop schedule.
     pub feedback: bool,
-    /// Impact-aware tracking (`[gait.impact]`); none by default, as the thesis.
-    pub impact: Option<ImpactConfig>,
-}
-
-/// Impact-aware tracking (thesis Chapter 6): around each scheduled touchdown, from
-/// `before_s` before to `after_s` after it, each leg's drive does not track: it coasts (no
-/// current, no torque, no power), or with `limit_v` the PD is clipped at that voltage.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ImpactConfig {
-    /// The window's start before the touchdown (s). Range [0, 1].
-    pub before_s: f64,
-    /// Its end after the touchdown (s). Range [0, 1].
-    pub after_s: f64,
-    /// A voltage limit (V) in the window instead of coasting. Range [0, 1000].
-    pub limit_v: Option<f64>,
-}
-
-impl ImpactConfig {
-    /// Checks the ranges; the controller's window.
-    pub fn window(&self) -> anyhow::Result<ImpactWindow> {
-        for (field, v) in [("before_s", self.before_s), ("after_s", self.after_s)] {
-            anyhow::ensure!(
-                (0.0..=1.0).contains(&v),
-                "gait.impact.{field} = {v:?}: expected a time in [0, 1] s"
-            );
-        }
-        if let Some(v) = self.limit_v {
-            anyhow::ensure!(
-                (0.0..=1000.0).contains(&v),
-                "gait.impact.limit_v = {v:?}: expected a voltage in [0, 1000] V"
-            );
-        }
-        Ok(ImpactWindow {
-            before_s: self.before_s,
-            after_s: self.after_s,
-            mode: self.limit_v.map_or(DriveMode::Coast, DriveMode::Limited),
-        })
-    }
 }
 
 impl Default for GaitConfig {
@@ -82,7 +43,6 @@ impl Default for GaitConfig {
             double_stance_s: 0.2,
             switches: Vec::new(),
             feedback: false,
-            impact: None,
         }
     }
 }
@@ -147,7 +107,6 @@ impl GaitConfig {
             initial: self.model()?,
             switches,
             feedback: self.feedback,
-            impact: self.impact.map(|i| i.window()).transpose()?,
         })
     }
 }

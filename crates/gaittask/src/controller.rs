@@ -7,7 +7,7 @@
 use gait::{
     EventKind, GaitModel, LegPhase, LinearReference, PhaseKind, ReferenceGenerator, Scheduler,
 };
-use hexsim::{DriveMode, LegRef, N_LEGS};
+use hexsim::{LegRef, N_LEGS};
 
 /// The gaits of an episode: the first, the switches `(from time, gait)` in time order, and
 /// whether actual touchdowns are fed back.
@@ -19,31 +19,6 @@ pub struct GaitPlan {
     pub switches: Vec<(f64, GaitModel)>,
     /// Feed actual touchdowns back ([`Controller::observe_contacts`]).
     pub feedback: bool,
-    /// Impact-aware tracking: the drives' mode in a window around each scheduled touchdown.
-    pub impact: Option<ImpactWindow>,
-}
-
-/// A window around each leg's scheduled touchdown in which its drive runs in `mode` instead
-/// of the PD (thesis Chapter 6's zero-torque control at impact).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImpactWindow {
-    /// From this long before the touchdown (s).
-    pub before_s: f64,
-    /// To this long after it (s).
-    pub after_s: f64,
-    /// The drive's mode in the window.
-    pub mode: DriveMode,
-}
-
-impl ImpactWindow {
-    /// The mode of a leg in `phase` at `t_s`: the window's within it, else the PD's.
-    fn mode(&self, phase: &LegPhase, t_s: f64) -> DriveMode {
-        let near = match phase.kind {
-            PhaseKind::Flight => t_s >= phase.end_s - self.before_s,
-            PhaseKind::Stance => t_s < phase.start_s + self.after_s,
-        };
-        if near { self.mode } else { DriveMode::Track }
-    }
 }
 
 impl GaitPlan {
@@ -53,7 +28,6 @@ impl GaitPlan {
             initial: gait,
             switches: Vec::new(),
             feedback: false,
-            impact: None,
         }
     }
 }
@@ -71,8 +45,6 @@ pub struct Controller<R: ReferenceGenerator = LinearReference> {
     /// With feedback: whether each leg has touched the ground since its last scheduled
     /// lift-off.
     landed: Option<[bool; N_LEGS]>,
-    /// The impact window, if any.
-    impact: Option<ImpactWindow>,
 }
 
 impl<R: ReferenceGenerator> Controller<R> {
@@ -110,7 +82,6 @@ impl<R: ReferenceGenerator> Controller<R> {
             phases: [None; N_LEGS],
             // at the start every leg stands
             landed: plan.feedback.then_some([true; N_LEGS]),
-            impact: plan.impact,
         }
     }
 
@@ -203,9 +174,6 @@ impl<R: ReferenceGenerator> Controller<R> {
             LegRef {
                 angle_rad: r.angle_rad,
                 rate_rad_s: r.rate_rad_s,
-                mode: self
-                    .impact
-                    .map_or(DriveMode::Track, |w| w.mode(&phase, t_s)),
             }
         })
     }
@@ -243,7 +211,6 @@ mod tests {
             initial: gait("tripod"),
             switches: vec![(4.0, gait("tetrapod")), (9.0, gait("wave"))],
             feedback: false,
-            impact: None,
         };
         let mut c = Controller::new(plan, reference());
         c.references(16.0);
@@ -312,36 +279,5 @@ mod tests {
         // and a leg that lands on time changes nothing
         let on_time = with_leg_1_held(true, 0.0);
         assert!((on_time.scheduler().leg_phase(1, 0.7).unwrap().end_s - 0.8).abs() < 1e-12);
-    }
-
-    #[test]
-    fn the_impact_window_surrounds_each_scheduled_touchdown() {
-        let window = ImpactWindow {
-            before_s: 0.05,
-            after_s: 0.1,
-            mode: DriveMode::Coast,
-        };
-        let mut c = Controller::new(
-            GaitPlan {
-                impact: Some(window),
-                ..GaitPlan::fixed(gait("tripod"))
-            },
-            reference(),
-        );
-        c.references(4.0);
-        // the first set lifts off at 0 and touches down after the flight time, 0.6 s
-        let td = c.scheduler().leg_phase(0, 0.3).unwrap().end_s;
-        assert!((td - 0.6).abs() < 1e-12);
-        for (t, coasting) in [(0.3, false), (0.56, true), (0.65, true), (0.71, false)] {
-            assert_eq!(
-                c.references(t)[0].mode == DriveMode::Coast,
-                coasting,
-                "t = {t}"
-            );
-        }
-        let open = Controller::new(GaitPlan::fixed(gait("tripod")), reference())
-            .references(0.6)
-            .map(|r| r.mode);
-        assert_eq!(open, [DriveMode::Track; N_LEGS]);
     }
 }

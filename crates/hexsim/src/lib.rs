@@ -32,7 +32,7 @@ mod state;
 mod terrain;
 
 pub use arrowhead::Arrowhead;
-pub use drive::{DriveMode, LegRef};
+pub use drive::LegRef;
 pub use dynamics::{kinetic_energy, mass_matrix, potential_energy};
 pub use integrate::{
     DEFAULT_FRICTION_TOLERANCE, DEFAULT_MAX_DT_S, DEFAULT_TOLERANCE, Integrator, LIFT_OFF_GAP_M,
