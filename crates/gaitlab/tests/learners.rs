@@ -209,6 +209,10 @@ fn bad_learner_and_weight_lists_are_clear_errors() {
             vec!["pareto", c, "--alphas", "0.5,1.5"],
             "\"1.5\" is not a weight",
         ),
+        (
+            vec!["experiment", c, "--learner", "sgd"],
+            "--learner \"sgd\": expected one of enac",
+        ),
     ] {
         let out = gaitlab(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
