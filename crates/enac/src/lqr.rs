@@ -128,9 +128,8 @@ pub enum LqrStep {
     TrustRegion,
 }
 
-/// Learns the gain with eNAC: policy `u ~ N(θ x, 0.5²)` (σ fixed), θ from −0.5, discounted
-/// setting γ = 0.9, stepping as `step` says.
-pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
+/// The validation's starting policy: `u ~ N(θ x, 0.5²)` (σ fixed), θ = −0.5.
+pub fn initial_policy() -> GaussianPolicy {
     let features = FeatureMap::new(
         FeatureConfig {
             constant: false,
@@ -144,6 +143,13 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
     let mut policy =
         GaussianPolicy::new(features, &[0.0], &[0.5], false, 1e-3).expect("valid sigma");
     policy.apply_update(&DVector::from_element(1, -0.5), 1.0);
+    policy
+}
+
+/// Learns the gain with eNAC from [`initial_policy`], discounted setting γ = 0.9, stepping
+/// as `step` says.
+pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
+    let mut policy = initial_policy();
     let config = match step {
         LqrStep::Thesis => EnacConfig {
             setting: Setting::Discounted { gamma: GAMMA },

@@ -61,22 +61,6 @@ fn bandit_policy() -> GaussianPolicy {
     GaussianPolicy::new(features, &[0.0, 0.0], &[0.1, 0.1], false, 1e-3).unwrap()
 }
 
-fn lqr_policy() -> GaussianPolicy {
-    let features = FeatureMap::new(
-        FeatureConfig {
-            constant: false,
-            polynomial_order: 1,
-            fourier_order: 0,
-            bilinear: false,
-        },
-        &["x"],
-        &[false],
-    );
-    let mut p = GaussianPolicy::new(features, &[0.0], &[0.5], false, 1e-3).unwrap();
-    p.apply_update(&DVector::from_element(1, -0.5), 1.0);
-    p
-}
-
 /// Judges trial steps by the deterministic return from seed 0.
 struct Judge<E: Environment<Info = ()>>(fn() -> E, Setting);
 
@@ -209,7 +193,7 @@ fn every_learner_finds_the_riccati_gain_within_one_percent() {
     let k = lqr::riccati_gain();
     // the return is far from quadratic over one σ of the gain: central differences of 0.1 σ
     for config in configs(setting, 0.2, 0.1) {
-        let (mut policy, mut history) = (lqr_policy(), Vec::new());
+        let (mut policy, mut history) = (lqr::initial_policy(), Vec::new());
         learn(
             config,
             Lqr::default,
