@@ -12,7 +12,8 @@
 //!   gait switching and event feedback (Figure 2-5), the leg phases and the gait phase
 //!   (Eq. 2-71).
 //! - [`ReferenceGenerator`]: the continuous-time scheduler turning events into leg reference
-//!   angles; [`LinearReference`] is the thesis's (Eq. 2-72).
+//!   angles; [`LinearReference`] is the thesis's (Eq. 2-72), [`LatchedReference`] and
+//!   [`MonotoneReference`] the two its Chapter 6 asks for, chosen by [`ReferenceKind`].
 //!
 //! Legs are numbered from 1 in text and from 0 in code. The event state vector is
 //! `x = [t_1 … t_n, l_1 … l_n]` (touchdowns, then lift-offs, Eq. 2-59).
@@ -24,5 +25,8 @@ mod schedule;
 
 pub use gait::{Gait, GaitError, NAMED_GAITS};
 pub use model::{EventTimes, GaitModel, MAX_TIME_S, ModelError, Timing};
-pub use reference::{LinearReference, Reference, ReferenceError, ReferenceGenerator};
+pub use reference::{
+    AnyReference, EventAngles, LatchedReference, LinearReference, MonotoneReference, Reference,
+    ReferenceError, ReferenceGenerator, ReferenceKind,
+};
 pub use schedule::{EventKind, LegPhase, PhaseKind, ScheduleError, Scheduler};

@@ -55,6 +55,14 @@ pub enum ScheduleError {
         /// The new gait's number of legs.
         new: usize,
     },
+    #[error("cycle {cycle} breaks the gait's constraints: {what}")]
+    /// [`Scheduler::check_cycle`] found an event too early.
+    ConstraintViolated {
+        /// The cycle.
+        cycle: i64,
+        /// Which constraint, of which legs.
+        what: String,
+    },
     #[error(
         "cycle {cycle} is not scheduled (scheduled: {first}..={last}); cycle {first} is the initial condition"
     )]
@@ -144,6 +152,11 @@ impl Scheduler {
     /// The model that computed cycle `k`.
     pub fn model_of(&self, k: i64) -> Result<&GaitModel, ScheduleError> {
         Ok(&self.models[self.cycle_ref(k)?.model])
+    }
+
+    /// Which model computed cycle `k`: 0 the first, `i` the `i`-th switched to.
+    pub fn model_index(&self, k: i64) -> Result<usize, ScheduleError> {
+        Ok(self.cycle_ref(k)?.model)
     }
 
     /// Number of legs.
@@ -281,6 +294,53 @@ impl Scheduler {
             let (before, after) = self.cycles.split_at_mut(i);
             let c = &mut after[0];
             c.events = self.models[c.model].step(&before[i - 1].events, &c.bounds)?;
+        }
+        Ok(())
+    }
+
+    /// Checks every constraint of the gait that scheduled cycle `k` against cycles `k` and
+    /// `k − 1`, to within `tol_s`: each flight at least τ_f (Eq. 2-53), each stance at least
+    /// τ_g (Eq. 2-57), no event earlier than its predecessor of the last cycle, and each
+    /// lift-off after the touchdowns the gait's `P` and `Q` make it wait for (Eq. 2-54,
+    /// 2-58, 2-61). Independent of the recursion that computed the events, so that tests
+    /// and callers can confirm a schedule after switches and feedback.
+    pub fn check_cycle(&self, k: i64, tol_s: f64) -> Result<(), ScheduleError> {
+        let m = self.model_of(k)?;
+        let cur = self.cycle(k)?;
+        let prev = self.cycle(k - 1)?;
+        let t = m.timing();
+        let n = m.n_legs();
+        let violated = |what: String| Err(ScheduleError::ConstraintViolated { cycle: k, what });
+        for i in 0..n {
+            if cur.touchdown[i] < cur.liftoff[i] + t.flight_time_s - tol_s {
+                return violated(format!("leg {}: flight shorter than tau_f", i + 1));
+            }
+            if cur.liftoff[i] < prev.touchdown[i] + m.ground_time_s() - tol_s {
+                return violated(format!("leg {}: stance shorter than tau_g", i + 1));
+            }
+            if cur.liftoff[i] < prev.liftoff[i] - tol_s
+                || cur.touchdown[i] < prev.touchdown[i] - tol_s
+            {
+                return violated(format!("leg {}: events went back in time", i + 1));
+            }
+            for j in 0..n {
+                let p = m.p()[(i, j)];
+                if p.is_finite() && cur.liftoff[i] < cur.touchdown[j] + p.value() - tol_s {
+                    return violated(format!(
+                        "leg {} lifted off before leg {} touched down + tau_delta",
+                        i + 1,
+                        j + 1
+                    ));
+                }
+                let q = m.q()[(i, j)];
+                if q.is_finite() && cur.liftoff[i] < prev.touchdown[j] + q.value() - tol_s {
+                    return violated(format!(
+                        "leg {} lifted off before leg {} of the last cycle touched down",
+                        i + 1,
+                        j + 1
+                    ));
+                }
+            }
         }
         Ok(())
     }

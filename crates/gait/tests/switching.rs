@@ -6,39 +6,8 @@ use proptest::prelude::*;
 
 const TOL: f64 = 1e-9;
 
-/// Every constraint of Eq. 2-53, 2-54, 2-57, 2-58 and 2-61 for cycle `k`.
-fn check_cycle(s: &Scheduler, k: i64) -> Result<(), String> {
-    let m = s.model_of(k).unwrap();
-    let cur = s.cycle(k).unwrap();
-    let prev = s.cycle(k - 1).unwrap();
-    let t = m.timing();
-    let n = m.n_legs();
-    for i in 0..n {
-        if cur.touchdown[i] < cur.liftoff[i] + t.flight_time_s - TOL {
-            return Err(format!("cycle {k} leg {i}: flight shorter than tau_f"));
-        }
-        if cur.liftoff[i] < prev.touchdown[i] + m.ground_time_s() - TOL {
-            return Err(format!("cycle {k} leg {i}: stance shorter than tau_g"));
-        }
-        if cur.liftoff[i] < prev.liftoff[i] - TOL || cur.touchdown[i] < prev.touchdown[i] - TOL {
-            return Err(format!("cycle {k} leg {i}: events went back in time"));
-        }
-        for j in 0..n {
-            let p = m.p()[(i, j)];
-            if p.is_finite() && cur.liftoff[i] < cur.touchdown[j] + p.value() - TOL {
-                return Err(format!(
-                    "cycle {k}: leg {i} lifted off before leg {j} touched down + tau_delta"
-                ));
-            }
-            let q = m.q()[(i, j)];
-            if q.is_finite() && cur.liftoff[i] < prev.touchdown[j] + q.value() - TOL {
-                return Err(format!(
-                    "cycle {k}: leg {i} lifted off before leg {j} of the last cycle"
-                ));
-            }
-        }
-    }
-    Ok(())
+fn check_cycle(s: &Scheduler, k: i64) -> Result<(), gait::ScheduleError> {
+    s.check_cycle(k, TOL)
 }
 
 fn model(gait: usize, tf: f64, td: f64) -> GaitModel {

@@ -31,6 +31,8 @@ impl Layout {
     pub const TERRAIN: &'static str = "terrain.csv";
     /// An episode's trajectory (`gaitlab simulate --out`).
     pub const TRAJECTORY: &'static str = "trajectory.csv";
+    /// `simulate`: each cycle's planned, scheduled and actual events per leg.
+    pub const EVENTS: &'static str = "events.csv";
     /// An episode's measures (`gaitlab simulate --out`).
     pub const SUMMARY_JSON: &'static str = "summary.json";
     /// An experiment's results ([`gaittask::experiment::Results`]).

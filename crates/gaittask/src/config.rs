@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::{Context, bail};
-use gait::{Gait, GaitModel, LinearReference, Timing};
+use gait::{EventAngles, Gait, GaitModel, ReferenceKind, Timing};
 
-use crate::controller::GaitPlan;
+use crate::controller::{Controller, GaitPlan, ImpactWindow};
 use hexsim::{Integrator, Model, ModelParams, Profile, Terrain};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -132,10 +132,21 @@ impl Default for ConstantPolicy {
 }
 
 impl ConstantPolicy {
-    /// The reference generator of these angles.
-    pub fn reference(&self) -> anyhow::Result<LinearReference> {
-        LinearReference::new(self.phi_l, self.phi_t).context("policy.phi_l / policy.phi_t")
+    /// The event angles, checked (`φ_t < φ_l`).
+    pub fn angles(&self) -> anyhow::Result<EventAngles> {
+        EventAngles::new(self.phi_l, self.phi_t).context("policy.phi_l / policy.phi_t")
     }
+}
+
+/// The continuous-time scheduler (`[reference]`): how the event angles become each leg's
+/// reference angle (Eq. 2-72, and the thesis's Chapter 6).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReferenceConfig {
+    /// `linear` (the thesis's, default), `latched` (an action changes only the angle of each
+    /// leg's next event) or `monotone` (never backwards, no step at an action change); see
+    /// docs/learning.md.
+    pub kind: ReferenceKind,
 }
 
 /// The ground.
@@ -364,6 +375,60 @@ impl EpisodeConfig {
     }
 }
 
+/// Impact-aware tracking (`[impact]`, the thesis's Chapter 6): the drive of a leg whose tip
+/// has just touched the ground (after at least `controller::MIN_FLIGHT_S` in the air) gets a
+/// torque limit, which then rises back to the drive's stall torque. Off by default, as the
+/// thesis; the defaults of its settings are the ones docs/simulator.md ("Power spikes and
+/// impact-aware tracking") measured best on the walk and the fast gaits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImpactConfig {
+    /// Whether it is on.
+    pub enabled: bool,
+    /// How long after touchdown the limit holds (s); range [0, 1].
+    pub hold_s: f64,
+    /// The torque limit while it holds (N m); 0 lets the leg coast; range [0, 100].
+    pub torque_limit_nm: f64,
+    /// How long the limit then takes to rise linearly to the stall torque at the voltage
+    /// limit (s); range [0, 1].
+    pub ramp_s: f64,
+}
+
+impl Default for ImpactConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            hold_s: 0.06,
+            torque_limit_nm: 2.0,
+            ramp_s: 0.05,
+        }
+    }
+}
+
+impl ImpactConfig {
+    /// Checks the ranges.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        check_range("impact.hold_s", self.hold_s, 0.0..=1.0, "a time (s)")?;
+        check_range(
+            "impact.torque_limit_nm",
+            self.torque_limit_nm,
+            0.0..=100.0,
+            "a torque (N m)",
+        )?;
+        check_range("impact.ramp_s", self.ramp_s, 0.0..=1.0, "a time (s)")
+    }
+
+    /// The controller's window on `model`'s drives, when on.
+    pub fn window(&self, model: &Model) -> Option<ImpactWindow> {
+        self.enabled.then(|| ImpactWindow {
+            hold_s: self.hold_s,
+            limit_nm: self.torque_limit_nm,
+            ramp_s: self.ramp_s,
+            full_nm: model.drive_torque(model.params().motor.voltage_limit_v, 0.0),
+        })
+    }
+}
+
 /// What an episode happens in: the robot, the gait, the ground, the episode's settings and
 /// the integrator — the part `simulate` and the experiments share, each section validated
 /// once, here.
@@ -374,6 +439,10 @@ pub struct Scenario {
     pub robot: ModelParams,
     /// The gait (Table 5-1).
     pub gait: GaitConfig,
+    /// The reference generator.
+    pub reference: ReferenceConfig,
+    /// Impact-aware tracking.
+    pub impact: ImpactConfig,
     /// The ground.
     pub terrain: TerrainConfig,
     /// The episode.
@@ -387,6 +456,7 @@ impl Scenario {
     pub fn validate(&self) -> anyhow::Result<()> {
         self.model()?;
         self.gait.plan()?;
+        self.impact.validate()?;
         self.terrain.build()?;
         self.episode.validate()?;
         self.integrator.validate().context("integrator")?;
@@ -396,6 +466,11 @@ impl Scenario {
     /// The robot model.
     pub fn model(&self) -> anyhow::Result<Model> {
         Model::new(self.robot).context("robot")
+    }
+
+    /// Impact-aware tracking on the robot's drives, when on.
+    pub fn impact(&self) -> anyhow::Result<Option<ImpactWindow>> {
+        Ok(self.impact.window(&self.model()?))
     }
 
     /// The robot and the ground, built once and shared by the simulators of every episode.
@@ -461,15 +536,31 @@ pub fn load_toml<T: DeserializeOwned + Serialize + Default>(
     T::deserialize(table).with_context(|| format!("in {}", path.display()))
 }
 
-/// Everything `gaitlab simulate` needs: the scenario and a constant policy.
+/// New event angles from a time on (`[[policy_changes]]` of `gaitlab simulate`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyChange {
+    /// When (s); range (0, episode.duration_s), increasing from one change to the next.
+    pub at_s: f64,
+    /// Lift-off angle φ_l (rad).
+    pub phi_l: f64,
+    /// Touchdown angle φ_t (rad); φ_t < φ_l.
+    pub phi_t: f64,
+}
+
+/// Everything `gaitlab simulate` needs: the scenario and a policy: constant angles, or
+/// angles that change at given times.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SimulateConfig {
     #[serde(flatten)]
     /// Robot, gait, terrain, episode and integrator.
     pub scenario: Scenario,
-    /// The constant lift-off / touchdown angles.
+    /// The lift-off / touchdown angles at the start.
     pub policy: ConstantPolicy,
+    /// Later angles, in time order (none: the angles hold throughout); what a change does
+    /// to the legs' references is `[reference] kind`'s business.
+    pub policy_changes: Vec<PolicyChange>,
 }
 
 impl SimulateConfig {
@@ -485,8 +576,38 @@ impl SimulateConfig {
     /// Checks every section.
     pub fn validate(&self) -> anyhow::Result<()> {
         self.scenario.validate()?;
-        self.policy.reference()?;
+        self.policy.angles()?;
+        self.changes()?;
         Ok(())
+    }
+
+    /// The policy changes as times and checked angles.
+    pub fn changes(&self) -> anyhow::Result<Vec<(f64, EventAngles)>> {
+        let mut previous = 0.0;
+        let duration = self.scenario.episode.duration_s;
+        let mut changes = Vec::with_capacity(self.policy_changes.len());
+        for (k, c) in self.policy_changes.iter().enumerate() {
+            if !(c.at_s > previous && c.at_s < duration) {
+                bail!(
+                    "policy_changes[{k}].at_s = {}: expected a time in ({previous}, {duration}) s, after the change before and within the episode",
+                    c.at_s
+                );
+            }
+            previous = c.at_s;
+            let angles = EventAngles::new(c.phi_l, c.phi_t).with_context(|| {
+                format!("policy_changes[{k}].phi_l / policy_changes[{k}].phi_t")
+            })?;
+            changes.push((c.at_s, angles));
+        }
+        Ok(changes)
+    }
+
+    /// The gait controller of the episode: the plan, the reference generator, the angles.
+    pub fn controller(&self) -> anyhow::Result<Controller> {
+        let reference =
+            (self.scenario.reference.kind).generator(self.policy.angles()?, hexsim::N_LEGS);
+        Ok(Controller::new(self.scenario.gait.plan()?, reference)
+            .with_impact(self.scenario.impact()?))
     }
 
     /// The same with another integrator.

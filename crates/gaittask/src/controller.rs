@@ -1,11 +1,12 @@
 //! The gait controller of Figure 4-1: the max-plus gait scheduler, the continuous-time
-//! scheduler (any [`ReferenceGenerator`]; the thesis's is [`LinearReference`]) and the
+//! scheduler (any [`ReferenceGenerator`]; the thesis's is `gait::LinearReference`) and the
 //! hand-over of references to the PD trackers that live inside the simulator; with the
 //! scheduler's gait switching and, as an option, the feedback of actual touchdowns
 //! (Figure 2-5).
 
 use gait::{
-    EventKind, GaitModel, LegPhase, LinearReference, PhaseKind, ReferenceGenerator, Scheduler,
+    AnyReference, EventAngles, EventKind, GaitModel, LegPhase, PhaseKind, ReferenceGenerator,
+    Scheduler,
 };
 use hexsim::{LegRef, N_LEGS};
 
@@ -22,6 +23,32 @@ pub struct GaitPlan {
 }
 
 impl GaitPlan {
+    /// The plan's schedule before any feedback: the first gait's steady state, each switch
+    /// from the first cycle whose first lift-off is at or after its time.
+    pub fn open_loop(&self) -> Scheduler {
+        let mut scheduler = Scheduler::new(self.initial.clone());
+        for (at_s, gait) in &self.switches {
+            // the plan's times are finite and its gaits valid and of the same legs
+            scheduler.extend_until(*at_s).expect("a finite switch time");
+            let mut k = scheduler.first_cycle() + 1;
+            while scheduler
+                .cycle(k)
+                .map_or(true, |c| c.first_liftoff() < *at_s)
+            {
+                if k >= scheduler.last_cycle() {
+                    scheduler
+                        .extend_to_cycle(k + 1)
+                        .expect("a valid gait model");
+                }
+                k += 1;
+            }
+            scheduler
+                .switch(gait.clone(), k)
+                .expect("the plan's gaits have the robot's legs");
+        }
+        scheduler
+    }
+
     /// One gait throughout, open loop (the thesis).
     pub fn fixed(gait: GaitModel) -> Self {
         Self {
@@ -32,9 +59,111 @@ impl GaitPlan {
     }
 }
 
+/// Impact-aware tracking (the thesis's Chapter 6: "applying e.g. zero-torque control can
+/// prevent large spikes"): from the moment a leg's tip touches the ground its drive's
+/// torque is held within `limit_nm` for `hold_s`, then the limit rises linearly to
+/// `full_nm` over `ramp_s`, after which the PD acts alone again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImpactWindow {
+    /// How long the limit holds after touchdown (s).
+    pub hold_s: f64,
+    /// The torque limit while it holds (N m); 0: the leg coasts.
+    pub limit_nm: f64,
+    /// How long the limit takes to rise back (s).
+    pub ramp_s: f64,
+    /// Where the rise ends (N m): the drive's stall torque at its voltage limit.
+    pub full_nm: f64,
+}
+
+impl ImpactWindow {
+    /// The torque limit `since_s` after a touchdown.
+    fn limit(&self, since_s: f64) -> f64 {
+        let rising = since_s - self.hold_s;
+        if rising < 0.0 {
+            self.limit_nm
+        } else if rising < self.ramp_s {
+            self.limit_nm + (self.full_nm - self.limit_nm) * rising / self.ramp_s
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The shortest time out of contact before a contact counts as a touchdown (s): shorter
+/// ones are bounces (a loaded leg skips along the ground as it lifts off, a landing leg
+/// rebounds).
+pub const MIN_FLIGHT_S: f64 = 0.1;
+
+/// Each leg's last touchdown as contact shows it: a contact that begins after at least
+/// [`MIN_FLIGHT_S`] in the air. At the start every leg stands and none has touched down.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Touchdowns {
+    in_contact: [bool; N_LEGS],
+    lifted_s: [f64; N_LEGS],
+    last_s: [f64; N_LEGS],
+}
+
+impl Default for Touchdowns {
+    fn default() -> Self {
+        Self {
+            in_contact: [true; N_LEGS],
+            lifted_s: [f64::NEG_INFINITY; N_LEGS],
+            last_s: [f64::NEG_INFINITY; N_LEGS],
+        }
+    }
+}
+
+impl Touchdowns {
+    /// The contacts at `t_s`.
+    pub fn observe(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
+        for (leg, &contact) in in_contact.iter().enumerate() {
+            match (self.in_contact[leg], contact) {
+                (true, false) => self.lifted_s[leg] = t_s,
+                (false, true) if t_s - self.lifted_s[leg] >= MIN_FLIGHT_S => {
+                    self.last_s[leg] = t_s;
+                }
+                _ => {}
+            }
+        }
+        self.in_contact = in_contact;
+    }
+
+    /// When `leg` last touched down (s; −∞: not yet).
+    pub fn last_s(&self, leg: usize) -> f64 {
+        self.last_s[leg]
+    }
+}
+
+/// A touchdown that feedback is waiting for: the flight of cycle `flight_cycle` was due to
+/// end at `due_s`; until the leg lands its reference keeps turning at `rate_rad_s` (its
+/// stance's rate) past the flight's end angle, so that a leg held above the ground reaches
+/// it, and the stance after gives that lead back evenly by its lift-off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Late {
+    flight_cycle: i64,
+    due_s: f64,
+    rate_rad_s: f64,
+}
+
+impl Late {
+    /// The lead (rad) over the generator's reference of a leg in `phase` at `t_s`.
+    fn lead(&self, phase: &LegPhase, t_s: f64) -> f64 {
+        match phase.kind {
+            PhaseKind::Flight if phase.cycle == self.flight_cycle => {
+                self.rate_rad_s * (t_s - self.due_s).max(0.0)
+            }
+            PhaseKind::Stance if phase.cycle == self.flight_cycle + 1 => {
+                let landed = self.rate_rad_s * (phase.start_s - self.due_s).max(0.0);
+                landed * (1.0 - phase.progress(t_s))
+            }
+            _ => 0.0,
+        }
+    }
+}
+
 /// Scheduler plus reference generator, driven by time.
 #[derive(Debug, Clone)]
-pub struct Controller<R: ReferenceGenerator = LinearReference> {
+pub struct Controller<R: ReferenceGenerator = AnyReference> {
     scheduler: Scheduler,
     reference: R,
     /// The earliest lift-off of the last scheduled cycle: times before it need no extension.
@@ -45,32 +174,20 @@ pub struct Controller<R: ReferenceGenerator = LinearReference> {
     /// With feedback: whether each leg has touched the ground since its last scheduled
     /// lift-off.
     landed: Option<[bool; N_LEGS]>,
+    /// With feedback: each leg's last late touchdown.
+    late: [Option<Late>; N_LEGS],
+    /// Impact-aware tracking, when on.
+    impact: Option<ImpactWindow>,
+    /// The legs' touchdowns, from contact.
+    touchdowns: Touchdowns,
 }
 
 impl<R: ReferenceGenerator> Controller<R> {
     /// A controller in the steady state of the plan's first gait (legs of the first set lift
     /// off at t = 0), switching as planned, with the reference generator `reference`.
     pub fn new(plan: GaitPlan, reference: R) -> Self {
-        let mut scheduler = Scheduler::new(plan.initial);
-        for (at_s, gait) in plan.switches {
-            // the plan's times are finite and its gaits valid and of the same legs
-            scheduler.extend_until(at_s).expect("a finite switch time");
-            let mut k = scheduler.first_cycle() + 1;
-            while scheduler
-                .cycle(k)
-                .map_or(true, |c| c.first_liftoff() < at_s)
-            {
-                if k >= scheduler.last_cycle() {
-                    scheduler
-                        .extend_to_cycle(k + 1)
-                        .expect("a valid gait model");
-                }
-                k += 1;
-            }
-            scheduler
-                .switch(gait, k)
-                .expect("the plan's gaits have the robot's legs");
-        }
+        let feedback = plan.feedback;
+        let scheduler = plan.open_loop();
         let scheduled_until_s = scheduler
             .cycle(scheduler.last_cycle())
             .expect("the last cycle is scheduled")
@@ -81,21 +198,41 @@ impl<R: ReferenceGenerator> Controller<R> {
             scheduled_until_s,
             phases: [None; N_LEGS],
             // at the start every leg stands
-            landed: plan.feedback.then_some([true; N_LEGS]),
+            landed: feedback.then_some([true; N_LEGS]),
+            late: [None; N_LEGS],
+            impact: None,
+            touchdowns: Touchdowns::default(),
         }
     }
 
-    /// Sets a new reference generator for every leg, as the thesis's policy sets new
-    /// lift-off and touchdown angles at each sample (Section 5-4).
-    pub fn set_reference(&mut self, reference: R) {
-        self.reference = reference;
+    /// The same with impact-aware tracking.
+    pub fn with_impact(mut self, impact: Option<ImpactWindow>) -> Self {
+        self.impact = impact;
+        self
     }
 
-    /// With feedback on, tells the schedule which legs touch the ground at `t_s`: a leg
-    /// still in the air after its scheduled touchdown delays that touchdown to `t_s`, and
-    /// with it the events that depend on it (Figure 2-5: a leg stopped in the air keeps the
-    /// legs that follow it on the ground). Observations only ever delay the schedule.
+    /// New lift-off and touchdown angles from `t_s` on, as the thesis's policy sets them at
+    /// each sample (Section 5-4); the reference generator decides what they change.
+    pub fn set_angles(&mut self, angles: EventAngles, t_s: f64) {
+        self.extend(t_s);
+        let phases: [LegPhase; N_LEGS] = std::array::from_fn(|leg| self.leg_phase(leg, t_s));
+        self.reference.retarget(angles, t_s, &phases);
+    }
+
+    /// Tells the controller which legs touch the ground at `t_s` (after each step): it
+    /// notes each touchdown for impact-aware tracking and, with feedback on, tells the
+    /// schedule.
     pub fn observe_contacts(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
+        self.touchdowns.observe(t_s, in_contact);
+        self.feed_back(t_s, in_contact);
+    }
+
+    /// With feedback on: a leg still in the air after its scheduled touchdown delays that
+    /// touchdown to `t_s`, and with it the events that depend on it (Figure 2-5: a leg
+    /// stopped in the air keeps the legs that follow it on the ground), and its reference
+    /// keeps moving towards the ground ([`Late`]). Observations only ever delay the
+    /// schedule.
+    fn feed_back(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
         let Some(mut landed) = self.landed else {
             return;
         };
@@ -113,8 +250,17 @@ impl<R: ReferenceGenerator> Controller<R> {
                 PhaseKind::Stance if phase.cycle - 1 <= self.scheduler.first_cycle() => {}
                 PhaseKind::Stance => {
                     // the touchdown of the flight before this stance is late
+                    let flight_cycle = phase.cycle - 1;
+                    if self.late[leg].is_none_or(|l| l.flight_cycle != flight_cycle) {
+                        let rate = self.reference.reference(leg, &phase, t_s).rate_rad_s;
+                        self.late[leg] = Some(Late {
+                            flight_cycle,
+                            due_s: phase.start_s,
+                            rate_rad_s: rate.max(0.0),
+                        });
+                    }
                     self.scheduler
-                        .observe(phase.cycle - 1, leg, EventKind::Touchdown, t_s)
+                        .observe(flight_cycle, leg, EventKind::Touchdown, t_s)
                         .expect("a scheduled cycle and a finite time");
                     delayed = true;
                 }
@@ -159,30 +305,39 @@ impl<R: ReferenceGenerator> Controller<R> {
     pub fn references(&mut self, t_s: f64) -> [LegRef; N_LEGS] {
         self.extend(t_s);
         std::array::from_fn(|leg| {
-            let phase = match self.phases[leg] {
-                Some(p) if p.start_s <= t_s && t_s < p.end_s => p,
-                _ => {
-                    let p = self
-                        .scheduler
-                        .leg_phase(leg, t_s)
-                        .expect("schedule extended past t");
-                    self.phases[leg] = Some(p);
-                    p
-                }
-            };
-            let r = self.reference.reference(&phase, t_s);
+            let phase = self.leg_phase(leg, t_s);
+            let r = self.reference.reference(leg, &phase, t_s);
+            let lead = self.late[leg].map_or(0.0, |l| l.lead(&phase, t_s));
             LegRef {
-                angle_rad: r.angle_rad,
+                angle_rad: r.angle_rad + lead,
                 rate_rad_s: r.rate_rad_s,
+                torque_limit_nm: self.impact.map_or(f64::INFINITY, |w| {
+                    w.limit(t_s - self.touchdowns.last_s(leg))
+                }),
             }
         })
+    }
+
+    /// The scheduled phase of `leg` at `t_s` (the schedule extended past it), cached.
+    fn leg_phase(&mut self, leg: usize, t_s: f64) -> LegPhase {
+        match self.phases[leg] {
+            Some(p) if p.start_s <= t_s && t_s < p.end_s => p,
+            _ => {
+                let p = self
+                    .scheduler
+                    .leg_phase(leg, t_s)
+                    .expect("schedule extended past t");
+                self.phases[leg] = Some(p);
+                p
+            }
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gait::{Gait, Timing};
+    use gait::{Gait, LinearReference, Timing};
 
     fn gait(name: &str) -> GaitModel {
         GaitModel::new(
@@ -196,10 +351,10 @@ mod tests {
     }
 
     fn reference() -> LinearReference {
-        LinearReference::new(0.4, -0.4).unwrap()
+        LinearReference::new(EventAngles::new(0.4, -0.4).unwrap())
     }
 
-    fn flying(c: &Controller, t: f64) -> usize {
+    fn flying(c: &Controller<LinearReference>, t: f64) -> usize {
         (0..N_LEGS)
             .filter(|&leg| c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Flight)
             .count()
@@ -214,7 +369,7 @@ mod tests {
         };
         let mut c = Controller::new(plan, reference());
         c.references(16.0);
-        let most = |c: &Controller, from: f64, to: f64| {
+        let most = |c: &Controller<LinearReference>, from: f64, to: f64| {
             (0..((to - from) / 0.01) as usize)
                 .map(|k| flying(c, from + 0.01 * k as f64))
                 .max()
@@ -238,7 +393,7 @@ mod tests {
 
     /// Feeds `c` contacts as its own schedule has them, except leg 1 (index 0), which stays
     /// in the air until `landing_s`; returns the controller.
-    fn with_leg_1_held(feedback: bool, landing_s: f64) -> Controller {
+    fn with_leg_1_held(feedback: bool, landing_s: f64) -> Controller<LinearReference> {
         let mut c = Controller::new(
             GaitPlan {
                 feedback,

@@ -18,7 +18,8 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{EpisodeConfig, SimulateConfig, StartState};
-use crate::controller::Controller;
+use crate::controller::{Controller, Touchdowns};
+use gait::{ReferenceKind, Scheduler};
 
 /// The start state of Table 5-3: height `z0` (m), everything else zero; with a seed, the
 /// velocities ẋ, ż, β̇ and each leg's speed are drawn from N(0, σ²) (Section 5-1: z and β are
@@ -208,12 +209,162 @@ impl Trajectory {
     }
 }
 
+/// How long after a leg's touchdown its motor's power counts as the touchdown's (s).
+pub const TOUCHDOWN_WINDOW_S: f64 = 0.05;
+
+/// The largest electrical power a leg's motor draws within [`TOUCHDOWN_WINDOW_S`] after
+/// its touchdown (from contact, [`Touchdowns`]), over the steps from `from_s` on: the
+/// impact's spike that impact-aware tracking is for.
+#[derive(Debug, Clone)]
+pub struct TouchdownPeak {
+    from_s: f64,
+    touchdowns: Touchdowns,
+    peak_w: f64,
+}
+
+impl TouchdownPeak {
+    /// Counting from `from_s` (s).
+    pub fn new(from_s: f64) -> Self {
+        Self {
+            from_s,
+            touchdowns: Touchdowns::default(),
+            peak_w: 0.0,
+        }
+    }
+
+    /// Takes one step's report.
+    pub fn record(&mut self, r: &StepReport) {
+        self.touchdowns.observe(r.t_s, r.in_contact);
+        if r.t_s < self.from_s {
+            return;
+        }
+        for leg in 0..N_LEGS {
+            if r.t_s - self.touchdowns.last_s(leg) <= TOUCHDOWN_WINDOW_S {
+                self.peak_w = self.peak_w.max(r.motor_power_w[leg]);
+            }
+        }
+    }
+
+    /// The peak (W).
+    pub fn peak_w(&self) -> f64 {
+        self.peak_w
+    }
+}
+
+/// Each leg's contact changes over an episode: `(t, in contact after)` in time order.
+#[derive(Debug, Clone)]
+pub struct ContactLog {
+    in_contact: [bool; N_LEGS],
+    changes: [Vec<(f64, bool)>; N_LEGS],
+}
+
+impl Default for ContactLog {
+    fn default() -> Self {
+        Self {
+            in_contact: [true; N_LEGS],
+            changes: Default::default(),
+        }
+    }
+}
+
+impl ContactLog {
+    /// Takes one step's report (its contacts are those at its start).
+    pub fn record(&mut self, r: &StepReport) {
+        for leg in 0..N_LEGS {
+            if r.in_contact[leg] != self.in_contact[leg] {
+                self.changes[leg].push((r.t_s, r.in_contact[leg]));
+            }
+        }
+        self.in_contact = r.in_contact;
+    }
+
+    /// The first change of `leg` to `contact` in `[from_s, to_s)`.
+    fn first(&self, leg: usize, contact: bool, from_s: f64, to_s: f64) -> Option<f64> {
+        self.changes[leg]
+            .iter()
+            .find(|&&(t, c)| c == contact && t >= from_s && t < to_s)
+            .map(|&(t, _)| t)
+    }
+}
+
+/// The columns of `events.csv`.
+pub const EVENT_COLUMNS: [&str; 9] = [
+    "cycle",
+    "leg",
+    "gait",
+    "planned_liftoff_s",
+    "liftoff_s",
+    "actual_liftoff_s",
+    "planned_touchdown_s",
+    "touchdown_s",
+    "actual_touchdown_s",
+];
+
+/// `events.csv`: for every cycle that starts before `until_s` and every leg, the lift-off
+/// and touchdown as the open-loop schedule `planned` had them, as the schedule that ran
+/// (`scheduled`: with feedback, delayed by the legs' actual touchdowns) commanded them, and
+/// as contact saw them (`contacts`): the actual lift-off is the first loss of contact from a
+/// double stance before the scheduled one (τ_Δ of the cycle's gait) until the scheduled
+/// touchdown, the actual touchdown the first contact from the scheduled lift-off until the
+/// next one; empty where there was none. `gait` is 0 for `[gait]`, `i` for the `i`-th of
+/// `[[gait.switches]]`.
+pub fn event_table(
+    mut planned: Scheduler,
+    scheduled: &Scheduler,
+    contacts: &ContactLog,
+    until_s: f64,
+) -> String {
+    let mut csv = EVENT_COLUMNS.join(",") + "\n";
+    planned
+        .extend_until(until_s)
+        .expect("a finite time and a valid gait model");
+    let time = |t: Option<f64>| t.map_or(String::new(), |t| format!("{t:.6}"));
+    let mut k = scheduled.first_cycle() + 1;
+    while k < scheduled.last_cycle() {
+        let (Ok(plan), Ok(ran), Ok(next), Ok(model)) = (
+            planned.cycle(k),
+            scheduled.cycle(k),
+            scheduled.cycle(k + 1),
+            scheduled.model_of(k),
+        ) else {
+            break;
+        };
+        if ran.first_liftoff() >= until_s {
+            break;
+        }
+        let double_stance = model.timing().double_stance_s;
+        let gait = scheduled.model_index(k).expect("a scheduled cycle");
+        for leg in 0..N_LEGS {
+            let (l, t) = (ran.liftoff[leg], ran.touchdown[leg]);
+            let lifted = contacts.first(leg, false, l - double_stance, t);
+            let landed = contacts.first(leg, true, l, next.liftoff[leg]);
+            writeln!(
+                csv,
+                "{k},{},{},{:.6},{l:.6},{},{:.6},{t:.6},{}",
+                leg + 1,
+                gait,
+                plan.liftoff[leg],
+                time(lifted),
+                plan.touchdown[leg],
+                time(landed)
+            )
+            .expect("write to String");
+        }
+        k += 1;
+    }
+    csv
+}
+
 /// One simulated episode's figures (what `gaitlab simulate --json` prints).
 #[derive(Debug, Serialize, Deserialize)]
 pub struct EpisodeSummary {
     #[serde(flatten)]
     /// The episode's measures.
     pub measures: Measures,
+    /// The largest power of a leg's motor within 50 ms of its touchdown after the first
+    /// cycle (W), [`TouchdownPeak`].
+    #[serde(default)]
+    pub touchdown_peak_power_w: f64,
     /// Cycle time of the gait (s); the first cycle is skipped by the steady-state measures.
     pub cycle_time: f64,
     /// Wall-clock time of the simulation (s).
@@ -224,46 +375,106 @@ pub struct EpisodeSummary {
     pub seed: Option<u64>,
 }
 
-/// Runs the episode of a resolved configuration; returns the summary and, when `record`,
-/// the trajectory CSV.
+/// Leg `leg`'s reference angle every `interval_s` over the episode of `config`, with its
+/// policy changes, as generator `kind` makes it on the open-loop schedule (no simulation:
+/// what each generator asks of the legs for the same actions).
+pub fn reference_path(
+    config: &SimulateConfig,
+    kind: ReferenceKind,
+    leg: usize,
+    interval_s: f64,
+) -> anyhow::Result<Vec<(f64, f64)>> {
+    let mut plan = config.scenario.gait.plan()?;
+    plan.feedback = false;
+    let mut controller = Controller::new(plan, kind.generator(config.policy.angles()?, N_LEGS));
+    let mut changes = config.changes()?.into_iter().peekable();
+    let steps = (config.scenario.episode.duration_s / interval_s).floor() as usize;
+    let mut path = Vec::with_capacity(steps + 1);
+    for k in 0..=steps {
+        let t = k as f64 * interval_s;
+        while let Some((_, angles)) = changes.next_if(|(at_s, _)| *at_s <= t) {
+            controller.set_angles(angles, t);
+        }
+        path.push((t, controller.references(t)[leg].angle_rad));
+    }
+    Ok(path)
+}
+
+/// What `gaitlab simulate` writes beside its summary: the trajectory and the events.
+#[derive(Debug, Clone)]
+pub struct EpisodeRecord {
+    /// `trajectory.csv`.
+    pub trajectory: String,
+    /// `events.csv` ([`event_table`]).
+    pub events: String,
+}
+
+/// Runs the episode of a resolved configuration, changing the angles as it says; returns
+/// the summary and, when `record`, the trajectory and the events.
 pub fn simulate(
     config: &SimulateConfig,
     record: bool,
-) -> anyhow::Result<(EpisodeSummary, Option<String>)> {
-    let model = config.scenario.model()?;
+) -> anyhow::Result<(EpisodeSummary, Option<EpisodeRecord>)> {
+    let model = Arc::new(config.scenario.model()?);
     let terrain = config.scenario.terrain.build()?;
-    let gait = config.scenario.gait.plan()?;
-    let cycle_time = gait.initial.cycle_time_s();
-    let mut controller = Controller::new(gait, config.policy.reference()?);
+    let cycle_time = config.scenario.gait.model()?.cycle_time_s();
+    let mut controller = config.controller()?;
+    let mut changes = config.changes()?.into_iter();
     let mut sim = Simulator::new(
-        Arc::new(model),
+        Arc::clone(&model),
         Arc::new(terrain),
         config.scenario.integrator,
     )
     .context("integrator")?;
     let e = &config.scenario.episode;
-    let mut state = initial_state(e, e.seed, sim.model(), &mut controller);
+    let mut state = initial_state(e, e.seed, &model, &mut controller);
     let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
+    let mut acc = Accumulator::new(&model, &state, cycle_time);
+    let mut peak = TouchdownPeak::new(cycle_time);
+    let mut contacts = ContactLog::default();
     let started = Instant::now();
-    let measures = run(
-        &mut sim,
-        &mut controller,
-        &mut state,
-        e.duration_s,
-        cycle_time,
-        |before, report, after| {
-            if let Some(csv) = csv.as_mut() {
-                csv.record(before, report, after);
-            }
-        },
-    )?;
+    let t_end = state.t + e.duration_s;
+    loop {
+        let change = changes.next();
+        let until = change.map_or(t_end, |(at_s, _)| at_s);
+        drive(
+            &mut sim,
+            &mut controller,
+            &mut state,
+            until,
+            |before, report, after| {
+                acc.record(&model, before, report, after)?;
+                peak.record(report);
+                contacts.record(report);
+                if let Some(csv) = csv.as_mut() {
+                    csv.record(before, report, after);
+                }
+                Ok(())
+            },
+        )?;
+        match change {
+            Some((_, angles)) => controller.set_angles(angles, state.t),
+            None => break,
+        }
+    }
+    let measures = acc.finish();
     let wall = started.elapsed().as_secs_f64();
     let summary = EpisodeSummary {
         real_time_factor: measures.duration_s / wall,
         measures,
+        touchdown_peak_power_w: peak.peak_w(),
         cycle_time,
         wall_time_s: wall,
         seed: e.seed,
     };
-    Ok((summary, csv.map(Trajectory::into_csv)))
+    let record = csv.map(|csv| EpisodeRecord {
+        trajectory: csv.into_csv(),
+        events: event_table(
+            config.scenario.gait.plan().expect("validated").open_loop(),
+            controller.scheduler(),
+            &contacts,
+            t_end,
+        ),
+    });
+    Ok((summary, record))
 }

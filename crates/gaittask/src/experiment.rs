@@ -105,7 +105,7 @@ pub struct PolicyConfig {
 impl PolicyConfig {
     /// Checks the angles, the features, σ in (0, 1] rad and the floor in (0, min σ].
     pub fn validate(&self) -> anyhow::Result<()> {
-        self.initial.reference()?;
+        self.initial.angles()?;
         self.features
             .validate()
             .map_err(|e| anyhow::anyhow!("policy.{e}"))?;
@@ -299,6 +299,8 @@ impl ExperimentConfig {
         let e = &self.scenario.episode;
         Ok(TaskSettings {
             gait: self.scenario.gait.plan()?,
+            reference: self.scenario.reference.kind,
+            impact: self.scenario.impact()?,
             reward: self.reward,
             integrator: self.scenario.integrator,
             episode: e.clone(),

@@ -14,7 +14,7 @@ use std::f64::consts::TAU;
 use std::sync::Arc;
 
 use enac::{Environment, Transition};
-use gait::LinearReference;
+use gait::{EventAngles, ReferenceKind};
 use hexsim::{
     Accumulator, Integrator, Interval, Model, N_LEGS, SimError, SimState, Simulator, Terrain,
 };
@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::config::{ConstantPolicy, EpisodeConfig};
-use crate::controller::{Controller, GaitPlan};
+use crate::controller::{Controller, GaitPlan, ImpactWindow};
 use crate::episode::{Trajectory, drive, initial_state};
 use crate::reward::RewardConfig;
 
@@ -101,6 +101,10 @@ pub enum TaskError {
 pub struct TaskSettings {
     /// The gait.
     pub gait: GaitPlan,
+    /// The reference generator.
+    pub reference: ReferenceKind,
+    /// Impact-aware tracking, when on.
+    pub impact: Option<ImpactWindow>,
     /// The reward.
     pub reward: RewardConfig,
     /// The integrator.
@@ -132,10 +136,12 @@ fn sample_times(samples: usize, rate_hz: f64, duration_s: f64, jitter: f64, seed
 
 /// The reference before the episode's first action replaces it: the thesis's initial
 /// angles.
-fn initial_reference() -> LinearReference {
-    ConstantPolicy::default()
-        .reference()
-        .expect("the default angles are valid")
+/// The controller at the start of an episode, before the first action sets its angles.
+fn initial_controller(s: &TaskSettings) -> Controller {
+    let angles = ConstantPolicy::default()
+        .angles()
+        .expect("the default angles are valid");
+    Controller::new(s.gait.clone(), s.reference.generator(angles, N_LEGS)).with_impact(s.impact)
 }
 
 /// The hexapod environment. It shares the (immutable) model and terrain.
@@ -173,7 +179,7 @@ impl HexapodEnv {
         let e = &settings.episode;
         let samples = ((e.duration_s * e.sample_rate_hz).round() as usize).max(1);
         let state = SimState::at_rest(e.start_height_m);
-        let controller = Controller::new(settings.gait.clone(), initial_reference());
+        let controller = initial_controller(&settings);
         Ok(Self {
             measures,
             sim,
@@ -246,7 +252,7 @@ impl Environment for HexapodEnv {
 
     fn reset(&mut self, seed: u64) -> Result<DVector<f64>, TaskError> {
         let s = &self.settings;
-        self.controller = Controller::new(s.gait.clone(), initial_reference());
+        self.controller = initial_controller(s);
         let e = &s.episode;
         self.state = initial_state(
             e,
@@ -270,13 +276,13 @@ impl Environment for HexapodEnv {
 
     fn step(&mut self, action: &DVector<f64>) -> Result<Transition<StepInfo>, TaskError> {
         let (phi_l, phi_t) = (action[0], action[1]);
-        let reference =
-            LinearReference::unchecked(phi_l, phi_t).map_err(|_| TaskError::NonFiniteAction {
+        let angles =
+            EventAngles::unchecked(phi_l, phi_t).map_err(|_| TaskError::NonFiniteAction {
                 t_s: self.state.t,
                 phi_l,
                 phi_t,
             })?;
-        self.controller.set_reference(reference);
+        self.controller.set_angles(angles, self.state.t);
         let model = Arc::clone(self.sim.model());
         let weight = model.weight_n();
         let mut interval = Interval::default();

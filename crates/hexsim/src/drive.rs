@@ -3,13 +3,27 @@
 
 use crate::Model;
 
-/// A leg's reference: angle (rad) and its rate (rad/s), from the continuous-time scheduler.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// A leg's reference: angle (rad) and its rate (rad/s), from the continuous-time scheduler,
+/// and a limit on the drive's torque (impact-aware tracking; infinite: the thesis's PD).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegRef {
     /// Reference angle φ_ref (rad).
     pub angle_rad: f64,
     /// Its rate (rad/s).
     pub rate_rad_s: f64,
+    /// The largest load-side torque |τ| the drive may apply (N m, ≥ 0); 0 lets the leg
+    /// coast, `f64::INFINITY` leaves the PD alone.
+    pub torque_limit_nm: f64,
+}
+
+impl Default for LegRef {
+    fn default() -> Self {
+        Self {
+            angle_rad: 0.0,
+            rate_rad_s: 0.0,
+            torque_limit_nm: f64::INFINITY,
+        }
+    }
 }
 
 /// What one drive does at one instant.
@@ -29,8 +43,19 @@ pub struct DriveOutput {
 
 impl DriveOutput {
     /// The drive of a leg at angle `phi` (rad), speed `phi_dot` (rad/s), tracking `r`.
-    /// `U = −K_d φ̇ − K_p sin(φ − φ_ref)` (Eq. 4-44), clipped; `τ = n K_t/R U − c φ̇`.
+    /// `U = −K_d φ̇ − K_p sin(φ − φ_ref)` (Eq. 4-44), clipped; `τ = n K_t/R U − c φ̇`; with a
+    /// finite torque limit the voltage is clipped further to where `|τ|` is within it.
     pub fn new(model: &Model, phi: f64, phi_dot: f64, r: LegRef) -> Self {
+        let pd = Self::pd(model, phi, phi_dot, r);
+        if r.torque_limit_nm < f64::INFINITY {
+            pd.torque_limited(model, phi_dot, r.torque_limit_nm)
+        } else {
+            pd
+        }
+    }
+
+    /// The thesis's PD and voltage limit.
+    fn pd(model: &Model, phi: f64, phi_dot: f64, r: LegRef) -> Self {
         let p = model.params();
         if !p.motor.enabled {
             return Self::default();
@@ -54,6 +79,26 @@ impl DriveOutput {
         }
     }
 
+    /// The same with the voltage clipped to `|τ| ≤ limit`: `U ∈ [(c φ̇ − limit)/a, (c φ̇ +
+    /// limit)/a]` (`a` the torque per volt, `c` the drive's damping); where that clips, the
+    /// torque is the constant ±limit, so neither the leg's speed nor its angle moves it.
+    fn torque_limited(self, model: &Model, phi_dot: f64, limit: f64) -> Self {
+        let a = model.torque_per_volt;
+        let coast = model.drive_damping * phi_dot / a;
+        let band = limit / a;
+        if (self.voltage_v - coast).abs() <= band {
+            return self;
+        }
+        let voltage = self.voltage_v.clamp(coast - band, coast + band);
+        Self {
+            voltage_v: voltage,
+            torque_nm: model.drive_torque(voltage, phi_dot),
+            damping: 0.0,
+            stiffness: 0.0,
+            ..self
+        }
+    }
+
     /// Electrical power drawn by the motor, `U I` (W); negative when it regenerates.
     pub fn power_w(&self, model: &Model, phi_dot: f64) -> f64 {
         self.voltage_v * model.motor_current(self.voltage_v, phi_dot)
@@ -69,7 +114,7 @@ mod tests {
         let m = Model::zebro();
         let r = LegRef {
             angle_rad: 0.1,
-            rate_rad_s: 0.0,
+            ..LegRef::default()
         };
         let d = DriveOutput::new(&m, 0.0, 1.0, r);
         let expected = -10.0 * 1.0 - 300.0 * (-0.1f64).sin();
@@ -82,13 +127,42 @@ mod tests {
             0.0,
             LegRef {
                 angle_rad: 1.0,
-                rate_rad_s: 0.0,
+                ..LegRef::default()
             },
         );
         assert_eq!(far.voltage_v, 24.0);
         assert_eq!(far.stiffness, 0.0);
         // saturated: only the back-EMF damps
         assert!((far.damping + 324.0 * 0.0259 * 0.0259 / 0.611).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_torque_limit_clips_the_torque_and_zero_lets_the_leg_coast() {
+        let m = Model::zebro();
+        let far = |limit| {
+            DriveOutput::new(
+                &m,
+                0.0,
+                2.0,
+                LegRef {
+                    angle_rad: 1.0,
+                    torque_limit_nm: limit,
+                    ..LegRef::default()
+                },
+            )
+        };
+        let free = far(f64::INFINITY);
+        assert!(free.torque_nm > 1.0);
+        let limited = far(1.0);
+        assert!((limited.torque_nm - 1.0).abs() < 1e-12);
+        assert_eq!((limited.damping, limited.stiffness), (0.0, 0.0));
+        assert!(limited.voltage_v < free.voltage_v);
+        let coasting = far(0.0);
+        assert!(coasting.torque_nm.abs() < 1e-12);
+        // coasting draws only what the motor's own friction takes
+        assert!(coasting.power_w(&m, 2.0).abs() < 0.1 * free.power_w(&m, 2.0));
+        // a limit above what the PD asks changes nothing
+        assert_eq!(far(1e3), free);
     }
 
     #[test]
@@ -100,7 +174,7 @@ mod tests {
             0.0,
             LegRef {
                 angle_rad: 1.0,
-                rate_rad_s: 0.0,
+                ..LegRef::default()
             },
         );
         assert!((d.power_w(&m, 0.0) - 24.0 * 24.0 / 0.611).abs() < 1e-9);

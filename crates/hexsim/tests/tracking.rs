@@ -15,6 +15,7 @@ fn ramp(t: f64) -> [LegRef; N_LEGS] {
     std::array::from_fn(|i| LegRef {
         angle_rad: PI * t + if SECOND_SET.contains(&i) { PI } else { 0.0 },
         rate_rad_s: PI,
+        ..LegRef::default()
     })
 }
 

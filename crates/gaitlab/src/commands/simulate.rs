@@ -107,10 +107,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
             rows * TRAJECTORY_ROW_BYTES / 1e6
         );
     }
-    let (summary, csv) = simulate(&config, args.out.is_some())?;
+    let (summary, record) = simulate(&config, args.out.is_some())?;
     if let Some(dir) = &args.out {
         let folder = RunFolder::create_new(dir)?;
-        folder.write(Layout::TRAJECTORY, csv.expect("recorded").as_bytes())?;
+        let record = record.expect("recorded");
+        folder.write(Layout::TRAJECTORY, record.trajectory.as_bytes())?;
+        folder.write(Layout::EVENTS, record.events.as_bytes())?;
         let mut saved = config.clone();
         folder.keep_terrain(&mut saved.scenario.terrain)?;
         folder.write_toml(Layout::CONFIG, &saved)?;
@@ -165,6 +167,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
         out,
         "specific resist.   {}   (thesis's time average, first cycle skipped; thesis: 3.63)",
         opt(m.specific_resistance)
+    )?;
+    writeln!(
+        out,
+        "peak power         {:.1} W after the first cycle; a motor's within 50 ms of its touchdown {:.1} W",
+        m.peak_power, summary.touchdown_peak_power_w
     )?;
     writeln!(
         out,

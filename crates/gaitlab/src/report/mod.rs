@@ -18,6 +18,7 @@ use hexsim::{Model, N_LEGS, Vec9};
 use plotters::prelude::*;
 
 use crate::output::{Layout, RunFolder};
+use gait::ReferenceKind;
 use gaittask::EpisodeSummary;
 use gaittask::config::SimulateConfig;
 use gaittask::episode::Q_COLUMNS;
@@ -77,7 +78,17 @@ struct Figure {
     /// Points drawn as dots, each cloud with its name (none: not in the legend), colour and
     /// dot radius (px).
     clouds: Vec<Cloud>,
+    /// Filled rectangles `(x0, y0, x1, y1)` in groups, each with its name (in the legend) and
+    /// colour: a gait diagram's bars.
+    blocks: Vec<Blocks>,
     legend: bool,
+}
+
+/// Rectangles of one kind in a chart.
+struct Blocks {
+    name: String,
+    rects: Vec<(f64, f64, f64, f64)>,
+    color: RGBColor,
 }
 
 /// Dots of a scatter plot.
@@ -133,7 +144,12 @@ where
         c.series
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.0))
-            .chain(c.clouds.iter().flat_map(|d| d.points.iter().map(|p| p.0))),
+            .chain(c.clouds.iter().flat_map(|d| d.points.iter().map(|p| p.0)))
+            .chain(
+                c.blocks
+                    .iter()
+                    .flat_map(|b| b.rects.iter().flat_map(|r| [r.0, r.2])),
+            ),
     );
     let ys = range(
         c.series
@@ -141,7 +157,12 @@ where
             .flat_map(|s| s.points.iter().map(|p| p.1))
             .chain(c.bars.iter().flat_map(|b| [b.1, b.3]))
             .chain(c.bands.iter().flatten().flat_map(|b| [b.1, b.2]))
-            .chain(c.clouds.iter().flat_map(|d| d.points.iter().map(|p| p.1))),
+            .chain(c.clouds.iter().flat_map(|d| d.points.iter().map(|p| p.1)))
+            .chain(
+                c.blocks
+                    .iter()
+                    .flat_map(|b| b.rects.iter().flat_map(|r| [r.1, r.3])),
+            ),
     );
     let mut chart = ChartBuilder::on(&root)
         .caption(&c.title, ("sans-serif", 26))
@@ -188,6 +209,17 @@ where
             color.mix(0.18).filled(),
         )))?;
     }
+    for b in &c.blocks {
+        let style = b.color.filled();
+        chart
+            .draw_series(
+                b.rects
+                    .iter()
+                    .map(|&(x0, y0, x1, y1)| Rectangle::new([(x0, y0), (x1, y1)], style)),
+            )?
+            .label(b.name.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], style));
+    }
     for d in &c.clouds {
         let style = d.color.filled();
         let radius = d.radius as i32;
@@ -223,7 +255,8 @@ where
                 .map(|&(x, lo, mid, hi)| ErrorBar::new_vertical(x, lo, mid, hi, BLACK.filled(), 8)),
         )?;
     }
-    let named = c.series.len() + c.clouds.iter().filter(|d| !d.name.is_empty()).count();
+    let named =
+        c.series.len() + c.clouds.iter().filter(|d| !d.name.is_empty()).count() + c.blocks.len();
     if c.legend && named > 1 && named <= 8 {
         chart
             .configure_series_labels()
@@ -355,6 +388,10 @@ impl Table {
             .map(|(n, l)| {
                 l.split(',')
                     .map(|f| {
+                        // an empty field is a value that is not there
+                        if f.is_empty() {
+                            return Ok(f64::NAN);
+                        }
                         f.parse::<f64>()
                             .with_context(|| format!("{} line {}: {f:?}", path.display(), n + 2))
                     })
@@ -368,7 +405,7 @@ impl Table {
         self.header
             .iter()
             .position(|h| h == name)
-            .with_context(|| format!("trajectory.csv has no column {name}"))
+            .with_context(|| format!("the table has no column {name}"))
     }
 
     fn series(&self, x: &str, y: &str, label: &str) -> anyhow::Result<Series> {
@@ -522,6 +559,92 @@ fn episode_figures(
     Ok(figures)
 }
 
+/// The gait diagram of `events.csv` (`gaittask::episode::event_table`): per leg, the
+/// flights as the schedule commanded them, the time its tip was in fact off the ground, and
+/// where feedback moved an event later than the open-loop plan.
+fn gait_diagram(events: &Table) -> anyhow::Result<Figure> {
+    let col = |name| events.col(name);
+    let (leg, lo, td) = (col("leg")?, col("liftoff_s")?, col("touchdown_s")?);
+    let (plo, ptd) = (col("planned_liftoff_s")?, col("planned_touchdown_s")?);
+    let (alo, atd) = (col("actual_liftoff_s")?, col("actual_touchdown_s")?);
+    let mut scheduled = Vec::new();
+    let mut in_air = Vec::new();
+    let mut delays = Vec::new();
+    for r in &events.rows {
+        let y = r[leg];
+        scheduled.push((r[lo], y - 0.35, r[td], y + 0.35));
+        if r[alo].is_finite() && r[atd].is_finite() {
+            in_air.push((r[alo], y - 0.12, r[atd], y + 0.12));
+        }
+        for (planned, ran) in [(r[plo], r[lo]), (r[ptd], r[td])] {
+            if ran > planned + 1e-9 {
+                delays.push((planned, y + 0.2, ran, y + 0.35));
+            }
+        }
+    }
+    Ok(Figure {
+        title: "Gait diagram".into(),
+        x_label: "t (s)".into(),
+        y_label: "leg".into(),
+        blocks: vec![
+            Blocks {
+                name: "scheduled flight".into(),
+                rects: scheduled,
+                color: RGBColor(190, 210, 235),
+            },
+            Blocks {
+                name: "tip off the ground".into(),
+                rects: in_air,
+                color: COLORS[0],
+            },
+            Blocks {
+                name: "delayed by feedback".into(),
+                rects: delays,
+                color: COLORS[1],
+            },
+        ],
+        legend: true,
+        ..Figure::default()
+    })
+}
+
+/// Leg 1's reference under each generator for the episode's policy changes.
+fn reference_figure(config: &SimulateConfig) -> anyhow::Result<Figure> {
+    let mut series = Vec::new();
+    for kind in [
+        ReferenceKind::Linear,
+        ReferenceKind::Latched,
+        ReferenceKind::Monotone,
+    ] {
+        series.push(Series {
+            name: format!("{kind:?}").to_lowercase(),
+            points: gaittask::episode::reference_path(config, kind, 0, 0.002)?,
+            color: None,
+        });
+    }
+    let times: Vec<String> = config
+        .policy_changes
+        .iter()
+        .map(|c| format!("{}", c.at_s))
+        .collect();
+    Ok(Figure {
+        title: "Leg 1 reference by generator".into(),
+        x_label: "t (s)".into(),
+        y_label: "phi_ref (rad)".into(),
+        series,
+        legend: true,
+        ..Figure::default()
+    }
+    .named(
+        "references.svg",
+        &format!(
+            "Leg 1's reference angle for the same policy changes (at {} s) from each generator ([reference] kind), on the open-loop schedule: linear moves both ends of the current phase (a step), latched only its end, monotone re-plans the rest of the phase from the current angle and rate (no step, never backwards); this episode ran with {:?}",
+            times.join(", "),
+            config.scenario.reference.kind
+        ),
+    ))
+}
+
 /// The rows of an episode's summary table, with units.
 fn episode_summary_rows(summary: &EpisodeSummary) -> anyhow::Result<String> {
     let m = &summary.measures;
@@ -547,6 +670,13 @@ fn episode_summary_rows(summary: &EpisodeSummary) -> anyhow::Result<String> {
         (
             "specific resistance (the thesis's time average; thesis 3.63)",
             opt(m.specific_resistance, ""),
+        ),
+        (
+            "peak power after the first cycle",
+            format!(
+                "{:.1} W; a motor's within 50 ms of its touchdown {:.1} W",
+                m.peak_power, summary.touchdown_peak_power_w
+            ),
         ),
         (
             "largest tracking error after the first cycle",
@@ -587,12 +717,23 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let t = Table::read(&dir.join(Layout::TRAJECTORY))?;
     let model = Model::new(config.scenario.robot)?;
     let terrain = config.scenario.terrain.build()?;
-    let figures = episode_figures(&t, &model, &terrain)?;
+    let mut figures = episode_figures(&t, &model, &terrain)?;
+    // folders written before events.csv existed have none
+    let events = dir.join(Layout::EVENTS);
+    if events.exists() {
+        figures.push(gait_diagram(&Table::read(&events)?)?.named(
+            "gait.svg",
+            "Gait diagram: each leg's flights as scheduled (pale), the time its tip was in fact off the ground (dark; from contact, events.csv), and, in red, how much later than the open-loop plan feedback moved an event (none without [gait] feedback)",
+        ));
+    }
+    if !config.policy_changes.is_empty() {
+        figures.push(reference_figure(&config)?);
+    }
     let every = ((0.02 / config.scenario.episode.record_interval_s).round() as usize).max(1);
     let animation = animation_html("anim", "", &t, &model, &terrain, every)?;
     let rows = episode_summary_rows(&summary)?;
     let body = format!(
-        "{ERRORS_HTML}<p>One episode of <code>gaitlab simulate</code>. Drawn from the files beside this page: <a href=\"trajectory.csv\">trajectory.csv</a>, <a href=\"summary.json\">summary.json</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary</h2><table>{rows}</table>\n<h2>Animation</h2>\n{anim}\n<h2>Figures</h2>\n{figs}<h2>Settings</h2><pre>{cfg}</pre>",
+        "{ERRORS_HTML}<p>One episode of <code>gaitlab simulate</code>. Drawn from the files beside this page: <a href=\"trajectory.csv\">trajectory.csv</a>, <a href=\"events.csv\">events.csv</a>, <a href=\"summary.json\">summary.json</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary</h2><table>{rows}</table>\n<h2>Animation</h2>\n{anim}\n<h2>Figures</h2>\n{figs}<h2>Settings</h2><pre>{cfg}</pre>",
         anim = animation,
         figs = draw_figures(folder, &figures, png)?,
         cfg = html_escape(&toml::to_string_pretty(&config)?),

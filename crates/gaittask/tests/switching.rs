@@ -1,0 +1,73 @@
+//! Gait switching and feedback in whole episodes (the thesis's Section 2-2 and Figure 2-5, which
+//! it described and never ran): tripod → tetrapod → wave at random times, with and without the
+//! feedback of actual touchdowns, simulates without error, and every event of every cycle
+//! keeps the constraints of the gait that scheduled it.
+
+use gait::PhaseKind;
+use gaittask::config::{GaitSwitch, SimulateConfig, StartState};
+use proptest::prelude::*;
+
+fn switch(at_s: f64, gait: &str) -> GaitSwitch {
+    GaitSwitch {
+        at_s,
+        gait: gait.into(),
+        flight_time_s: 0.6,
+        double_stance_s: 0.2,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn tripod_tetrapod_wave_keep_every_constraint(
+        first in 1.0f64..3.0,
+        gap in 6.0f64..8.0,
+        feedback in any::<bool>(),
+    ) {
+        let mut c = SimulateConfig::default();
+        c.scenario.gait.switches = vec![switch(first, "tetrapod"), switch(first + gap, "wave")];
+        c.scenario.gait.feedback = feedback;
+        c.scenario.episode.start = StartState::OnReference;
+        c.scenario.episode.duration_s = 30.0;
+        c.validate().unwrap();
+        let world = c.scenario.world().unwrap();
+        let mut controller = c.controller().unwrap();
+        let mut sim =
+            hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
+        let e = &c.scenario.episode;
+        let mut state = gaittask::episode::initial_state(e, None, sim.model(), &mut controller);
+        gaittask::episode::run(&mut sim, &mut controller, &mut state, 30.0, 1.6, |_, _, _| {})
+            .unwrap();
+        let s = controller.scheduler();
+        for k in 0..s.last_cycle() {
+            prop_assert!(s.check_cycle(k, 1e-9).is_ok(), "{:?}", s.check_cycle(k, 1e-9));
+        }
+        // each gait shows, from its second cycle on (the first may overlap the last flights of
+        // the gait before): three legs in the air at once, then two, then one
+        let flying = |t: f64| {
+            (0..6)
+                .filter(|&leg| s.leg_phase(leg, t).unwrap().kind == PhaseKind::Flight)
+                .count()
+        };
+        let most = |from: f64, to: f64| {
+            (0..((to - from) / 0.01) as usize)
+                .map(|k| flying(from + 0.01 * k as f64))
+                .max()
+                .unwrap_or(0)
+        };
+        // the gait of a cycle by its cycle time: tripod 1.6 s, tetrapod 2.4 s, wave 4.8 s
+        let start = |cycle_time: f64| {
+            (0..s.last_cycle())
+                .find(|&k| (s.model_of(k).unwrap().cycle_time_s() - cycle_time).abs() < 1e-9)
+                .unwrap()
+        };
+        let liftoff = |k| s.cycle(k).unwrap().first_liftoff();
+        let (tetrapod, wave) = (start(2.4), start(4.8));
+        prop_assert_eq!(most(0.0, first - 0.1), 3);
+        prop_assert_eq!(most(liftoff(tetrapod + 1), liftoff(wave)), 2);
+        // (with feedback the wave's cycles stretch: its second may start too late to show)
+        let wave_most = most(liftoff(wave + 1), 30.0);
+        prop_assert!(wave_most == 1 || (feedback && wave_most == 0), "{} in the air", wave_most);
+    }
+}
