@@ -97,6 +97,7 @@ impl EventAngles {
     /// The angles at the start and at the end of `phase` (Eq. 2-72, as docs/conventions.md
     /// reads it): the flight of cycle `k` turns the leg from `φ_l + 2πk` to `φ_t + 2π(k+1)`,
     /// the stance that ends with lift-off `k` from `φ_t + 2πk` to `φ_l + 2πk`.
+    #[inline]
     pub fn endpoints(&self, phase: &LegPhase) -> (f64, f64) {
         let turns = TAU * phase.cycle as f64;
         match phase.kind {
@@ -116,6 +117,7 @@ impl EventAngles {
 }
 
 /// The straight line from `from` at the start of `phase` to `to` at its end.
+#[inline]
 fn linear(from: f64, to: f64, phase: &LegPhase, t_s: f64) -> Reference {
     Reference {
         angle_rad: from + (to - from) * phase.progress(t_s),
@@ -170,6 +172,7 @@ impl LinearReference {
 }
 
 impl ReferenceGenerator for LinearReference {
+    #[inline]
     fn reference(&self, _leg: usize, phase: &LegPhase, t_s: f64) -> Reference {
         let (from, to) = self.angles.endpoints(phase);
         linear(from, to, phase, t_s)
@@ -265,7 +268,9 @@ impl Segment {
 /// harder than a monotone cubic can (current rate over 4 × the chord's: Fritsch and Carlson
 /// 1980's bound for an end rate equal to the chord's), the end angle moves forward to where
 /// the chord is a quarter of the current rate: the leg slows down and the event comes late
-/// in angle. The next phase then starts where the cubic ended. The rate still steps at the
+/// in angle; where it needs more than 4 × the faster of the current rate and the phase's own
+/// (little of the phase left), the end angle stays short of the target. The next phase then
+/// starts where the cubic ended and makes up the difference. The rate still steps at the
 /// events, from flight to stance speed, as the thesis's reference does.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MonotoneReference {
@@ -308,8 +313,13 @@ impl ReferenceGenerator for MonotoneReference {
         for ((plan, phase), now) in self.plans.iter_mut().zip(phases).zip(now) {
             let left_s = phase.end_s - t_s;
             let r0 = now.rate_rad_s.max(0.0);
-            let target = self.angles.endpoints(phase).1;
-            let chord = ((target - now.angle_rad) / left_s).max(r0 / 4.0);
+            let (from, target) = self.angles.endpoints(phase);
+            // the chord's rate within [r0/4, 4 max(r0, the phase's own rate)]: a target that
+            // needs more is passed on to the next phase (with little of the phase left, the
+            // leg would otherwise have to jump)
+            let own = (target - from) / (phase.end_s - phase.start_s);
+            let fastest = 4.0 * r0.max(own);
+            let chord = ((target - now.angle_rad) / left_s).clamp(r0 / 4.0, fastest.max(r0 / 4.0));
             *plan = Some(Segment {
                 key: PhaseKey::of(phase),
                 t0: t_s,
@@ -358,6 +368,9 @@ pub enum AnyReference {
 }
 
 impl ReferenceGenerator for AnyReference {
+    // inlined into the controller's loop over the legs (the simulator asks for the
+    // references at every stage of every step): 1.2 M of the walk's instructions otherwise
+    #[inline(always)]
     fn reference(&self, leg: usize, phase: &LegPhase, t_s: f64) -> Reference {
         match self {
             Self::Linear(r) => r.reference(leg, phase, t_s),
@@ -510,6 +523,20 @@ mod tests {
         assert!((end.rate_rad_s - before.rate_rad_s / 4.0).abs() < 1e-6);
         // the flight after it starts there
         assert!((at(&r, &s, 1, 0.8).angle_rad - end.angle_rad).abs() < 1e-6);
+    }
+
+    #[test]
+    fn monotone_passes_a_change_at_the_end_of_a_phase_on() {
+        // A change a hair before leg 1's touchdown at 0.6 s: the flight cannot move its end in
+        // no time, so the stance after starts where the flight was and absorbs the change.
+        let s = tripod();
+        let mut r = MonotoneReference::new(angles(0.4, -0.4), 6);
+        let t = 0.6 - 1e-12;
+        let before = at(&r, &s, 0, t);
+        retarget(&mut r, &s, angles(0.5, -0.3), t);
+        let landed = at(&r, &s, 0, 0.6);
+        assert!((landed.angle_rad - before.angle_rad).abs() < 1e-9);
+        assert!((at(&r, &s, 0, 1.6 - 1e-9).angle_rad - (TAU + 0.5)).abs() < 1e-6);
     }
 
     proptest! {

@@ -31,8 +31,12 @@ pub struct GaitConfig {
     pub switches: Vec<GaitSwitch>,
     /// Feed the legs' actual touchdowns back to the scheduler (Figure 2-5): a leg still in the
     /// air after its scheduled touchdown holds that touchdown, and every event that depends
-    /// on it, until it lands. Off by default: the thesis's open-loop schedule.
+    /// on it, until it lands, while its reference keeps moving towards the ground. Off by
+    /// default: the thesis's open-loop schedule.
     pub feedback: bool,
+    /// With feedback, the longest a touchdown is waited for (s); range (0, 10]. A leg that
+    /// has not landed by then counts as landed.
+    pub feedback_max_delay_s: f64,
 }
 
 impl Default for GaitConfig {
@@ -43,6 +47,7 @@ impl Default for GaitConfig {
             double_stance_s: 0.2,
             switches: Vec::new(),
             feedback: false,
+            feedback_max_delay_s: 0.5,
         }
     }
 }
@@ -103,10 +108,17 @@ impl GaitConfig {
             let model = gait_model(&field, &w.gait, w.flight_time_s, w.double_stance_s)?;
             switches.push((w.at_s, model));
         }
+        if !(self.feedback_max_delay_s > 0.0 && self.feedback_max_delay_s <= 10.0) {
+            bail!(
+                "gait.feedback_max_delay_s = {}: expected a time in (0, 10] s",
+                self.feedback_max_delay_s
+            );
+        }
         Ok(GaitPlan {
             initial: self.model()?,
             switches,
             feedback: self.feedback,
+            max_delay_s: self.feedback_max_delay_s,
         })
     }
 }

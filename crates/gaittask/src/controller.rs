@@ -20,6 +20,10 @@ pub struct GaitPlan {
     pub switches: Vec<(f64, GaitModel)>,
     /// Feed actual touchdowns back ([`Controller::observe_contacts`]).
     pub feedback: bool,
+    /// With feedback, the longest a touchdown is waited for (s): a leg that has not landed
+    /// by then counts as landed, so that a leg that cannot reach the ground (over a dip,
+    /// or the body held too high) does not stop the gait.
+    pub max_delay_s: f64,
 }
 
 impl GaitPlan {
@@ -55,6 +59,7 @@ impl GaitPlan {
             initial: gait,
             switches: Vec::new(),
             feedback: false,
+            max_delay_s: 0.5,
         }
     }
 }
@@ -101,6 +106,7 @@ pub struct Touchdowns {
     in_contact: [bool; N_LEGS],
     lifted_s: [f64; N_LEGS],
     last_s: [f64; N_LEGS],
+    latest_s: f64,
 }
 
 impl Default for Touchdowns {
@@ -109,6 +115,7 @@ impl Default for Touchdowns {
             in_contact: [true; N_LEGS],
             lifted_s: [f64::NEG_INFINITY; N_LEGS],
             last_s: [f64::NEG_INFINITY; N_LEGS],
+            latest_s: f64::NEG_INFINITY,
         }
     }
 }
@@ -121,6 +128,7 @@ impl Touchdowns {
                 (true, false) => self.lifted_s[leg] = t_s,
                 (false, true) if t_s - self.lifted_s[leg] >= MIN_FLIGHT_S => {
                     self.last_s[leg] = t_s;
+                    self.latest_s = t_s;
                 }
                 _ => {}
             }
@@ -131,6 +139,11 @@ impl Touchdowns {
     /// When `leg` last touched down (s; −∞: not yet).
     pub fn last_s(&self, leg: usize) -> f64 {
         self.last_s[leg]
+    }
+
+    /// The latest touchdown of any leg (s; −∞: none yet).
+    pub fn latest_s(&self) -> f64 {
+        self.latest_s
     }
 }
 
@@ -176,6 +189,8 @@ pub struct Controller<R: ReferenceGenerator = AnyReference> {
     landed: Option<[bool; N_LEGS]>,
     /// With feedback: each leg's last late touchdown.
     late: [Option<Late>; N_LEGS],
+    /// With feedback: the longest wait for a touchdown (s).
+    max_delay_s: f64,
     /// Impact-aware tracking, when on.
     impact: Option<ImpactWindow>,
     /// The legs' touchdowns, from contact.
@@ -186,7 +201,7 @@ impl<R: ReferenceGenerator> Controller<R> {
     /// A controller in the steady state of the plan's first gait (legs of the first set lift
     /// off at t = 0), switching as planned, with the reference generator `reference`.
     pub fn new(plan: GaitPlan, reference: R) -> Self {
-        let feedback = plan.feedback;
+        let (feedback, max_delay_s) = (plan.feedback, plan.max_delay_s);
         let scheduler = plan.open_loop();
         let scheduled_until_s = scheduler
             .cycle(scheduler.last_cycle())
@@ -200,6 +215,7 @@ impl<R: ReferenceGenerator> Controller<R> {
             // at the start every leg stands
             landed: feedback.then_some([true; N_LEGS]),
             late: [None; N_LEGS],
+            max_delay_s,
             impact: None,
             touchdowns: Touchdowns::default(),
         }
@@ -219,11 +235,13 @@ impl<R: ReferenceGenerator> Controller<R> {
         self.reference.retarget(angles, t_s, &phases);
     }
 
-    /// Tells the controller which legs touch the ground at `t_s` (after each step): it
-    /// notes each touchdown for impact-aware tracking and, with feedback on, tells the
+    /// Tells the controller which legs touch the ground at `t_s` (after each step): with
+    /// impact-aware tracking it notes each touchdown, with feedback on it tells the
     /// schedule.
     pub fn observe_contacts(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
-        self.touchdowns.observe(t_s, in_contact);
+        if self.impact.is_some() {
+            self.touchdowns.observe(t_s, in_contact);
+        }
         self.feed_back(t_s, in_contact);
     }
 
@@ -251,13 +269,20 @@ impl<R: ReferenceGenerator> Controller<R> {
                 PhaseKind::Stance => {
                     // the touchdown of the flight before this stance is late
                     let flight_cycle = phase.cycle - 1;
-                    if self.late[leg].is_none_or(|l| l.flight_cycle != flight_cycle) {
-                        let rate = self.reference.reference(leg, &phase, t_s).rate_rad_s;
-                        self.late[leg] = Some(Late {
+                    let late = match self.late[leg] {
+                        Some(l) if l.flight_cycle == flight_cycle => l,
+                        _ => Late {
                             flight_cycle,
                             due_s: phase.start_s,
-                            rate_rad_s: rate.max(0.0),
-                        });
+                            rate_rad_s: (self.reference.reference(leg, &phase, t_s).rate_rad_s)
+                                .max(0.0),
+                        },
+                    };
+                    self.late[leg] = Some(late);
+                    if t_s - late.due_s > self.max_delay_s {
+                        // waited long enough: the leg counts as landed
+                        landed[leg] = true;
+                        continue;
                     }
                     self.scheduler
                         .observe(flight_cycle, leg, EventKind::Touchdown, t_s)
@@ -361,11 +386,35 @@ mod tests {
     }
 
     #[test]
+    fn a_touchdown_is_a_contact_after_a_flight_and_opens_the_torque_window() {
+        let mut t = Touchdowns::default();
+        let air = [false; N_LEGS];
+        let ground = [true; N_LEGS];
+        t.observe(0.0, air);
+        // a bounce: back on the ground after 5 ms is not a touchdown
+        t.observe(0.005, ground);
+        assert_eq!(t.last_s(0), f64::NEG_INFINITY);
+        t.observe(0.01, air);
+        t.observe(0.2, ground);
+        assert_eq!(t.last_s(3), 0.2);
+        let w = ImpactWindow {
+            hold_s: 0.06,
+            limit_nm: 2.0,
+            ramp_s: 0.05,
+            full_nm: 18.0,
+        };
+        assert_eq!(w.limit(0.0), 2.0);
+        assert_eq!(w.limit(0.05), 2.0);
+        assert!((w.limit(0.085) - 10.0).abs() < 1e-9);
+        assert_eq!(w.limit(0.2), f64::INFINITY);
+        assert_eq!(w.limit(f64::INFINITY), f64::INFINITY);
+    }
+
+    #[test]
     fn switches_apply_from_the_first_cycle_after_their_time() {
         let plan = GaitPlan {
-            initial: gait("tripod"),
             switches: vec![(4.0, gait("tetrapod")), (9.0, gait("wave"))],
-            feedback: false,
+            ..GaitPlan::fixed(gait("tripod"))
         };
         let mut c = Controller::new(plan, reference());
         c.references(16.0);

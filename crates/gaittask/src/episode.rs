@@ -235,7 +235,7 @@ impl TouchdownPeak {
     /// Takes one step's report.
     pub fn record(&mut self, r: &StepReport) {
         self.touchdowns.observe(r.t_s, r.in_contact);
-        if r.t_s < self.from_s {
+        if r.t_s < self.from_s || r.t_s - self.touchdowns.latest_s() > TOUCHDOWN_WINDOW_S {
             return;
         }
         for leg in 0..N_LEGS {
@@ -431,7 +431,7 @@ pub fn simulate(
     let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
     let mut acc = Accumulator::new(&model, &state, cycle_time);
     let mut peak = TouchdownPeak::new(cycle_time);
-    let mut contacts = ContactLog::default();
+    let mut contacts = record.then(ContactLog::default);
     let started = Instant::now();
     let t_end = state.t + e.duration_s;
     loop {
@@ -445,9 +445,9 @@ pub fn simulate(
             |before, report, after| {
                 acc.record(&model, before, report, after)?;
                 peak.record(report);
-                contacts.record(report);
-                if let Some(csv) = csv.as_mut() {
+                if let (Some(csv), Some(contacts)) = (csv.as_mut(), contacts.as_mut()) {
                     csv.record(before, report, after);
+                    contacts.record(report);
                 }
                 Ok(())
             },
@@ -467,7 +467,7 @@ pub fn simulate(
         wall_time_s: wall,
         seed: e.seed,
     };
-    let record = csv.map(|csv| EpisodeRecord {
+    let record = csv.zip(contacts).map(|(csv, contacts)| EpisodeRecord {
         trajectory: csv.into_csv(),
         events: event_table(
             config.scenario.gait.plan().expect("validated").open_loop(),

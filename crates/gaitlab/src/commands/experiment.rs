@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
+use crate::commands::simulate::ControlArgs;
 use crate::output::{Layout, Meta, RunFolder, code_version};
 use anyhow::{Context, bail};
 use clap::Args;
@@ -46,6 +47,10 @@ pub struct ExperimentArgs {
     /// A resume names it again.
     #[arg(long)]
     pub learner: Option<String>,
+    /// The controller's options over the configuration's; a new experiment's name gains
+    /// their names (runs/<name>-monotone-impact). A resume names them again.
+    #[command(flatten)]
+    pub control: ControlArgs,
 }
 
 /// Run `r`'s checkpoint, if it has one; a checkpoint of another run or seed is an error.
@@ -116,6 +121,8 @@ fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder
             )
         })?;
     }
+    args.control.apply(&mut config.scenario);
+    config.experiment.name.push_str(&args.control.suffix());
     let dir = args
         .out
         .clone()

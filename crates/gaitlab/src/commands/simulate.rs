@@ -4,10 +4,60 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
-use gaittask::config::{SimulateConfig, TerrainConfig};
+use gait::ReferenceKind;
+use gaittask::config::{Scenario, SimulateConfig, TerrainConfig};
 use gaittask::simulate;
+use serde::Deserialize;
 
 use crate::output::{Layout, Meta, RunFolder, code_version};
+
+/// The controller's options of the thesis's future work, as flags over a configuration
+/// (`simulate` and `experiment` share them).
+#[derive(Debug, Args)]
+pub struct ControlArgs {
+    /// Reference generator: linear, latched or monotone [reference.kind].
+    #[arg(long, value_parser = parse_reference_kind)]
+    pub reference: Option<ReferenceKind>,
+    /// Impact-aware tracking on, with the configuration's settings [impact.enabled].
+    #[arg(long)]
+    pub impact: bool,
+    /// Feed the legs' actual touchdowns back to the scheduler [gait.feedback].
+    #[arg(long)]
+    pub feedback: bool,
+}
+
+impl ControlArgs {
+    /// Sets the flags' fields of `scenario`.
+    pub fn apply(&self, scenario: &mut Scenario) {
+        if let Some(kind) = self.reference {
+            scenario.reference.kind = kind;
+        }
+        scenario.impact.enabled |= self.impact;
+        scenario.gait.feedback |= self.feedback;
+    }
+
+    /// What the flags change, for a run's name: `-monotone`, `-impact`, `-feedback`.
+    pub fn suffix(&self) -> String {
+        let mut s = String::new();
+        if let Some(kind) = self.reference {
+            s.push_str(&format!("-{kind:?}").to_lowercase());
+        }
+        for (on, name) in [(self.impact, "-impact"), (self.feedback, "-feedback")] {
+            if on {
+                s.push_str(name);
+            }
+        }
+        s
+    }
+}
+
+/// A reference generator's name, as `[reference] kind` spells it.
+fn parse_reference_kind(name: &str) -> Result<ReferenceKind, String> {
+    ReferenceKind::deserialize(
+        serde::de::value::StrDeserializer::<serde::de::value::Error>::new(name),
+    )
+    .map_err(|_| format!("{name:?}: expected linear, latched or monotone"))
+}
 
 /// Arguments of `gaitlab simulate`; flags override the configuration file's fields.
 #[derive(Debug, Args)]
@@ -39,6 +89,8 @@ pub struct SimulateArgs {
     /// Seed: randomises the start velocities as in Section 5-1 [episode.seed].
     #[arg(long)]
     pub seed: Option<u64>,
+    #[command(flatten)]
+    pub control: ControlArgs,
     /// Folder for the trajectory, the resolved configuration and the summary.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -84,6 +136,7 @@ impl SimulateArgs {
         if self.seed.is_some() {
             c.scenario.episode.seed = self.seed;
         }
+        self.control.apply(&mut c.scenario);
         c.validate()?;
         Ok(c)
     }

@@ -560,26 +560,22 @@ fn episode_figures(
 }
 
 /// The gait diagram of `events.csv` (`gaittask::episode::event_table`): per leg, the
-/// flights as the schedule commanded them, the time its tip was in fact off the ground, and
-/// where feedback moved an event later than the open-loop plan.
+/// flights of the open-loop plan (a thin bar above), the flights as the schedule commanded
+/// them (with feedback, later than planned), and the time its tip was in fact off the ground.
 fn gait_diagram(events: &Table) -> anyhow::Result<Figure> {
     let col = |name| events.col(name);
     let (leg, lo, td) = (col("leg")?, col("liftoff_s")?, col("touchdown_s")?);
     let (plo, ptd) = (col("planned_liftoff_s")?, col("planned_touchdown_s")?);
     let (alo, atd) = (col("actual_liftoff_s")?, col("actual_touchdown_s")?);
+    let mut planned = Vec::new();
     let mut scheduled = Vec::new();
     let mut in_air = Vec::new();
-    let mut delays = Vec::new();
     for r in &events.rows {
         let y = r[leg];
-        scheduled.push((r[lo], y - 0.35, r[td], y + 0.35));
+        planned.push((r[plo], y + 0.28, r[ptd], y + 0.4));
+        scheduled.push((r[lo], y - 0.3, r[td], y + 0.22));
         if r[alo].is_finite() && r[atd].is_finite() {
-            in_air.push((r[alo], y - 0.12, r[atd], y + 0.12));
-        }
-        for (planned, ran) in [(r[plo], r[lo]), (r[ptd], r[td])] {
-            if ran > planned + 1e-9 {
-                delays.push((planned, y + 0.2, ran, y + 0.35));
-            }
+            in_air.push((r[alo], y - 0.15, r[atd], y + 0.07));
         }
     }
     Ok(Figure {
@@ -587,6 +583,11 @@ fn gait_diagram(events: &Table) -> anyhow::Result<Figure> {
         x_label: "t (s)".into(),
         y_label: "leg".into(),
         blocks: vec![
+            Blocks {
+                name: "planned flight (open loop)".into(),
+                rects: planned,
+                color: COLORS[5],
+            },
             Blocks {
                 name: "scheduled flight".into(),
                 rects: scheduled,
@@ -596,11 +597,6 @@ fn gait_diagram(events: &Table) -> anyhow::Result<Figure> {
                 name: "tip off the ground".into(),
                 rects: in_air,
                 color: COLORS[0],
-            },
-            Blocks {
-                name: "delayed by feedback".into(),
-                rects: delays,
-                color: COLORS[1],
             },
         ],
         legend: true,
@@ -723,7 +719,7 @@ fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     if events.exists() {
         figures.push(gait_diagram(&Table::read(&events)?)?.named(
             "gait.svg",
-            "Gait diagram: each leg's flights as scheduled (pale), the time its tip was in fact off the ground (dark; from contact, events.csv), and, in red, how much later than the open-loop plan feedback moved an event (none without [gait] feedback)",
+            "Gait diagram (events.csv): each leg's flights as the open-loop plan had them (grey, above), as the schedule commanded them (pale blue; with [gait] feedback, later than planned by the late touchdowns it waited for) and the time its tip was in fact off the ground (dark, from contact)",
         ));
     }
     if !config.policy_changes.is_empty() {

@@ -1,0 +1,143 @@
+//! The thesis's future work from the command line: reference generators, impact-aware
+//! tracking, feedback, policy changes, the events table and the figures they get.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+mod common;
+use common::{gaitlab, ok, temp_dir};
+
+fn configs() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs"))
+}
+
+fn summary(args: &[&str]) -> Value {
+    serde_json::from_str(&ok(&[&["simulate", "--json"], args].concat())).unwrap()
+}
+
+#[test]
+fn generators_differ_only_where_the_policy_changes() {
+    let walk = configs().join("references/walk-changes.toml");
+    let walk = walk.to_str().unwrap();
+    let with = |kind: &str| summary(&["--config", walk, "--reference", kind]);
+    let (linear, latched, monotone) = (with("linear"), with("latched"), with("monotone"));
+    // the step at each change costs the linear reference power; the others step less or not
+    let steady = |v: &Value| v["steady_power"].as_f64().unwrap();
+    assert!(steady(&monotone) < steady(&linear), "{monotone} {linear}");
+    assert!(steady(&latched) < steady(&linear));
+    let peak = |v: &Value| v["peak_power"].as_f64().unwrap();
+    assert!(peak(&monotone) < 0.5 * peak(&linear));
+    // a constant policy: every generator is the thesis's, to the bit
+    let constant = |kind| {
+        let mut v = summary(&["--duration", "3.2", "--reference", kind]);
+        for timing in ["wall_time_s", "real_time_factor"] {
+            v.as_object_mut().unwrap().remove(timing);
+        }
+        v
+    };
+    assert_eq!(constant("linear"), constant("monotone"));
+}
+
+#[test]
+fn impact_aware_tracking_lowers_the_touchdown_peak() {
+    let at = |impact: bool| {
+        let mut args = vec!["--duration", "6.4"];
+        if impact {
+            args.push("--impact");
+        }
+        summary(&args)
+    };
+    let (pd, aware) = (at(false), at(true));
+    let peak = |v: &Value| v["touchdown_peak_power_w"].as_f64().unwrap();
+    assert!(
+        peak(&aware) < 0.5 * peak(&pd),
+        "{} against {}",
+        peak(&aware),
+        peak(&pd)
+    );
+    let v = |v: &Value| v["mean_velocity"].as_f64().unwrap();
+    assert!(v(&aware) > 0.95 * v(&pd));
+}
+
+#[test]
+fn simulate_writes_the_events_and_the_gait_diagram() {
+    let dir = temp_dir("events");
+    let walk = configs().join("references/walk-changes.toml");
+    ok(&[
+        "simulate",
+        "--config",
+        walk.to_str().unwrap(),
+        "--feedback",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let events = std::fs::read_to_string(dir.join("events.csv")).unwrap();
+    let mut lines = events.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, gaittask::episode::EVENT_COLUMNS);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(
+        rows.len() >= 2 * 6,
+        "two cycles of six legs at least: {}",
+        rows.len()
+    );
+    let col = |name| header.iter().position(|h| *h == name).unwrap();
+    for r in &rows {
+        let f = |name| r[col(name)].parse::<f64>().unwrap();
+        // the schedule never runs ahead of the plan; each flight lasts τ_f at least
+        assert!(f("liftoff_s") >= f("planned_liftoff_s") - 1e-9);
+        assert!(f("touchdown_s") >= f("liftoff_s") + 0.6 - 1e-9);
+        // an actual touchdown is the first contact after the scheduled lift-off
+        if let Ok(actual) = r[col("actual_touchdown_s")].parse::<f64>() {
+            assert!(actual >= f("liftoff_s"));
+        }
+    }
+    // with feedback, late touchdowns delay the schedule
+    assert!(
+        rows.iter()
+            .any(|r| r[col("touchdown_s")] != r[col("planned_touchdown_s")])
+    );
+    for figure in ["gait.svg", "references.svg"] {
+        assert!(dir.join(figure).exists(), "{figure}");
+    }
+    let report = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(report.contains("gait.svg") && report.contains("events.csv"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_control_settings_are_clear_errors() {
+    let out = gaitlab(&["simulate", "--reference", "smooth"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("linear, latched or monotone"));
+    let dir = temp_dir("bad-control");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (text, field) in [
+        (
+            "[impact]\ntorque_limit_nm = -1.0\n",
+            "impact.torque_limit_nm",
+        ),
+        ("[reference]\nkind = \"cubic\"\n", "monotone"),
+        (
+            "[gait]\nfeedback_max_delay_s = 0.0\n",
+            "gait.feedback_max_delay_s",
+        ),
+        (
+            "[[policy_changes]]\nat_s = 20.0\nphi_l = 0.5\nphi_t = -0.5\n",
+            "policy_changes[0].at_s",
+        ),
+        (
+            "[[policy_changes]]\nat_s = 2.0\nphi_l = -0.5\nphi_t = 0.5\n",
+            "policy_changes[0].phi_l",
+        ),
+    ] {
+        let config = dir.join("c.toml");
+        std::fs::write(&config, text).unwrap();
+        let out = gaitlab(&["simulate", "--config", config.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert!(msg.contains(field), "{text}: {msg}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
