@@ -29,13 +29,14 @@ pub struct GaitConfig {
     /// cycle whose first lift-off is at or after its `at_s`. None by default, as the thesis.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub switches: Vec<GaitSwitch>,
-    /// Feed the legs' actual touchdowns back to the scheduler (Figure 2-5): a leg still in the
-    /// air after its scheduled touchdown holds that touchdown, and every event that depends
-    /// on it, until it lands, while its reference keeps moving towards the ground. Off by
-    /// default: the thesis's open-loop schedule.
+    /// Feed the legs' actual touchdowns and lift-offs back to the scheduler (Figure 2-5): a
+    /// leg still in the air after its scheduled touchdown holds that touchdown, and every
+    /// event that depends on it, until it lands, while its reference keeps moving towards the
+    /// ground; a tip still on the ground after its scheduled lift-off holds that lift-off.
+    /// Off by default: the thesis's open-loop schedule.
     pub feedback: bool,
-    /// With feedback, the longest a touchdown is waited for (s); range (0, 10]. A leg that
-    /// has not landed by then counts as landed.
+    /// With feedback, the longest an event is waited for (s); range (0, 10]. A leg that has
+    /// not landed by then counts as landed, a lift-off is no longer held.
     pub feedback_max_delay_s: f64,
 }
 

@@ -1,8 +1,9 @@
 //! The gait controller of Figure 4-1: the max-plus gait scheduler, the continuous-time
 //! scheduler (any [`ReferenceGenerator`]; the thesis's is `gait::LinearReference`) and the
 //! hand-over of references to the PD trackers that live inside the simulator; with the
-//! scheduler's gait switching and, as an option, the feedback of actual touchdowns
-//! (Figure 2-5).
+//! scheduler's gait switching and, as options, the feedback of actual touchdowns and
+//! lift-offs (Figure 2-5) and impact-aware tracking (the thesis's Chapter 6;
+//! docs/future-work.md).
 
 use gait::{
     AnyReference, EventAngles, EventKind, GaitModel, LegPhase, PhaseKind, ReferenceGenerator,
@@ -18,11 +19,11 @@ pub struct GaitPlan {
     pub initial: GaitModel,
     /// Each applies from the first cycle whose first lift-off is at or after its time (s).
     pub switches: Vec<(f64, GaitModel)>,
-    /// Feed actual touchdowns back ([`Controller::observe_contacts`]).
+    /// Feed actual touchdowns and lift-offs back ([`Controller::observe_contacts`]).
     pub feedback: bool,
-    /// With feedback, the longest a touchdown is waited for (s): a leg that has not landed
-    /// by then counts as landed, so that a leg that cannot reach the ground (over a dip,
-    /// or the body held too high) does not stop the gait.
+    /// With feedback, the longest an event is waited for (s): a leg that has not landed by
+    /// then counts as landed, a lift-off is no longer held, so that a leg that cannot reach
+    /// the ground (over a dip, or the body held too high) or leave it does not stop the gait.
     pub max_delay_s: f64,
 }
 
@@ -189,6 +190,10 @@ pub struct Controller<R: ReferenceGenerator = AnyReference> {
     landed: Option<[bool; N_LEGS]>,
     /// With feedback: each leg's last late touchdown.
     late: [Option<Late>; N_LEGS],
+    /// With feedback: the flight cycle in which each leg's tip was last seen off the ground.
+    lifted: [Option<i64>; N_LEGS],
+    /// With feedback: each leg's last late lift-off, by flight cycle, and when it was due.
+    lift_due: [Option<(i64, f64)>; N_LEGS],
     /// With feedback: the longest wait for a touchdown (s).
     max_delay_s: f64,
     /// Impact-aware tracking, when on.
@@ -215,6 +220,8 @@ impl<R: ReferenceGenerator> Controller<R> {
             // at the start every leg stands
             landed: feedback.then_some([true; N_LEGS]),
             late: [None; N_LEGS],
+            lifted: [None; N_LEGS],
+            lift_due: [None; N_LEGS],
             max_delay_s,
             impact: None,
             touchdowns: Touchdowns::default(),
@@ -248,7 +255,9 @@ impl<R: ReferenceGenerator> Controller<R> {
     /// With feedback on: a leg still in the air after its scheduled touchdown delays that
     /// touchdown to `t_s`, and with it the events that depend on it (Figure 2-5: a leg
     /// stopped in the air keeps the legs that follow it on the ground), and its reference
-    /// keeps moving towards the ground ([`Late`]). Observations only ever delay the
+    /// keeps moving towards the ground ([`Late`]); a leg whose tip has not left the ground
+    /// since its scheduled lift-off delays that lift-off to `t_s` (and so its touchdown, by
+    /// τ_f at least). Each waits at most `max_delay_s`. Observations only ever delay the
     /// schedule.
     fn feed_back(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
         let Some(mut landed) = self.landed else {
@@ -262,7 +271,25 @@ impl<R: ReferenceGenerator> Controller<R> {
                 .leg_phase(leg, t_s)
                 .expect("schedule extended past t");
             match phase.kind {
-                PhaseKind::Flight => landed[leg] = contact,
+                PhaseKind::Flight => {
+                    landed[leg] = contact;
+                    if !contact {
+                        self.lifted[leg] = Some(phase.cycle);
+                    } else if self.lifted[leg] != Some(phase.cycle) {
+                        // the tip has not left the ground since the scheduled lift-off
+                        let due = match self.lift_due[leg] {
+                            Some((cycle, due)) if cycle == phase.cycle => due,
+                            _ => phase.start_s,
+                        };
+                        self.lift_due[leg] = Some((phase.cycle, due));
+                        if t_s - due <= self.max_delay_s {
+                            self.scheduler
+                                .observe(phase.cycle, leg, EventKind::LiftOff, t_s)
+                                .expect("a scheduled cycle and a finite time");
+                            delayed = true;
+                        }
+                    }
+                }
                 PhaseKind::Stance if landed[leg] || contact => landed[leg] = true,
                 // the initial condition's events are given, not scheduled
                 PhaseKind::Stance if phase.cycle - 1 <= self.scheduler.first_cycle() => {}
@@ -460,6 +487,33 @@ mod tests {
             c.observe_contacts(t, contact);
         }
         c
+    }
+
+    #[test]
+    fn a_leg_held_on_the_ground_delays_its_flight() {
+        // Leg 1 is scheduled to lift off at 0 s; its tip stays on the ground until 0.2 s:
+        // with feedback its touchdown comes τ_f = 0.6 s after that, at 0.8 s, not at 0.6 s.
+        let run = |feedback: bool| {
+            let mut c = Controller::new(
+                GaitPlan {
+                    feedback,
+                    ..GaitPlan::fixed(gait("tripod"))
+                },
+                reference(),
+            );
+            for k in 0..1000 {
+                let t = 0.001 * k as f64;
+                c.references(t);
+                let contact = std::array::from_fn(|leg| {
+                    let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
+                    stance || (leg == 0 && t < 0.2)
+                });
+                c.observe_contacts(t, contact);
+            }
+            c.scheduler().cycle(0).unwrap().touchdown[0]
+        };
+        assert!((run(true) - 0.8).abs() < 2e-3, "{}", run(true));
+        assert!((run(false) - 0.6).abs() < 1e-12);
     }
 
     #[test]

@@ -21,7 +21,7 @@ pub struct ControlArgs {
     /// Impact-aware tracking on, with the configuration's settings [impact.enabled].
     #[arg(long)]
     pub impact: bool,
-    /// Feed the legs' actual touchdowns back to the scheduler [gait.feedback].
+    /// Feed the legs' actual touchdowns and lift-offs back to the scheduler [gait.feedback].
     #[arg(long)]
     pub feedback: bool,
 }
