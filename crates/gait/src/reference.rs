@@ -28,6 +28,13 @@ pub trait ReferenceGenerator {
     fn reference(&self, leg: usize, phase: &LegPhase, t_s: f64) -> Reference;
     /// New event angles from `t_s` on; `phases[leg]` is each leg's phase at `t_s`.
     fn retarget(&mut self, angles: EventAngles, t_s: f64, phases: &[LegPhase]);
+    /// The references of all legs at once, `out[leg]` for `phases[leg]` (what the simulator
+    /// asks for at every stage of every step).
+    fn references(&self, phases: &[LegPhase], t_s: f64, out: &mut [Reference]) {
+        for (leg, (phase, r)) in phases.iter().zip(out.iter_mut()).enumerate() {
+            *r = self.reference(leg, phase, t_s);
+        }
+    }
 }
 
 /// Invalid reference parameters.
@@ -368,14 +375,20 @@ pub enum AnyReference {
 }
 
 impl ReferenceGenerator for AnyReference {
-    // inlined into the controller's loop over the legs (the simulator asks for the
-    // references at every stage of every step): 1.2 M of the walk's instructions otherwise
-    #[inline(always)]
     fn reference(&self, leg: usize, phase: &LegPhase, t_s: f64) -> Reference {
         match self {
             Self::Linear(r) => r.reference(leg, phase, t_s),
             Self::Latched(r) => r.reference(leg, phase, t_s),
             Self::Monotone(r) => r.reference(leg, phase, t_s),
+        }
+    }
+
+    // one match for all legs: the generator's own loop is then inlined
+    fn references(&self, phases: &[LegPhase], t_s: f64, out: &mut [Reference]) {
+        match self {
+            Self::Linear(r) => r.references(phases, t_s, out),
+            Self::Latched(r) => r.references(phases, t_s, out),
+            Self::Monotone(r) => r.references(phases, t_s, out),
         }
     }
 

@@ -6,8 +6,8 @@
 //! docs/future-work.md).
 
 use gait::{
-    AnyReference, EventAngles, EventKind, GaitModel, LegPhase, PhaseKind, ReferenceGenerator,
-    Scheduler,
+    AnyReference, EventAngles, EventKind, GaitModel, LegPhase, PhaseKind, Reference,
+    ReferenceGenerator, Scheduler,
 };
 use hexsim::{LegRef, N_LEGS};
 
@@ -356,18 +356,31 @@ impl<R: ReferenceGenerator> Controller<R> {
     /// The references of the six legs at `t_s` (Eq. 2-72).
     pub fn references(&mut self, t_s: f64) -> [LegRef; N_LEGS] {
         self.extend(t_s);
-        std::array::from_fn(|leg| {
-            let phase = self.leg_phase(leg, t_s);
-            let r = self.reference.reference(leg, &phase, t_s);
-            let lead = self.late[leg].map_or(0.0, |l| l.lead(&phase, t_s));
-            LegRef {
-                angle_rad: r.angle_rad + lead,
-                rate_rad_s: r.rate_rad_s,
-                torque_limit_nm: self.impact.map_or(f64::INFINITY, |w| {
-                    w.limit(t_s - self.touchdowns.last_s(leg))
-                }),
+        let phases: [LegPhase; N_LEGS] = std::array::from_fn(|leg| self.leg_phase(leg, t_s));
+        let mut generated = [Reference {
+            angle_rad: 0.0,
+            rate_rad_s: 0.0,
+        }; N_LEGS];
+        self.reference.references(&phases, t_s, &mut generated);
+        let mut refs = generated.map(|r| LegRef {
+            angle_rad: r.angle_rad,
+            rate_rad_s: r.rate_rad_s,
+            torque_limit_nm: f64::INFINITY,
+        });
+        // the options' work only where they are on
+        if self.landed.is_some() {
+            for (leg, r) in refs.iter_mut().enumerate() {
+                if let Some(late) = self.late[leg] {
+                    r.angle_rad += late.lead(&phases[leg], t_s);
+                }
             }
-        })
+        }
+        if let Some(w) = self.impact {
+            for (leg, r) in refs.iter_mut().enumerate() {
+                r.torque_limit_nm = w.limit(t_s - self.touchdowns.last_s(leg));
+            }
+        }
+        refs
     }
 
     /// The scheduled phase of `leg` at `t_s` (the schedule extended past it), cached.
