@@ -326,7 +326,7 @@ impl ReferenceGenerator for MonotoneReference {
             // leg would otherwise have to jump)
             let own = (target - from) / (phase.end_s - phase.start_s);
             let fastest = 4.0 * r0.max(own);
-            let chord = ((target - now.angle_rad) / left_s).clamp(r0 / 4.0, fastest.max(r0 / 4.0));
+            let chord = ((target - now.angle_rad) / left_s).clamp(r0 / 4.0, fastest);
             *plan = Some(Segment {
                 key: PhaseKey::of(phase),
                 t0: t_s,

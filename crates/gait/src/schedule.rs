@@ -323,22 +323,18 @@ impl Scheduler {
             {
                 return violated(format!("leg {}: events went back in time", i + 1));
             }
-            for j in 0..n {
-                let p = m.p()[(i, j)];
-                if p.is_finite() && cur.liftoff[i] < cur.touchdown[j] + p.value() - tol_s {
-                    return violated(format!(
-                        "leg {} lifted off before leg {} touched down + tau_delta",
-                        i + 1,
-                        j + 1
-                    ));
-                }
-                let q = m.q()[(i, j)];
-                if q.is_finite() && cur.liftoff[i] < prev.touchdown[j] + q.value() - tol_s {
-                    return violated(format!(
-                        "leg {} lifted off before leg {} of the last cycle touched down",
-                        i + 1,
-                        j + 1
-                    ));
+            // P: after this cycle's touchdowns, Q: after the last cycle's
+            for (wait, touchdowns, whose) in [(m.p(), cur, "this"), (m.q(), prev, "the last")] {
+                for j in 0..n {
+                    let w = wait[(i, j)];
+                    if w.is_finite() && cur.liftoff[i] < touchdowns.touchdown[j] + w.value() - tol_s
+                    {
+                        return violated(format!(
+                            "leg {} lifted off too soon after leg {}'s touchdown of {whose} cycle",
+                            i + 1,
+                            j + 1
+                        ));
+                    }
                 }
             }
         }

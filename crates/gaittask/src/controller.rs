@@ -480,9 +480,12 @@ mod tests {
         }
     }
 
-    /// Feeds `c` contacts as its own schedule has them, except leg 1 (index 0), which stays
-    /// in the air until `landing_s`; returns the controller.
-    fn with_leg_1_held(feedback: bool, landing_s: f64) -> Controller<LinearReference> {
+    /// Feeds a tripod controller, for 2 s, contacts as its own schedule has them, except leg
+    /// 1's (index 0), which are `leg_1(t, scheduled stance)`; returns the controller.
+    fn with_leg_1(
+        feedback: bool,
+        leg_1: impl Fn(f64, bool) -> bool,
+    ) -> Controller<LinearReference> {
         let mut c = Controller::new(
             GaitPlan {
                 feedback,
@@ -495,11 +498,16 @@ mod tests {
             c.references(t);
             let contact = std::array::from_fn(|leg| {
                 let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
-                stance && !(leg == 0 && t < landing_s)
+                if leg == 0 { leg_1(t, stance) } else { stance }
             });
             c.observe_contacts(t, contact);
         }
         c
+    }
+
+    /// Leg 1 stays in the air until `landing_s`.
+    fn with_leg_1_held(feedback: bool, landing_s: f64) -> Controller<LinearReference> {
+        with_leg_1(feedback, |t, stance| stance && t >= landing_s)
     }
 
     #[test]
@@ -507,22 +515,7 @@ mod tests {
         // Leg 1 is scheduled to lift off at 0 s; its tip stays on the ground until 0.2 s:
         // with feedback its touchdown comes τ_f = 0.6 s after that, at 0.8 s, not at 0.6 s.
         let run = |feedback: bool| {
-            let mut c = Controller::new(
-                GaitPlan {
-                    feedback,
-                    ..GaitPlan::fixed(gait("tripod"))
-                },
-                reference(),
-            );
-            for k in 0..1000 {
-                let t = 0.001 * k as f64;
-                c.references(t);
-                let contact = std::array::from_fn(|leg| {
-                    let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
-                    stance || (leg == 0 && t < 0.2)
-                });
-                c.observe_contacts(t, contact);
-            }
+            let c = with_leg_1(feedback, |t, stance| stance || t < 0.2);
             c.scheduler().cycle(0).unwrap().touchdown[0]
         };
         assert!((run(true) - 0.8).abs() < 2e-3, "{}", run(true));

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
-use gait::ReferenceGenerator;
+use gait::{EventAngles, ReferenceGenerator, ReferenceKind, Scheduler};
 use hexsim::{
     Accumulator, LegRef, Measures, Model, N_LEGS, SimError, SimState, Simulator, StepReport, Vec9,
 };
@@ -19,7 +19,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{EpisodeConfig, SimulateConfig, StartState};
 use crate::controller::{Controller, Touchdowns};
-use gait::{ReferenceKind, Scheduler};
 
 /// The start state of Table 5-3: height `z0` (m), everything else zero; with a seed, the
 /// velocities ẋ, ż, β̇ and each leg's speed are drawn from N(0, σ²) (Section 5-1: z and β are
@@ -94,24 +93,35 @@ pub fn drive<R: ReferenceGenerator>(
     Ok(())
 }
 
-/// Simulates `duration_s` from `state`, calling `observe(before, report, after)` after each
-/// integrator step, and returns the measures (steady-state ones from `settle_s` on).
+/// Simulates `duration_s` from `state`, setting the controller's angles at the times of
+/// `changes` (in time order), calling `observe(before, report, after)` after each integrator
+/// step, and returns the measures (steady-state ones from `settle_s` on).
 pub fn run<R: ReferenceGenerator>(
     sim: &mut Simulator,
     controller: &mut Controller<R>,
     state: &mut SimState,
     duration_s: f64,
     settle_s: f64,
+    changes: &[(f64, EventAngles)],
     mut observe: impl FnMut(&SimState, &StepReport, &SimState),
 ) -> Result<Measures, SimError> {
     let model = Arc::clone(sim.model());
     let mut acc = Accumulator::new(&model, state, settle_s);
     let t_end = state.t + duration_s;
-    drive(sim, controller, state, t_end, |before, report, after| {
-        acc.record(&model, before, report, after)?;
-        observe(before, report, after);
-        Ok(())
-    })?;
+    let mut changes = changes.iter();
+    loop {
+        let change = changes.next();
+        let until = change.map_or(t_end, |(at_s, _)| *at_s);
+        drive(sim, controller, state, until, |before, report, after| {
+            acc.record(&model, before, report, after)?;
+            observe(before, report, after);
+            Ok(())
+        })?;
+        match change {
+            Some((_, angles)) => controller.set_angles(*angles, state.t),
+            None => break,
+        }
+    }
     Ok(acc.finish())
 }
 
@@ -419,7 +429,7 @@ pub fn simulate(
     let terrain = config.scenario.terrain.build()?;
     let cycle_time = config.scenario.gait.model()?.cycle_time_s();
     let mut controller = config.controller()?;
-    let mut changes = config.changes()?.into_iter();
+    let changes = config.changes()?;
     let mut sim = Simulator::new(
         Arc::clone(&model),
         Arc::new(terrain),
@@ -429,35 +439,25 @@ pub fn simulate(
     let e = &config.scenario.episode;
     let mut state = initial_state(e, e.seed, &model, &mut controller);
     let mut csv = record.then(|| Trajectory::new(e.record_interval_s));
-    let mut acc = Accumulator::new(&model, &state, cycle_time);
     let mut peak = TouchdownPeak::new(cycle_time);
     let mut contacts = record.then(ContactLog::default);
     let started = Instant::now();
     let t_end = state.t + e.duration_s;
-    loop {
-        let change = changes.next();
-        let until = change.map_or(t_end, |(at_s, _)| at_s);
-        drive(
-            &mut sim,
-            &mut controller,
-            &mut state,
-            until,
-            |before, report, after| {
-                acc.record(&model, before, report, after)?;
-                peak.record(report);
-                if let (Some(csv), Some(contacts)) = (csv.as_mut(), contacts.as_mut()) {
-                    csv.record(before, report, after);
-                    contacts.record(report);
-                }
-                Ok(())
-            },
-        )?;
-        match change {
-            Some((_, angles)) => controller.set_angles(angles, state.t),
-            None => break,
-        }
-    }
-    let measures = acc.finish();
+    let measures = run(
+        &mut sim,
+        &mut controller,
+        &mut state,
+        e.duration_s,
+        cycle_time,
+        &changes,
+        |before, report, after| {
+            peak.record(report);
+            if let (Some(csv), Some(contacts)) = (csv.as_mut(), contacts.as_mut()) {
+                csv.record(before, report, after);
+                contacts.record(report);
+            }
+        },
+    )?;
     let wall = started.elapsed().as_secs_f64();
     let summary = EpisodeSummary {
         real_time_factor: measures.duration_s / wall,

@@ -37,7 +37,7 @@ proptest! {
             hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
         let e = &c.scenario.episode;
         let mut state = gaittask::episode::initial_state(e, None, sim.model(), &mut controller);
-        gaittask::episode::run(&mut sim, &mut controller, &mut state, 30.0, 1.6, |_, _, _| {})
+        gaittask::episode::run(&mut sim, &mut controller, &mut state, 30.0, 1.6, &[], |_, _, _| {})
             .unwrap();
         let s = controller.scheduler();
         for k in 0..s.last_cycle() {

@@ -144,6 +144,7 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
         &mut state,
         3.2,
         1.6,
+        &[],
         |_, r, _| {
             for f in r.contact_forces {
                 worst = worst.max(f.x.abs() - 0.6 * f.y);
