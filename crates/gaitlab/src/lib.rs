@@ -4,5 +4,6 @@
 
 pub mod cli;
 mod commands;
+pub mod frontend;
 mod output;
 mod report;

@@ -125,7 +125,7 @@ impl GaitConfig {
 }
 
 /// A constant policy: the lift-off and touchdown angles; the default is Section 5-1's
-/// initial policy. (Its section's unknown keys are found by [`load_toml`].)
+/// initial policy. (Its section's unknown keys are found by [`ConfigSource::parse`].)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ConstantPolicy {
@@ -509,44 +509,143 @@ pub struct World {
     pub terrain: Arc<Terrain>,
 }
 
-/// Reads a TOML configuration file into `T`, naming the file in every error. A key that `T`
-/// does not know is an error: at the top level and in each of `flattened`, the sections
-/// whose fields are gathered from more than one type (serde's `deny_unknown_fields` does
-/// not work across `flatten`), it is checked against the keys of `T::default()`; every
-/// other section checks its own.
-pub fn load_toml<T: DeserializeOwned + Serialize + Default>(
-    path: &Path,
-    flattened: &[&str],
-) -> anyhow::Result<T> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let table: toml::Table =
-        toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
-    let known = toml::Table::try_from(T::default()).context("the default configuration")?;
-    let check = |given: &toml::Table, known: &toml::Table, section: &str| {
-        if let Some(key) = given.keys().find(|k| !known.contains_key(*k)) {
-            let mut keys: Vec<&String> = known.keys().collect();
-            keys.sort();
-            bail!(
-                "in {}: unknown key {section}{key}; expected one of {}",
-                path.display(),
-                keys.iter()
-                    .map(|k| k.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
+/// Where a configuration comes from: the table of a TOML file or text (empty: the defaults),
+/// with overrides merged on top (the Python package's keyword arguments), the name its errors
+/// give it, and the folder its relative paths are taken from.
+#[derive(Debug, Clone)]
+pub struct ConfigSource {
+    table: toml::Table,
+    origin: String,
+    base: PathBuf,
+}
+
+impl ConfigSource {
+    /// A TOML file; its relative paths are relative to its folder.
+    pub fn file(path: &Path) -> anyhow::Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        Self::text(
+            &text,
+            &path.display().to_string(),
+            path.parent().unwrap_or(Path::new(".")),
+        )
+    }
+
+    /// TOML text named `origin` in errors, its relative paths relative to `base`.
+    pub fn text(text: &str, origin: &str, base: &Path) -> anyhow::Result<Self> {
+        Ok(Self {
+            table: toml::from_str(text).with_context(|| format!("in {origin}"))?,
+            origin: origin.to_string(),
+            base: base.to_path_buf(),
+        })
+    }
+
+    /// `overrides` merged in, table into table: a key given there replaces the source's.
+    pub fn with_overrides(mut self, overrides: toml::Table) -> Self {
+        fn merge(base: &mut toml::Table, overrides: toml::Table) {
+            for (key, value) in overrides {
+                match (base.get_mut(&key), value) {
+                    (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+                    (_, value) => {
+                        base.insert(key, value);
+                    }
+                }
+            }
         }
-        Ok(())
-    };
-    check(&table, &known, "")?;
-    for section in flattened {
-        if let (Some(toml::Value::Table(given)), Some(toml::Value::Table(known))) =
-            (table.get(*section), known.get(*section))
-        {
-            check(given, known, &format!("{section}."))?;
+        if !overrides.is_empty() {
+            merge(&mut self.table, overrides);
+            self.origin.push_str(" with the overrides");
+        }
+        self
+    }
+
+    /// The folder relative paths are taken from.
+    pub fn base(&self) -> &Path {
+        &self.base
+    }
+
+    /// The configuration as `T`, naming the source in every error. A key that `T` does not
+    /// know is an error: at the top level and in each of `flattened`, the sections whose
+    /// fields are gathered from more than one type (serde's `deny_unknown_fields` does not
+    /// work across `flatten`), it is checked against the keys of `T::default()`; every other
+    /// section checks its own.
+    pub fn parse<T: DeserializeOwned + Serialize + Default>(
+        &self,
+        flattened: &[&str],
+    ) -> anyhow::Result<T> {
+        let origin = &self.origin;
+        let known = toml::Table::try_from(T::default()).context("the default configuration")?;
+        let check = |given: &toml::Table, known: &toml::Table, section: &str| {
+            if let Some(key) = given.keys().find(|k| !known.contains_key(*k)) {
+                let mut keys: Vec<&String> = known.keys().collect();
+                keys.sort();
+                bail!(
+                    "in {origin}: unknown key {section}{key}; expected one of {}",
+                    keys.iter()
+                        .map(|k| k.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+            Ok(())
+        };
+        check(&self.table, &known, "")?;
+        for section in flattened {
+            if let (Some(toml::Value::Table(given)), Some(toml::Value::Table(known))) =
+                (self.table.get(*section), known.get(*section))
+            {
+                check(given, known, &format!("{section}."))?;
+            }
+        }
+        T::deserialize(self.table.clone()).map_err(|e| {
+            let message = e.to_string();
+            // serde names an unknown field but not its section: the section is found here
+            let section = message
+                .split_once("unknown field `")
+                .and_then(|(_, rest)| rest.split_once('`'))
+                .and_then(|(field, _)| key_path(&self.table, field));
+            match section {
+                Some(path) => anyhow::anyhow!("in {origin}: {path}: {}", message.trim_end()),
+                None => anyhow::anyhow!("in {origin}: {}", message.trim_end()),
+            }
+        })
+    }
+}
+
+/// The dotted path of the one key named `key` in `table` or its tables (arrays of tables
+/// indexed, `learners[1].step`), `None` if there is not exactly one.
+fn key_path(table: &toml::Table, key: &str) -> Option<String> {
+    fn search(value: &toml::Value, path: String, key: &str, found: &mut Vec<String>) {
+        match value {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    if k == key {
+                        found.push(p.clone());
+                    }
+                    search(v, p, key, found);
+                }
+            }
+            toml::Value::Array(a) => {
+                for (i, v) in a.iter().enumerate() {
+                    search(v, format!("{path}[{i}]"), key, found);
+                }
+            }
+            _ => {}
         }
     }
-    T::deserialize(table).with_context(|| format!("in {}", path.display()))
+    let mut found = Vec::new();
+    search(
+        &toml::Value::Table(table.clone()),
+        String::new(),
+        key,
+        &mut found,
+    );
+    (found.len() == 1).then(|| found.remove(0))
 }
 
 /// New event angles from a time on (`[[policy_changes]]` of `gaitlab simulate`).
@@ -579,10 +678,13 @@ pub struct SimulateConfig {
 impl SimulateConfig {
     /// Reads a TOML file; relative paths in it are taken relative to its folder.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let mut config: Self = load_toml(path, &["policy"])?;
-        config
-            .scenario
-            .resolve_paths(path.parent().unwrap_or(Path::new(".")));
+        Self::from_source(&ConfigSource::file(path)?)
+    }
+
+    /// The configuration of `source`, its relative paths resolved.
+    pub fn from_source(source: &ConfigSource) -> anyhow::Result<Self> {
+        let mut config: Self = source.parse(&["policy"])?;
+        config.scenario.resolve_paths(source.base());
         Ok(config)
     }
 
@@ -661,13 +763,48 @@ mod tests {
         let e = simulate_error("policy.toml", "[policy]\nphi_k = 0.3\n");
         assert!(e.contains("unknown key policy.phi_k"), "{e}");
         let e = simulate_error("episode.toml", "[episode]\nduraton_s = 3.0\n");
-        assert!(e.contains("duraton_s"), "{e}");
+        assert!(e.contains("episode.duraton_s: unknown field"), "{e}");
+        let e = simulate_error(
+            "two.toml",
+            "[episode]\nduraton_s = 3.0\n[gait]\nduraton_s = 3.0\n",
+        );
+        assert!(
+            e.contains(": unknown field `duraton_s`"),
+            "two places: none named; {e}"
+        );
         let path = file(
             "exp.toml",
             "[policy]\nfeatures = { constant = true }\nsigmas = [0.1, 0.1]\n",
         );
         let e = format!("{:#}", ExperimentConfig::load(&path).unwrap_err());
         assert!(e.contains("unknown key policy.sigmas"), "{e}");
+    }
+
+    #[test]
+    fn overrides_go_over_the_file_table_into_table() {
+        let path = file(
+            "base.toml",
+            "[episode]\nduration_s = 8.0\nsample_rate_hz = 2.5\n[policy]\nphi_l = 0.5\n",
+        );
+        let overrides: toml::Table =
+            toml::from_str("[episode]\nduration_s = 4.0\n[gait]\nflight_time_s = 0.5\n").unwrap();
+        let source = ConfigSource::file(&path).unwrap().with_overrides(overrides);
+        let c = SimulateConfig::from_source(&source).unwrap();
+        let e = &c.scenario.episode;
+        assert_eq!(
+            (e.duration_s, e.sample_rate_hz),
+            (4.0, 2.5),
+            "the rest of a section stays"
+        );
+        assert_eq!(c.scenario.gait.flight_time_s, 0.5);
+        assert_eq!(c.policy.phi_l, 0.5);
+        let bad: toml::Table = toml::from_str("[gait]\nflight_tim = 0.5\n").unwrap();
+        let source = ConfigSource::file(&path).unwrap().with_overrides(bad);
+        let e = format!("{:#}", SimulateConfig::from_source(&source).unwrap_err());
+        assert!(
+            e.contains("base.toml with the overrides: gait.flight_tim: unknown field"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -21,7 +21,7 @@ pub use enac::{LearnerConfig, LearnerRecord};
 use hexsim::Integrator;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConstantPolicy, Scenario, World, load_toml};
+use crate::config::{ConfigSource, ConstantPolicy, Scenario, World};
 use crate::reward::RewardConfig;
 use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, TaskSettings};
 
@@ -170,8 +170,13 @@ pub struct ExperimentConfig {
 impl ExperimentConfig {
     /// Reads a TOML file; relative paths in it are relative to its folder.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let mut c: Self = load_toml(path, &["policy"])?;
-        let base = path.parent().unwrap_or(Path::new("."));
+        Self::from_source(&ConfigSource::file(path)?)
+    }
+
+    /// The configuration of `source`, its relative paths resolved.
+    pub fn from_source(source: &ConfigSource) -> anyhow::Result<Self> {
+        let mut c: Self = source.parse(&["policy"])?;
+        let base = source.base();
         c.scenario.resolve_paths(base);
         if let Some(l) = c.experiment.landscape.as_mut()
             && l.is_relative()

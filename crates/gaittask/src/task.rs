@@ -206,6 +206,16 @@ impl HexapodEnv {
         self.trajectory.take().map(Trajectory::into_csv)
     }
 
+    /// The robot's state now.
+    pub fn state(&self) -> &SimState {
+        &self.state
+    }
+
+    /// The simulator (its model and terrain).
+    pub fn simulator(&self) -> &Simulator {
+        &self.sim
+    }
+
     /// Number of samples (actions) per episode.
     pub fn samples(&self) -> usize {
         self.samples

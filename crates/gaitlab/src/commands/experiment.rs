@@ -10,7 +10,7 @@ use crate::commands::simulate::ControlArgs;
 use crate::output::{Layout, Meta, RunFolder, code_version};
 use anyhow::{Context, bail};
 use clap::Args;
-use gaittask::config::TerrainConfig;
+use gaittask::config::{ConfigSource, TerrainConfig};
 use gaittask::experiment::{
     ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunRecord, RunStatus, Targets,
     chosen_runs, record_episode, run_one, summarize,
@@ -109,10 +109,15 @@ fn differing_sections(given: &ExperimentConfig, saved: &ExperimentConfig) -> Vec
         .collect()
 }
 
-/// The resolved configuration of a new or resumed experiment, its folder, and the folder's
-/// lock (held while the experiment runs).
-fn prepare(args: &ExperimentArgs) -> anyhow::Result<(ExperimentConfig, RunFolder, File)> {
-    let mut config = ExperimentConfig::load(&args.config)?;
+/// The resolved configuration of a new or resumed experiment (the file's, with `overrides`
+/// merged in), its folder, and the folder's lock (held while the experiment runs).
+pub(crate) fn prepare(
+    args: &ExperimentArgs,
+    overrides: toml::Table,
+) -> anyhow::Result<(ExperimentConfig, RunFolder, File)> {
+    let mut config = ExperimentConfig::from_source(
+        &ConfigSource::file(&args.config)?.with_overrides(overrides),
+    )?;
     if let Some(kind) = &args.learner {
         config = config.with_learner(kind).with_context(|| {
             format!(
@@ -301,15 +306,25 @@ pub fn run_experiment(
 
 /// Runs `gaitlab experiment`.
 pub fn run(args: &ExperimentArgs) -> anyhow::Result<String> {
+    run_with(args, toml::Table::new()).map(|(text, _)| text)
+}
+
+/// Runs `gaitlab experiment` on the configuration with `overrides` merged in; what it
+/// prints, and the run folder.
+pub(crate) fn run_with(
+    args: &ExperimentArgs,
+    overrides: toml::Table,
+) -> anyhow::Result<(String, PathBuf)> {
     if let Some(j) = args.jobs {
         anyhow::ensure!(
             (1..=256).contains(&j),
             "--jobs {j}: expected 1..=256 threads"
         );
     }
-    let (config, folder, _lock) = prepare(args)?;
+    let (config, folder, _lock) = prepare(args, overrides)?;
     let (results, wall) = execute(&config, &folder, args.jobs)?;
-    summary_text(&config, &folder, &results, wall)
+    let text = summary_text(&config, &folder, &results, wall)?;
+    Ok((text, folder.path().to_path_buf()))
 }
 
 /// Runs the experiment `config` in the folder set up for it (or continues it from its
@@ -346,6 +361,21 @@ pub(crate) fn execute(
     let records = run_experiment(config, folder, jobs, &progress)?;
     progress.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
+    let jobs = jobs.unwrap_or_else(rayon::current_num_threads);
+    let results = write_results(config, folder, records, wall, jobs)?;
+    Ok((results, wall))
+}
+
+/// Writes what an experiment's finished runs `records` (in run order) leave in its folder:
+/// results, tables, meta.json (`wall` s on `jobs` workers), the chosen runs' episodes and the
+/// report.
+pub(crate) fn write_results(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    records: Vec<RunRecord>,
+    wall: f64,
+    jobs: usize,
+) -> anyhow::Result<Results> {
     let landscape = config
         .experiment
         .landscape
@@ -409,7 +439,7 @@ pub(crate) fn execute(
             seed: Some(config.experiment.seed),
             code_version: code_version(),
             wall_time_s: Some(wall),
-            jobs: Some(jobs.unwrap_or_else(rayon::current_num_threads)),
+            jobs: Some(jobs),
         },
     )?;
     std::fs::create_dir_all(folder.path().join(Layout::EPISODES))?;
@@ -431,11 +461,11 @@ pub(crate) fn execute(
         }
     }
     crate::report::write_report(folder.path(), false)?;
-    Ok((results, wall))
+    Ok(results)
 }
 
 /// What `gaitlab experiment` prints: the summary next to the thesis's figures.
-fn summary_text(
+pub(crate) fn summary_text(
     config: &ExperimentConfig,
     folder: &RunFolder,
     results: &Results,

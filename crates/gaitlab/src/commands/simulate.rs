@@ -146,19 +146,25 @@ impl SimulateArgs {
 const MAX_TRAJECTORY_ROWS: f64 = 2e6;
 const TRAJECTORY_ROW_BYTES: f64 = 650.0;
 
+/// An error when the episode's trajectory would be too large to record.
+pub(crate) fn check_trajectory_size(config: &SimulateConfig) -> anyhow::Result<()> {
+    let e = &config.scenario.episode;
+    let rows = e.duration_s / e.record_interval_s;
+    anyhow::ensure!(
+        rows <= MAX_TRAJECTORY_ROWS,
+        "the trajectory would have {rows:.0} rows (episode.duration_s / episode.record_interval_s), about {:.0} MB: at most {MAX_TRAJECTORY_ROWS:e} rows; raise episode.record_interval_s or shorten the episode",
+        rows * TRAJECTORY_ROW_BYTES / 1e6
+    );
+    Ok(())
+}
+
 /// Runs `gaitlab simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
     let config = args.resolve()?;
     // the folder is checked before the episode runs, and written only after it succeeded
     if let Some(dir) = &args.out {
         RunFolder::ensure_new(dir)?;
-        let e = &config.scenario.episode;
-        let rows = e.duration_s / e.record_interval_s;
-        anyhow::ensure!(
-            rows <= MAX_TRAJECTORY_ROWS,
-            "the trajectory would have {rows:.0} rows (episode.duration_s / episode.record_interval_s), about {:.0} MB: at most {MAX_TRAJECTORY_ROWS:e} rows; raise episode.record_interval_s or shorten the episode",
-            rows * TRAJECTORY_ROW_BYTES / 1e6
-        );
+        check_trajectory_size(&config)?;
     }
     let (summary, record) = simulate(&config, args.out.is_some())?;
     if let Some(dir) = &args.out {

@@ -1,0 +1,159 @@
+"""gaitlab from Python: the hexapod Zebro's gait learning (Knobel, TU Delft, 2011) as
+Gymnasium environments (``ZebroEnv``, ``ZebroVectorEnv``; ``gaitlab/Zebro-v0`` and
+``gaitlab/ZebroRough-v0``), the simulator (``simulate``), the gait scheduler (``gait``),
+max-plus algebra (``gaitlab.maxplus``), the experiments (``run_experiment``,
+``load_results``) and, past one machine, Ray (``gaitlab.ray``). Each function is the
+command line's own code; its errors are ``ValueError`` (``OSError`` for files) with the
+command line's messages, and a simulation that blows up is a ``SimulationError``.
+docs/python.md has the whole guide."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tomllib
+from pathlib import Path
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+
+from gaitlab import _config, _gaitlab, maxplus
+from gaitlab._gaitlab import CODE_VERSION, SimulationError
+from gaitlab.env import ZebroEnv, ZebroVectorEnv
+
+__all__ = [
+    "CODE_VERSION",
+    "SimulationError",
+    "ZebroEnv",
+    "ZebroVectorEnv",
+    "gait",
+    "load_results",
+    "maxplus",
+    "run_experiment",
+    "simulate",
+]
+
+for _name in ("Zebro-v0", "ZebroRough-v0"):
+    gym.register(
+        id=f"gaitlab/{_name}",
+        entry_point="gaitlab.env:ZebroEnv",
+        vector_entry_point="gaitlab.env:ZebroVectorEnv",
+        kwargs={"config": _name},
+    )
+
+
+def _columns(csv: str) -> dict[str, np.ndarray]:
+    """A CSV table (a header row of names) as a column per name."""
+    header, _, body = csv.partition("\n")
+    names = header.strip().split(",")
+    rows = [line.split(",") for line in body.splitlines() if line]
+    columns = list(zip(*rows)) if rows else [()] * len(names)
+
+    def array(values):
+        try:
+            return np.array(values, dtype=np.float64)
+        except ValueError:
+            return np.array(values, dtype=str)
+
+    return {n: array(c) for n, c in zip(names, columns)}
+
+
+def simulate(config: _config.ConfigArg = None, *, trajectory: bool = True, **overrides: Any) -> dict:
+    """One episode of ``gaitlab simulate``: ``config`` a TOML path (``None``: the thesis's
+    initial walk), keyword overrides tables over it (``policy={"phi_l": 0.5}``). The summary
+    of ``gaitlab simulate --json`` as a dict; with ``trajectory``, also ``"trajectory"`` and
+    ``"events"``, the columns of trajectory.csv and events.csv as NumPy arrays."""
+    summary, record = _gaitlab.simulate(
+        _config.path(config), _config.overrides_json(overrides), trajectory
+    )
+    out = json.loads(summary)
+    if record is not None:
+        out["trajectory"], out["events"] = _columns(record[0]), _columns(record[1])
+    return out
+
+
+def gait(
+    gait: str = "tripod",
+    *,
+    legs: int = 6,
+    flight_time: float = 0.6,
+    double_stance: float = 0.2,
+    cycles: int = 3,
+) -> dict:
+    """The Switching Max-Plus-linear schedule of a gait, ``gaitlab gait --json``: ground and
+    cycle time, the gait matrix (``None`` for epsilon), its eigenvector and the next cycles
+    of touchdowns and lift-offs."""
+    words = ["gait", "--gait", str(gait), "--legs", str(legs), "--flight-time", repr(float(flight_time))]
+    words += ["--double-stance", repr(float(double_stance)), "--cycles", str(cycles), "--json"]
+    return json.loads(_gaitlab.run_command(words))
+
+
+def experiment_words(
+    config: _config.ConfigArg,
+    *,
+    runs: Optional[int] = None,
+    updates: Optional[int] = None,
+    jobs: Optional[int] = None,
+    seed: Optional[int] = None,
+    out: Optional[os.PathLike | str] = None,
+    learner: Optional[str] = None,
+    resume: bool = False,
+) -> list[str]:
+    """The words of ``gaitlab experiment`` for these arguments."""
+    if config is None:
+        raise ValueError("config: expected the path of an experiment's TOML configuration or a registered name")
+    words = [_config.path(config)]
+    for flag, value in (("--runs", runs), ("--updates", updates), ("--jobs", jobs),
+                        ("--seed", seed), ("--learner", learner)):
+        if value is not None:
+            words += [flag, str(value)]
+    if out is not None:
+        words += ["--out", os.fspath(out)]
+    if resume:
+        words.append("--resume")
+    return words
+
+
+def run_experiment(
+    config: _config.ConfigArg,
+    *,
+    runs: Optional[int] = None,
+    updates: Optional[int] = None,
+    jobs: Optional[int] = None,
+    seed: Optional[int] = None,
+    out: Optional[os.PathLike | str] = None,
+    learner: Optional[str] = None,
+    resume: bool = False,
+    quiet: bool = False,
+    **overrides: Any,
+) -> dict:
+    """``gaitlab experiment CONFIG`` with its flags as keywords and keyword overrides over
+    the configuration: the same run folder (default ``runs/<name>``), the same results for
+    the same seed. Prints the command's summary (unless ``quiet``); returns
+    ``load_results`` of the folder."""
+    words = experiment_words(config, runs=runs, updates=updates, jobs=jobs, seed=seed,
+                             out=out, learner=learner, resume=resume)
+    text, folder = _gaitlab.experiment(words, _config.overrides_json(overrides))
+    if not quiet:
+        print(text, end="")
+    return load_results(folder)
+
+
+def load_results(folder: os.PathLike | str) -> dict:
+    """What a run folder of ``gaitlab experiment`` holds: ``results`` (results.json),
+    ``config`` (config.toml), ``meta`` (meta.json), ``returns`` and ``summary`` (the CSV
+    tables, columns as NumPy arrays) and ``folder``."""
+    folder = Path(folder)
+    results_file = folder / "results.json"
+    if not results_file.exists():
+        raise FileNotFoundError(f"{results_file}: not a finished experiment's folder")
+    out: dict = {"folder": folder, "results": json.loads(results_file.read_text())}
+    out["config"] = tomllib.loads((folder / "config.toml").read_text())
+    out["meta"] = json.loads((folder / "meta.json").read_text())
+    for name in ("returns", "summary"):
+        table = folder / f"{name}.csv"
+        if table.exists():
+            out[name] = _columns(table.read_text())
+    return out

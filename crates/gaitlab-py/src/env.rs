@@ -1,0 +1,324 @@
+//! The learning task of `gaitlab experiment` (thesis Section 4-1: the Eq. 4-9 observation,
+//! the action [φ_l, φ_t], the experiment's reward) as Python objects: [`Task`], one
+//! environment, and [`VectorTask`], many stepped in parallel threads. The package's
+//! `ZebroEnv` and `ZebroVectorEnv` (python/gaitlab/env.py) are their Gymnasium faces.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use enac::Environment;
+use gaittask::experiment::ExperimentConfig;
+use gaittask::task::{HexapodEnv, StepInfo, TaskError};
+use nalgebra::DVector;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use rayon::prelude::*;
+
+use crate::{SimulationError, source, to_py_err};
+
+/// The configurations that come with the package, by registered name: Experiment 1's task
+/// (flat ground, 1.25 Hz) and Experiment 2's (the varying ground, 3.75 Hz), as
+/// configs/exp1-flat.toml and configs/exp2-rough.toml set them, and the files they name.
+const BUILTINS: [(&str, &str, &str); 2] = [
+    (
+        "Zebro-v0",
+        "exp1-flat.toml",
+        include_str!("../../../configs/exp1-flat.toml"),
+    ),
+    (
+        "ZebroRough-v0",
+        "exp2-rough.toml",
+        include_str!("../../../configs/exp2-rough.toml"),
+    ),
+];
+const BUILTIN_FILES: [(&str, &str); 2] = [
+    (
+        "terrain/exp2-profile.csv",
+        include_str!("../../../configs/terrain/exp2-profile.csv"),
+    ),
+    (
+        "landscape/exp1-flat.json",
+        include_str!("../../../configs/landscape/exp1-flat.json"),
+    ),
+];
+
+/// The built-in configuration `name`'s file (`None`: no such name), its folder written
+/// (once per code version, each file by a rename, so that processes may race) under the
+/// temporary folder.
+pub fn builtin_file(name: &str) -> std::io::Result<Option<PathBuf>> {
+    let Some((_, file, _)) = BUILTINS.iter().find(|(n, _, _)| *n == name) else {
+        return Ok(None);
+    };
+    let version: String = gaitlab::frontend::code_version()
+        .chars()
+        .filter_map(|c| match c {
+            ' ' => None,
+            '(' | ')' => Some('-'),
+            c if c.is_ascii_alphanumeric() || c == '.' || c == '-' => Some(c),
+            _ => Some('_'),
+        })
+        .collect();
+    let dir = std::env::temp_dir().join(format!("gaitlab-configs-{version}"));
+    let contents = BUILTINS
+        .iter()
+        .map(|(_, f, text)| (*f, *text))
+        .chain(BUILTIN_FILES);
+    for (relative, text) in contents {
+        let path = dir.join(relative);
+        if std::fs::read_to_string(&path).is_ok_and(|t| t == text) {
+            continue;
+        }
+        let parent = path.parent().expect("a file in the folder");
+        std::fs::create_dir_all(parent)?;
+        let partial = parent.join(format!(
+            ".{}.{}",
+            std::process::id(),
+            relative.replace('/', "_")
+        ));
+        std::fs::write(&partial, text)?;
+        std::fs::rename(&partial, &path)?;
+    }
+    Ok(Some(dir.join(file)))
+}
+
+/// The experiment configuration at `path` (`None`: the thesis's defaults) with
+/// `overrides_json`, checked.
+fn load(path: Option<PathBuf>, overrides_json: &str) -> PyResult<ExperimentConfig> {
+    let config =
+        ExperimentConfig::from_source(&source(path, overrides_json)?).map_err(to_py_err)?;
+    config.scenario.validate().map_err(to_py_err)?;
+    Ok(config)
+}
+
+/// `n` environments of one configuration, sharing its model and terrain.
+fn environments(
+    config: Option<PathBuf>,
+    overrides_json: &str,
+    n: usize,
+) -> PyResult<(Vec<HexapodEnv>, String)> {
+    let config = load(config, overrides_json)?;
+    let world = config.scenario.world().map_err(to_py_err)?;
+    let settings = config.task().map_err(to_py_err)?;
+    let envs = (0..n)
+        .map(|_| {
+            HexapodEnv::new(
+                Arc::clone(&world.model),
+                Arc::clone(&world.terrain),
+                settings.clone(),
+                true,
+            )
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+        })
+        .collect::<PyResult<_>>()?;
+    let text = toml::to_string_pretty(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok((envs, text))
+}
+
+/// A step's outcome as the Python side takes it: observation, reward, terminated,
+/// truncated, and the info (reward terms, velocity, power, body contact) as JSON.
+type StepOut = (Vec<f64>, f64, bool, bool, String);
+
+/// One environment and the samples left in its episode (0: reset first).
+struct Slot {
+    env: HexapodEnv,
+    remaining: usize,
+}
+
+impl Slot {
+    fn reset(&mut self, seed: u64) -> Result<Vec<f64>, TaskError> {
+        let obs = self.env.reset(seed)?;
+        self.remaining = self.env.samples();
+        Ok(obs.as_slice().to_vec())
+    }
+
+    fn step(&mut self, action: [f64; 2]) -> PyResult<StepOut> {
+        if self.remaining == 0 {
+            return Err(PyRuntimeError::new_err(
+                "step() outside an episode: call reset() first (the episode is over, or never began)",
+            ));
+        }
+        let t = self
+            .env
+            .step(&DVector::from_row_slice(&action))
+            .map_err(task_error)?;
+        self.remaining -= 1;
+        Ok((
+            t.observation.as_slice().to_vec(),
+            t.reward,
+            t.terminated,
+            t.truncated,
+            info_json(&t.info)?,
+        ))
+    }
+}
+
+fn info_json(info: &StepInfo) -> PyResult<String> {
+    serde_json::to_string(info).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// A failed step: a non-finite action is the caller's (`ValueError`), the rest the
+/// simulation's (`SimulationError`).
+fn task_error(e: TaskError) -> PyErr {
+    match e {
+        TaskError::NonFiniteAction { .. } => PyValueError::new_err(e.to_string()),
+        _ => SimulationError::new_err(e.to_string()),
+    }
+}
+
+/// The learning task, one environment.
+#[pyclass]
+pub struct Task {
+    slot: Slot,
+    config_toml: String,
+}
+
+#[pymethods]
+impl Task {
+    /// The task of the experiment configuration at `config` (`None`: the thesis's
+    /// defaults) with `overrides_json` over it.
+    #[new]
+    #[pyo3(signature = (config, overrides_json))]
+    fn new(config: Option<PathBuf>, overrides_json: &str) -> PyResult<Self> {
+        let (mut envs, config_toml) = environments(config, overrides_json, 1)?;
+        let env = envs.pop().expect("one environment");
+        Ok(Self {
+            slot: Slot { env, remaining: 0 },
+            config_toml,
+        })
+    }
+
+    /// The resolved configuration, TOML text.
+    fn config_toml(&self) -> &str {
+        &self.config_toml
+    }
+
+    /// Samples (steps) per episode.
+    fn samples(&self) -> usize {
+        self.slot.env.samples()
+    }
+
+    /// Starts an episode from `seed`; the first observation.
+    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<Vec<f64>> {
+        let slot = &mut self.slot;
+        py.detach(|| slot.reset(seed)).map_err(task_error)
+    }
+
+    /// One sample interval under `action` = [φ_l, φ_t].
+    fn step(&mut self, py: Python<'_>, action: [f64; 2]) -> PyResult<StepOut> {
+        let slot = &mut self.slot;
+        py.detach(|| slot.step(action))
+    }
+
+    /// The robot now, drawn as in the reports: RGB bytes, `height` rows of `width` pixels.
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let env = &self.slot.env;
+        let sim = env.simulator();
+        let frame = py
+            .detach(|| crate::render::frame(sim.model(), sim.terrain(), env.state(), width, height))
+            .map_err(PyValueError::new_err)?;
+        Ok(PyBytes::new(py, &frame))
+    }
+}
+
+/// `num_envs` copies of the task, stepped in parallel threads.
+#[pyclass]
+pub struct VectorTask {
+    slots: Vec<Slot>,
+    pool: rayon::ThreadPool,
+}
+
+#[pymethods]
+impl VectorTask {
+    /// `num_envs` copies of the task of `config` with `overrides_json`, stepped on
+    /// `threads` threads (`None`: one per core); results do not depend on it.
+    #[new]
+    #[pyo3(signature = (config, overrides_json, num_envs, threads=None))]
+    fn new(
+        config: Option<PathBuf>,
+        overrides_json: &str,
+        num_envs: usize,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        if !(1..=4096).contains(&num_envs) {
+            return Err(PyValueError::new_err(format!(
+                "num_envs = {num_envs}: expected 1..=4096"
+            )));
+        }
+        if let Some(t) = threads
+            && !(1..=256).contains(&t)
+        {
+            return Err(PyValueError::new_err(format!(
+                "threads = {t}: expected 1..=256"
+            )));
+        }
+        let (envs, _) = environments(config, overrides_json, num_envs)?;
+        let mut pool = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = threads {
+            pool = pool.num_threads(t);
+        }
+        Ok(Self {
+            slots: envs
+                .into_iter()
+                .map(|env| Slot { env, remaining: 0 })
+                .collect(),
+            pool: pool
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+        })
+    }
+
+    /// Per copy, a seed to reset it with, or `None` to step it with its action; the
+    /// outcomes in copy order (a reset copy: its first observation, reward 0, no ending,
+    /// info `{}`).
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: Vec<[f64; 2]>,
+        resets: Vec<Option<u64>>,
+    ) -> PyResult<Vec<StepOut>> {
+        let n = self.slots.len();
+        if actions.len() != n || resets.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "{} actions and {} resets for {n} environments",
+                actions.len(),
+                resets.len()
+            )));
+        }
+        let (slots, pool) = (&mut self.slots, &self.pool);
+        let outcomes: Vec<PyResult<StepOut>> = py.detach(|| {
+            pool.install(|| {
+                slots
+                    .par_iter_mut()
+                    .zip(actions)
+                    .zip(resets)
+                    .map(|((slot, action), reset)| match reset {
+                        Some(seed) => slot
+                            .reset(seed)
+                            .map(|obs| (obs, 0.0, false, false, "{}".to_string()))
+                            .map_err(task_error),
+                        None => slot.step(action),
+                    })
+                    .collect()
+            })
+        });
+        outcomes
+            .into_iter()
+            .enumerate()
+            .map(|(i, o)| {
+                o.map_err(|e| {
+                    let message = format!("environment {i}: {}", e.value(py));
+                    match e.is_instance_of::<SimulationError>(py) {
+                        true => SimulationError::new_err(message),
+                        false => PyErr::from_type(e.get_type(py), message),
+                    }
+                })
+            })
+            .collect()
+    }
+}

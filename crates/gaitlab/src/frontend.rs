@@ -1,0 +1,181 @@
+//! gaitlab's commands for front ends other than the command line (the Python package,
+//! crates/gaitlab-py): a command line given as words, an experiment with overrides of its
+//! configuration, and an experiment split into its independent runs, so that a cluster
+//! runner can run each elsewhere and the folder still ends as `gaitlab experiment` leaves
+//! it. Every piece is the command line's own code (docs/python.md).
+
+use std::fs::File;
+use std::path::Path;
+
+use anyhow::Context;
+use clap::Parser;
+use gaittask::config::{SimulateConfig, TerrainConfig};
+use gaittask::episode::{EpisodeRecord, EpisodeSummary};
+use gaittask::experiment::{ExperimentConfig, RunRecord, run_one};
+use serde::{Deserialize, Serialize};
+
+use crate::cli::{Cli, Command};
+use crate::commands::experiment::{ExperimentArgs, prepare, run_with, summary_text, write_results};
+use crate::commands::simulate::check_trajectory_size;
+use crate::output::{Layout, RunFolder};
+
+/// Parses `gaitlab WORDS…`; a bad command line is an error with clap's message.
+fn parse(words: &[String]) -> anyhow::Result<Command> {
+    Cli::try_parse_from(std::iter::once("gaitlab").chain(words.iter().map(String::as_str)))
+        .map(|cli| cli.command)
+        .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim_end()))
+}
+
+/// Runs `gaitlab WORDS…` and returns what it prints.
+pub fn run_command(words: &[String]) -> anyhow::Result<String> {
+    crate::cli::run(Cli {
+        command: parse(words)?,
+    })
+}
+
+/// Runs `gaitlab experiment WORDS…` (`[CONFIG, --runs, N, …]`) with `overrides` (TOML
+/// tables over the configuration file's); what it prints, and the run folder.
+pub fn experiment(
+    words: &[String],
+    overrides: toml::Table,
+) -> anyhow::Result<(String, std::path::PathBuf)> {
+    run_with(&experiment_args(words)?, overrides)
+}
+
+/// The arguments of `gaitlab experiment WORDS…`.
+fn experiment_args(words: &[String]) -> anyhow::Result<ExperimentArgs> {
+    let words: Vec<String> = std::iter::once("experiment".to_string())
+        .chain(words.iter().cloned())
+        .collect();
+    match parse(&words)? {
+        Command::Experiment(args) => Ok(args),
+        _ => unreachable!("the words start with `experiment`"),
+    }
+}
+
+/// One episode of `config` as `gaitlab simulate` runs it (validated; with `trajectory`,
+/// recorded within the command's size limit).
+pub fn simulate(
+    config: &SimulateConfig,
+    trajectory: bool,
+) -> anyhow::Result<(EpisodeSummary, Option<EpisodeRecord>)> {
+    config.validate()?;
+    if trajectory {
+        check_trajectory_size(config)?;
+    }
+    gaittask::simulate(config, trajectory)
+}
+
+/// An experiment's folder set up as `gaitlab experiment` sets it up (its lock held until
+/// [`Prepared::finish`]), waiting for the records of its runs.
+pub struct Prepared {
+    config: ExperimentConfig,
+    folder: RunFolder,
+    _lock: File,
+}
+
+/// An experiment's configuration in a form that runs on another machine: the terrain
+/// profile's text travels with it.
+#[derive(Debug, Serialize, Deserialize)]
+struct Portable {
+    config: ExperimentConfig,
+    terrain_csv: Option<String>,
+}
+
+/// Sets up a new experiment from `experiment` command words (`[CONFIG, --runs, N, …]`)
+/// with `overrides`; `--resume` is refused (each run is given whole to a worker).
+pub fn prepare_experiment(words: &[String], overrides: toml::Table) -> anyhow::Result<Prepared> {
+    let args = experiment_args(words)?;
+    anyhow::ensure!(
+        !args.resume,
+        "--resume: the distributed runner starts new experiments only; resume with `gaitlab experiment --resume`"
+    );
+    let (config, folder, lock) = prepare(&args, overrides)?;
+    Ok(Prepared {
+        config,
+        folder,
+        _lock: lock,
+    })
+}
+
+impl Prepared {
+    /// The number of independent runs.
+    pub fn runs(&self) -> usize {
+        self.config.experiment.runs
+    }
+
+    /// The run folder.
+    pub fn path(&self) -> &Path {
+        self.folder.path()
+    }
+
+    /// The configuration for [`run_portable`], as JSON text.
+    pub fn portable(&self) -> anyhow::Result<String> {
+        let terrain_csv = match &self.config.scenario.terrain {
+            TerrainConfig::Profile { file } => Some(
+                std::fs::read_to_string(file)
+                    .with_context(|| format!("terrain.file: reading {}", file.display()))?,
+            ),
+            _ => None,
+        };
+        Ok(serde_json::to_string(&Portable {
+            config: self.config.clone(),
+            terrain_csv,
+        })?)
+    }
+
+    /// Writes each run's record (JSON, in run order) as its checkpoint, then everything
+    /// `gaitlab experiment` writes after its runs; returns what it prints.
+    pub fn finish(self, records: &[String], wall_s: f64, jobs: usize) -> anyhow::Result<String> {
+        anyhow::ensure!(
+            records.len() == self.runs(),
+            "{} records for an experiment of {} runs",
+            records.len(),
+            self.runs()
+        );
+        let mut parsed = Vec::with_capacity(records.len());
+        for (r, text) in records.iter().enumerate() {
+            let record: RunRecord =
+                serde_json::from_str(text).with_context(|| format!("the record of run {r}"))?;
+            anyhow::ensure!(
+                record.run == r && record.seed == self.config.run_seed(r),
+                "record {r} is of run {} with seed {}: expected run {r} with seed {}",
+                record.run,
+                record.seed,
+                self.config.run_seed(r)
+            );
+            self.folder.write(&Layout::checkpoint(r), text.as_bytes())?;
+            parsed.push(record);
+        }
+        let results = write_results(&self.config, &self.folder, parsed, wall_s, jobs)?;
+        summary_text(&self.config, &self.folder, &results, wall_s)
+    }
+}
+
+/// Runs run `r` of a [`Prepared::portable`] configuration, anywhere; its record as JSON.
+pub fn run_portable(portable: &str, r: usize) -> anyhow::Result<String> {
+    let Portable {
+        mut config,
+        terrain_csv,
+    } = serde_json::from_str(portable).context("the portable configuration")?;
+    anyhow::ensure!(
+        r < config.experiment.runs,
+        "run {r}: the experiment has {} runs",
+        config.experiment.runs
+    );
+    // the profile is written where this machine can read it, for the run only
+    let dir = std::env::temp_dir().join(format!("gaitlab-run-{}-{r}", std::process::id()));
+    if let Some(csv) = &terrain_csv {
+        std::fs::create_dir_all(&dir)?;
+        let file = dir.join(Layout::TERRAIN);
+        std::fs::write(&file, csv)?;
+        config.scenario.terrain = TerrainConfig::Profile { file };
+    }
+    let record = run_one(&config, r, None, |_| ());
+    if terrain_csv.is_some() {
+        std::fs::remove_dir_all(&dir)?;
+    }
+    Ok(serde_json::to_string(&record?)?)
+}
+
+pub use crate::output::code_version;
