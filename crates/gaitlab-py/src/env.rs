@@ -290,22 +290,25 @@ impl VectorTask {
                 resets.len()
             )));
         }
+        let advance = |(slot, (action, reset)): (&mut Slot, ([f64; 2], Option<u64>))| match reset {
+            Some(seed) => slot
+                .reset(seed)
+                .map(|obs| (obs, 0.0, false, false, "{}".to_string()))
+                .map_err(task_error),
+            None => slot.step(action),
+        };
         let (slots, pool) = (&mut self.slots, &self.pool);
-        let outcomes: Vec<PyResult<StepOut>> = py.detach(|| {
-            pool.install(|| {
+        let work = actions.into_iter().zip(resets);
+        let outcomes: Vec<PyResult<StepOut>> = py.detach(|| match pool.current_num_threads() {
+            // one thread: on the caller's, without waking a worker for every step
+            1 => slots.iter_mut().zip(work).map(advance).collect(),
+            _ => pool.install(|| {
                 slots
                     .par_iter_mut()
-                    .zip(actions)
-                    .zip(resets)
-                    .map(|((slot, action), reset)| match reset {
-                        Some(seed) => slot
-                            .reset(seed)
-                            .map(|obs| (obs, 0.0, false, false, "{}".to_string()))
-                            .map_err(task_error),
-                        None => slot.step(action),
-                    })
+                    .zip(work.collect::<Vec<_>>())
+                    .map(advance)
                     .collect()
-            })
+            }),
         });
         outcomes
             .into_iter()

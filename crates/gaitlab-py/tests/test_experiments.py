@@ -1,7 +1,6 @@
 """Experiments from Python, locally and on Ray, against the command line's results.json."""
 
 import json
-import os
 
 import pytest
 
@@ -43,7 +42,6 @@ def test_overrides_reach_the_experiment(small_config, tmp_path):
 @pytest.fixture(scope="module")
 def local_ray():
     ray = pytest.importorskip("ray")
-    os.environ.setdefault("RAY_ENABLE_UV_RUN_RUNTIME_ENV", "0")
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield ray
     ray.shutdown()
@@ -72,6 +70,9 @@ def test_a_four_trial_tune_sweep_runs(local_ray, small_config, tmp_path):
     rows = (out / "tune.csv").read_text().splitlines()
     assert len(rows) == 5, rows
     assert best["trials"] == 4 and best["scored"] == 4
+    # the first trial is the configuration's own settings (the thesis's tau_f and K_p)
+    assert best["baseline"]["params"] == {"gait.flight_time_s": 0.6, "robot.pd.kp_v_per_rad": 300.0}
+    assert best["score"] >= best["baseline"]["score"]
     assert 0.45 <= best["params"]["gait.flight_time_s"] <= 0.75
     assert json.loads((out / "best.json").read_text())["score"] == best["score"]
     assert (out / "best-returns.svg").read_text().startswith("<svg")

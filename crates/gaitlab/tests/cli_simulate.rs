@@ -151,6 +151,30 @@ fn bench_reports_speed() {
 }
 
 #[test]
+fn bench_times_the_task_on_seeded_episodes() {
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/exp2-rough.toml");
+    let run = || {
+        let out = gaitlab(&["bench", "--task", config, "--episodes", "2", "--json"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<Value>(&out.stdout).unwrap()
+    };
+    let (a, b) = (run(), run());
+    // 16 s at 3.75 Hz: 60 samples per episode
+    assert_eq!(a["steps"], 120);
+    let returns = a["returns"].as_array().unwrap();
+    assert_eq!(returns.len(), 2);
+    assert_ne!(returns[0], returns[1], "seeds 0 and 1 start differently");
+    assert_eq!(a["returns"], b["returns"], "the same episodes every time");
+    let out = gaitlab(&["bench", "--task", config, "--episodes", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--episodes 0: expected 1..=100000"));
+}
+
+#[test]
 fn shipped_config_runs_with_its_relative_terrain_path() {
     let config = concat!(
         env!("CARGO_MANIFEST_DIR"),

@@ -95,8 +95,13 @@ class ZebroEnv(gym.Env):
         return self._task.samples()
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """``options={"episode_seed": k}`` runs the episode the Rust task runs from seed
+        ``k`` (``gaitlab bench --task`` uses 0, 1, ...); otherwise the seed is drawn from
+        the env's generator."""
         super().reset(seed=seed)
         episode_seed = _episode_seed(self.np_random)
+        if options and "episode_seed" in options:
+            episode_seed = int(options["episode_seed"])
         observation = np.array(self._task.reset(episode_seed))
         return observation, {"episode_seed": episode_seed}
 
@@ -117,7 +122,8 @@ class ZebroVectorEnv(gym.vector.VectorEnv):
     (``threads``: how many; ``None``: one per core; results do not depend on it). Copy ``i``
     of ``reset(seed=s)`` runs exactly as ``ZebroEnv`` reset with seed ``s + i``; an episode
     that ended resets on the copy's next step (Gymnasium's next-step autoreset), drawing its
-    seed as ``ZebroEnv.reset()`` would."""
+    seed as ``ZebroEnv.reset()`` would. ``reset(options={"episode_seeds": [...]})`` sets
+    each copy's episode seed as ``ZebroEnv``'s ``episode_seed`` option does."""
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP}
 
@@ -150,6 +156,10 @@ class ZebroVectorEnv(gym.vector.VectorEnv):
                 raise ValueError(f"{len(seeds)} seeds for {self.num_envs} environments")
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
         episode_seeds = [_episode_seed(rng) for rng in self._rngs]
+        if options and "episode_seeds" in options:
+            episode_seeds = [int(k) for k in options["episode_seeds"]]
+            if len(episode_seeds) != self.num_envs:
+                raise ValueError(f"{len(episode_seeds)} episode_seeds for {self.num_envs} environments")
         outcomes = self._task.step([[0.0, 0.0]] * self.num_envs, episode_seeds)
         self._autoreset[:] = False
         observations = np.array([o[0] for o in outcomes])

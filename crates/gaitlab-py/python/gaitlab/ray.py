@@ -21,6 +21,7 @@ import json
 import os
 import shutil
 import time
+import tomllib
 from pathlib import Path
 from typing import Any, Mapping, Optional
 
@@ -98,7 +99,7 @@ def run_experiment(
 SCORE = "final_deterministic_return"
 
 
-def _trial(params: Mapping[str, Any], base: Mapping[str, Any], config: str, runs: int,
+def gait_trial(params: Mapping[str, Any], base: Mapping[str, Any], config: str, runs: int,
            updates: Optional[int], seed: int, trials: str) -> None:
     from ray import tune
 
@@ -130,11 +131,14 @@ def tune_gait(
     domains, e.g. ``{"gait.flight_time_s": tune.uniform(0.4, 0.8),
     "robot.pd.kp_v_per_rad": tune.loguniform(100, 600)}``), ``num_samples`` trials, each an
     experiment of ``runs`` runs of the configuration's learner (same ``seed``) scored by its
-    final deterministic return. Writes ``out``: ``trials/<trial>/`` (each trial's run
+    final deterministic return. The first trial runs the configuration's own settings (the
+    baseline); the others are drawn at random from ``seed``, so the same call samples the
+    same trials. Writes ``out``: ``trials/<trial>/`` (each trial's run
     folder), ``tune.csv``, ``best.json``, ``best-returns.svg`` (the best trial's learning
     curve) and ``report.html``. Returns the best trial: its parameters, score and folder."""
     import ray
     from ray import tune
+    from ray.tune.search import BasicVariantGenerator
 
     if config is None:
         raise ValueError("config: expected the path of an experiment's TOML configuration")
@@ -145,17 +149,27 @@ def tune_gait(
     probe = {k: (v.sample() if hasattr(v, "sample") else v) for k, v in search_space.items()}
     _gaitlab.Task(_config.path(config), _config.overrides_json(_config.merge(_config.nested(overrides),
                                                                          _config.nested(probe))))
+    # the first trial runs the configuration's own settings, the baseline the others beat
+    resolved = tomllib.loads(_gaitlab.Task(_config.path(config), _config.overrides_json(overrides)).config_toml())
+    own = {}
+    for key in search_space:
+        value = resolved
+        for part in key.split("."):
+            value = value[part]
+        own[key] = value
     trials = out / "trials"
     trials.mkdir(parents=True)
     started = _init(address, num_cpus)
     try:
         trainable = tune.with_parameters(
-            _trial, base=dict(overrides), config=str(Path(_config.path(config)).resolve()), runs=runs,
+            gait_trial, base=dict(overrides), config=str(Path(_config.path(config)).resolve()), runs=runs,
             updates=updates, seed=seed, trials=str(trials))
         tuner = tune.Tuner(
             tune.with_resources(trainable, {"cpu": 1}),
             param_space=dict(search_space),
-            tune_config=tune.TuneConfig(metric="score", mode="max", num_samples=num_samples),
+            tune_config=tune.TuneConfig(
+                metric="score", mode="max", num_samples=num_samples,
+                search_alg=BasicVariantGenerator(points_to_evaluate=[own], random_state=seed)),
             run_config=tune.RunConfig(name="ray", storage_path=str(out), verbose=0),
         )
         grid = tuner.fit()
@@ -179,12 +193,18 @@ def tune_gait(
         writer = csv.DictWriter(f, fieldnames=names)
         writer.writeheader()
         writer.writerows(rows)
+    baseline = next((r for r in scored if all(r.get(k) == v for k, v in own.items())), None)
     best_out = {"params": {k: best[k] for k in search_space}, "score": best["score"],
-                "folder": best["folder"], "trials": len(rows), "scored": len(scored)}
+                "folder": best["folder"], "trials": len(rows), "scored": len(scored),
+                "baseline": {"params": own, "score": baseline["score"] if baseline else None}}
     (out / "best.json").write_text(json.dumps(best_out, indent=2) + "\n")
     shutil.copyfile(Path(best["folder"]) / "returns.svg", out / "best-returns.svg")
     _report(out, rows, best_out, list(search_space))
     return best_out
+
+
+def _number(v) -> str:
+    return "n/a" if v is None else f"{v:.4f}"
 
 
 def _report(out: Path, rows: list[dict], best: dict, keys: list[str]) -> None:
@@ -204,6 +224,7 @@ def _report(out: Path, rows: list[dict], best: dict, keys: list[str]) -> None:
         f"<!doctype html><meta charset='utf-8'><title>gaitlab tune</title><h1>Gait tuning</h1>"
         f"<p>{best['trials']} trials ({best['scored']} scored); score: the final policy's deterministic "
         f"return, mean over a trial's valid runs. Best: {html.escape(params)}, score {best['score']:.4f} "
-        f"(<a href='trials/{html.escape(Path(best['folder']).name)}/report.html'>its report</a>).</p>"
+        f"(<a href='trials/{html.escape(Path(best['folder']).name)}/report.html'>its report</a>); "
+        f"the configuration's own settings: score {_number(best['baseline']['score'])}.</p>"
         f"<img src='best-returns.svg' alt='the best trial learning curve'>"
         f"<table border=1 cellpadding=3><tr>{head}</tr>{body}</table>\n")

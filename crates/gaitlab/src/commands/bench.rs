@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::Args;
 use hexsim::{Integrator, Measures};
@@ -39,9 +40,91 @@ pub struct BenchArgs {
     /// Skip the (slow, a few seconds) RK4 reference and report speed only.
     #[arg(long)]
     pub no_reference: bool,
+    /// Time the learning task of this experiment configuration instead: `--episodes`
+    /// episodes (seeds 0, 1, …) with its initial angles held, one thread, as the Python
+    /// package's benchmark steps them (crates/gaitlab-py/bench/bench_envs.py).
+    #[arg(long, conflicts_with = "set")]
+    pub task: Option<std::path::PathBuf>,
+    /// Episodes of `--task`, 1..=100000.
+    #[arg(long, default_value_t = 50)]
+    pub episodes: usize,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// What `gaitlab bench --task CONFIG --json` prints.
+#[derive(Debug, Serialize)]
+pub struct TaskBench {
+    pub episodes: usize,
+    pub steps: usize,
+    pub simulated_s: f64,
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    /// Mean wall-clock time of one step (one sample interval) (µs).
+    pub step_us: f64,
+    /// Each episode's return, the sum of its rewards in step order (the Python benchmark
+    /// checks that it ran the same episodes).
+    pub returns: Vec<f64>,
+}
+
+/// Times `episodes` episodes of the task of the experiment configuration at `path`.
+fn run_task(path: &std::path::Path, episodes: usize, json: bool) -> anyhow::Result<String> {
+    use enac::Environment;
+    anyhow::ensure!(
+        (1..=100_000).contains(&episodes),
+        "--episodes {episodes}: expected 1..=100000"
+    );
+    let config = gaittask::experiment::ExperimentConfig::load(path)?;
+    config.validate()?;
+    let world = config.scenario.world()?;
+    let mut env =
+        gaittask::task::HexapodEnv::new(world.model, world.terrain, config.task()?, true)?;
+    let p = &config.policy.initial;
+    let action = nalgebra::DVector::from_vec(vec![p.phi_l, p.phi_t]);
+    let mut episode = |seed: u64| -> anyhow::Result<(usize, f64)> {
+        env.reset(seed)?;
+        let (mut steps, mut reward) = (0, 0.0);
+        loop {
+            let t = env.step(&action)?;
+            steps += 1;
+            reward += t.reward;
+            if t.terminated || t.truncated {
+                return Ok((steps, reward));
+            }
+        }
+    };
+    for seed in 0..WARM_UP as u64 {
+        episode(seed)?;
+    }
+    let started = Instant::now();
+    let (mut steps, mut returns) = (0, Vec::with_capacity(episodes));
+    for seed in 0..episodes as u64 {
+        let (n, r) = episode(seed)?;
+        steps += n;
+        returns.push(r);
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let simulated = episodes as f64 * config.scenario.episode.duration_s;
+    let report = TaskBench {
+        episodes,
+        steps,
+        simulated_s: simulated,
+        wall_time_s: wall,
+        real_time_factor: simulated / wall,
+        step_us: 1e6 * wall / steps as f64,
+        returns,
+    };
+    if json {
+        return Ok(serde_json::to_string_pretty(&report)? + "\n");
+    }
+    Ok(format!(
+        "task of {}: {episodes} episodes, {steps} steps, {simulated:.0} simulated s in {wall:.3} s: {:.0}x real time, {:.1} us per step (one thread)\n",
+        path.display(),
+        report.real_time_factor,
+        report.step_us
+    ))
 }
 
 /// The accuracy part of the benchmark.
@@ -108,6 +191,9 @@ fn timed(config: &SimulateConfig, repeats: usize) -> anyhow::Result<(f64, f64, M
 
 /// Runs `gaitlab bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
+    if let Some(path) = &args.task {
+        return run_task(path, args.episodes, args.json);
+    }
     if args.set {
         return run_set(args);
     }
