@@ -20,9 +20,16 @@ use crate::{Model, N_LEGS};
 
 /// The mass matrix `M(q)` (Eq. 2-15, 2-16) from the legs' kinematics.
 pub fn mass_matrix_from(model: &Model, kin: &[LegKinematics; N_LEGS]) -> Arrowhead {
+    let mut m = Arrowhead::zeros();
+    mass_matrix_into(model, kin, &mut m);
+    m
+}
+
+/// [`mass_matrix_from`] written into `m` (the integrator's scratch: no copy of the matrix).
+pub fn mass_matrix_into(model: &Model, kin: &[LegKinematics; N_LEGS], m: &mut Arrowhead) {
     let l = model.params().legs;
     let half = l.length_m / 2.0;
-    let mut m = Arrowhead::zeros();
+    *m = Arrowhead::zeros();
     let mb = model.params().body.mass_kg;
     m.a[(0, 0)] = mb;
     m.a[(1, 1)] = mb;
@@ -35,7 +42,6 @@ pub fn mass_matrix_from(model: &Model, kin: &[LegKinematics; N_LEGS]) -> Arrowhe
         m.b[i].z -= model.leg_inertia_kg_m2;
     }
     m.d = [model.leg_diagonal_kg_m2; N_LEGS];
-    m
 }
 
 /// `M(q)` of a state.

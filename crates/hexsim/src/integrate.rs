@@ -45,7 +45,7 @@ use thiserror::Error;
 
 use crate::arrowhead::Arrowhead;
 use crate::drive::{DriveOutput, LegRef};
-use crate::dynamics::{add_point_force, mass_matrix_from, passive_forces, potential_energy_from};
+use crate::dynamics::{add_point_force, mass_matrix_into, passive_forces, potential_energy_from};
 use crate::kinematics::{LegKinematics, body_corners, legs_into};
 use crate::state::{BETA, NQ, SimState, Vec9, X, Z, phi};
 use crate::{Model, N_LEGS, Terrain};
@@ -334,8 +334,8 @@ fn raw_normal_force(c: &crate::model::Contact, k: &LegKinematics, gap: f64) -> f
     -c.damping_z_n_s_per_m * k.tip_vel.y - c.stiffness_z_n_per_m * gap
 }
 
-/// Fills `e` with the forces at `(q, q̇)`, its `kin` already holding the legs' kinematics
-/// there and `anchors` the contacts.
+/// Fills `e` with the forces at `(q, q̇)`, its `kin` and `refs` already holding the legs'
+/// kinematics and references there, `anchors` the contacts.
 fn evaluate_into(
     model: &Model,
     terrain: &Terrain,
@@ -343,17 +343,15 @@ fn evaluate_into(
     q: &Vec9,
     v: &Vec9,
     anchors: &[Option<f64>; N_LEGS],
-    refs: [LegRef; N_LEGS],
 ) {
     let p = model.params();
     let l = p.legs.length_m;
-    e.mass = mass_matrix_from(model, &e.kin);
+    mass_matrix_into(model, &e.kin, &mut e.mass);
     e.force = passive_forces(model, &e.kin, v[BETA]);
-    e.refs = refs;
     let c = p.contact;
     for i in 0..N_LEGS {
         let k = &e.kin[i];
-        e.drives[i] = DriveOutput::new(model, q[phi(i)], v[phi(i)], refs[i]);
+        e.drives[i] = DriveOutput::new(model, q[phi(i)], v[phi(i)], e.refs[i]);
         e.force[phi(i)] += e.drives[i].torque_nm;
         e.contact_forces[i] = Vector2::zeros();
         e.contact_k[i] = Vector2::zeros();
@@ -738,7 +736,7 @@ impl Env<'_> {
     ) {
         e.pitch = legs_into(self.model, &state.q, &state.v, &mut e.kin);
         self.update_contacts(state, &e.kin, held);
-        let refs = refs(state.t);
+        e.refs = refs(state.t);
         evaluate_into(
             self.model,
             self.terrain,
@@ -746,7 +744,6 @@ impl Env<'_> {
             &state.q,
             &state.v,
             &state.anchors,
-            refs,
         );
     }
 
@@ -851,14 +848,11 @@ impl Env<'_> {
         })
     }
 
-    /// The legs' kinematics and the body's clearance at `(q, v)`.
-    fn geometry(&self, q: &Vec9, v: &Vec9) -> ([LegKinematics; N_LEGS], f64) {
-        let mut kin = [LegKinematics::default(); N_LEGS];
-        let pitch = legs_into(self.model, q, v, &mut kin);
-        let body = self
-            .terrain
-            .body_clearance(&body_corners(self.model, q, pitch));
-        (kin, body)
+    /// The legs' kinematics at `(q, v)` into `kin`; the body's clearance there.
+    fn geometry(&self, q: &Vec9, v: &Vec9, kin: &mut [LegKinematics; N_LEGS]) -> f64 {
+        let pitch = legs_into(self.model, q, v, kin);
+        self.terrain
+            .body_clearance(&body_corners(self.model, q, pitch))
     }
 
     /// The events that can happen next from `state` (kinematics in `e`): a free tip's
@@ -908,14 +902,15 @@ impl Env<'_> {
         body0: f64,
     ) -> Result<Option<Located>, SimError> {
         let mut earliest: Option<(Event, f64, f64, f64)> = None;
-        let (kin1, body1) = self.geometry(q1, v1);
+        let mut kin = [LegKinematics::default(); N_LEGS];
+        let body1 = self.geometry(q1, v1, &mut kin);
         let (pending, n) = self.pending_events(state, e);
         for &event in &pending[..n] {
             let c0 = self.crossing(event, &e.kin, &state.anchors, body0);
             if c0 <= 0.0 {
                 continue;
             }
-            let c1 = self.crossing(event, &kin1, &state.anchors, body1);
+            let c1 = self.crossing(event, &kin, &state.anchors, body1);
             if c1 <= 0.0 {
                 let s = c0 / (c0 - c1);
                 // A normal force that fades out approaches zero only asymptotically (Zeno):
@@ -950,7 +945,7 @@ impl Env<'_> {
             let m = (a + (b - a) * ca / (ca - cb))
                 .clamp(a + 0.25 * EVENT_RESOLUTION_S, b - 0.25 * EVENT_RESOLUTION_S);
             let (qm, vm) = implicit_step(self.model, state, e, m)?;
-            let (kin, body) = self.geometry(&qm, &vm);
+            let body = self.geometry(&qm, &vm, &mut kin);
             let cm = self.crossing(event, &kin, &state.anchors, body);
             if cm <= 0.0 {
                 (b, cb, at_b) = (m, cm, (qm, vm));
@@ -1040,15 +1035,8 @@ impl Env<'_> {
                 next_dt_s: None,
             };
             mid.pitch = legs_into(self.model, &qh, &vh, &mut mid.kin);
-            evaluate_into(
-                self.model,
-                self.terrain,
-                mid,
-                &qh,
-                &vh,
-                &state.anchors,
-                refs(middle.t),
-            );
+            mid.refs = refs(middle.t);
+            evaluate_into(self.model, self.terrain, mid, &qh, &vh, &state.anchors);
             let (q2, v2) = implicit_step(self.model, &middle, mid, half)?;
             let err = error_norm(&(q2 - q1), &(v2 - v1)) / tol.tolerance;
             if err <= 1.0 || h <= MIN_ADAPTIVE_DT_S || attempts >= MAX_ATTEMPTS {
@@ -1112,7 +1100,8 @@ impl Env<'_> {
                 let q: Vec9 = x.fixed_rows::<NQ>(0).into_owned();
                 let v: Vec9 = x.fixed_rows::<NQ>(NQ).into_owned();
                 e.pitch = legs_into(self.model, &q, &v, &mut e.kin);
-                evaluate_into(self.model, self.terrain, e, &q, &v, &anchors, refs(t));
+                e.refs = refs(t);
+                evaluate_into(self.model, self.terrain, e, &q, &v, &anchors);
                 let a = e.mass.solve(&e.force).unwrap_or_else(|| {
                     singular = true;
                     Vec9::zeros()
