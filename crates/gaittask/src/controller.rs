@@ -355,6 +355,13 @@ impl<R: ReferenceGenerator> Controller<R> {
 
     /// The references of the six legs at `t_s` (Eq. 2-72).
     pub fn references(&mut self, t_s: f64) -> [LegRef; N_LEGS] {
+        let mut refs = [LegRef::default(); N_LEGS];
+        self.references_into(t_s, &mut refs);
+        refs
+    }
+
+    /// [`Controller::references`] written into `refs` (the simulator's evaluation: no copy).
+    pub fn references_into(&mut self, t_s: f64, refs: &mut [LegRef; N_LEGS]) {
         self.extend(t_s);
         let phases: [LegPhase; N_LEGS] = std::array::from_fn(|leg| self.leg_phase(leg, t_s));
         let mut generated = [Reference {
@@ -362,11 +369,13 @@ impl<R: ReferenceGenerator> Controller<R> {
             rate_rad_s: 0.0,
         }; N_LEGS];
         self.reference.references(&phases, t_s, &mut generated);
-        let mut refs = generated.map(|r| LegRef {
-            angle_rad: r.angle_rad,
-            rate_rad_s: r.rate_rad_s,
-            torque_limit_nm: f64::INFINITY,
-        });
+        for (r, g) in refs.iter_mut().zip(&generated) {
+            *r = LegRef {
+                angle_rad: g.angle_rad,
+                rate_rad_s: g.rate_rad_s,
+                torque_limit_nm: f64::INFINITY,
+            };
+        }
         // the options' work only where they are on
         if self.landed.is_some() {
             for (leg, r) in refs.iter_mut().enumerate() {
@@ -380,7 +389,6 @@ impl<R: ReferenceGenerator> Controller<R> {
                 r.torque_limit_nm = w.limit(t_s - self.touchdowns.last_s(leg));
             }
         }
-        refs
     }
 
     /// The scheduled phase of `leg` at `t_s` (the schedule extended past it), cached.

@@ -86,7 +86,7 @@ pub fn drive<R: ReferenceGenerator>(
 ) -> Result<(), SimError> {
     while state.t < t_end {
         let before = state.clone();
-        let report = sim.step(state, t_end, |t| controller.references(t))?;
+        let report = sim.step(state, t_end, |t, out| controller.references_into(t, out))?;
         observe(&before, &report, state)?;
         controller.observe_contacts(state.t, state.anchors.map(|a| a.is_some()));
     }

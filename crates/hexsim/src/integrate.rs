@@ -500,7 +500,7 @@ impl Simulator {
     }
 
     /// Advances `state` by one step of the integrator that ends no later than `t_end`
-    /// (a fixed step, or the adaptive scheme's choice); `refs(t)` gives the legs' references
+    /// (a fixed step, or the adaptive scheme's choice); `refs(t, out)` writes the legs' references
     /// at time `t` (the continuous-time scheduler). Returns what happened in the step, or an
     /// error if the simulation blew up. Call it until `state.t` reaches `t_end`
     /// ([`Simulator::advance`] does).
@@ -508,7 +508,7 @@ impl Simulator {
         &mut self,
         state: &mut SimState,
         t_end: f64,
-        mut refs: impl FnMut(f64) -> [LegRef; N_LEGS],
+        mut refs: impl FnMut(f64, &mut [LegRef; N_LEGS]),
     ) -> Result<StepReport, SimError> {
         let env = Env {
             model: &self.model,
@@ -553,7 +553,7 @@ impl Simulator {
         &mut self,
         state: &mut SimState,
         t_end: f64,
-        mut refs: impl FnMut(f64) -> [LegRef; N_LEGS],
+        mut refs: impl FnMut(f64, &mut [LegRef; N_LEGS]),
         mut observe: impl FnMut(&SimState, &StepReport, &SimState) -> Result<(), SimError>,
     ) -> Result<(), SimError> {
         while state.t < t_end {
@@ -730,13 +730,13 @@ impl Env<'_> {
     fn eval(
         &self,
         state: &mut SimState,
-        refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
+        refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
         e: &mut Evaluation,
         held: &[Option<bool>; N_LEGS],
     ) {
         e.pitch = legs_into(self.model, &state.q, &state.v, &mut e.kin);
         self.update_contacts(state, &e.kin, held);
-        e.refs = refs(state.t);
+        refs(state.t, &mut e.refs);
         evaluate_into(
             self.model,
             self.terrain,
@@ -751,7 +751,7 @@ impl Env<'_> {
         &self,
         state: &mut SimState,
         dt: f64,
-        refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
+        refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
         e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
         let mut held = [None; N_LEGS];
@@ -976,7 +976,7 @@ impl Env<'_> {
         state: &mut SimState,
         t_end: f64,
         tol: Tolerance,
-        refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
+        refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
         e: &mut Evaluation,
         mid: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
@@ -1035,7 +1035,7 @@ impl Env<'_> {
                 next_dt_s: None,
             };
             mid.pitch = legs_into(self.model, &qh, &vh, &mut mid.kin);
-            mid.refs = refs(middle.t);
+            refs(middle.t, &mut mid.refs);
             evaluate_into(self.model, self.terrain, mid, &qh, &vh, &state.anchors);
             let (q2, v2) = implicit_step(self.model, &middle, mid, half)?;
             let err = error_norm(&(q2 - q1), &(v2 - v1)) / tol.tolerance;
@@ -1084,7 +1084,7 @@ impl Env<'_> {
         &self,
         state: &mut SimState,
         dt: f64,
-        refs: &mut impl FnMut(f64) -> [LegRef; N_LEGS],
+        refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
         e: &mut Evaluation,
     ) -> Result<StepReport, SimError> {
         self.eval(state, refs, e, &[None; N_LEGS]);
@@ -1100,7 +1100,7 @@ impl Env<'_> {
                 let q: Vec9 = x.fixed_rows::<NQ>(0).into_owned();
                 let v: Vec9 = x.fixed_rows::<NQ>(NQ).into_owned();
                 e.pitch = legs_into(self.model, &q, &v, &mut e.kin);
-                e.refs = refs(t);
+                refs(t, &mut e.refs);
                 evaluate_into(self.model, self.terrain, e, &q, &v, &anchors);
                 let a = e.mass.solve(&e.force).unwrap_or_else(|| {
                     singular = true;

@@ -80,8 +80,8 @@ fn tumbling_state() -> SimState {
     s
 }
 
-fn no_refs(_t: f64) -> [LegRef; N_LEGS] {
-    [LegRef::default(); N_LEGS]
+fn no_refs(_t: f64, out: &mut [LegRef; N_LEGS]) {
+    *out = [LegRef::default(); N_LEGS];
 }
 
 #[test]

@@ -11,12 +11,12 @@ use hexsim::{Integrator, LegRef, Model, N_LEGS, SimState, Simulator, Terrain};
 
 const SECOND_SET: [usize; 3] = [1, 2, 5];
 
-fn ramp(t: f64) -> [LegRef; N_LEGS] {
-    std::array::from_fn(|i| LegRef {
+fn ramp(t: f64, out: &mut [LegRef; N_LEGS]) {
+    *out = std::array::from_fn(|i| LegRef {
         angle_rad: PI * t + if SECOND_SET.contains(&i) { PI } else { 0.0 },
         rate_rad_s: PI,
         ..LegRef::default()
-    })
+    });
 }
 
 #[test]
