@@ -363,7 +363,11 @@ impl<R: ReferenceGenerator> Controller<R> {
     /// [`Controller::references`] written into `refs` (the simulator's evaluation: no copy).
     pub fn references_into(&mut self, t_s: f64, refs: &mut [LegRef; N_LEGS]) {
         self.extend(t_s);
-        let phases: [LegPhase; N_LEGS] = std::array::from_fn(|leg| self.leg_phase(leg, t_s));
+        // filled in place (an array built by `from_fn` is copied out whole)
+        let mut phases = [self.leg_phase(0, t_s); N_LEGS];
+        for (leg, p) in phases.iter_mut().enumerate().skip(1) {
+            *p = self.leg_phase(leg, t_s);
+        }
         let mut generated = [Reference {
             angle_rad: 0.0,
             rate_rad_s: 0.0,

@@ -39,7 +39,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{SVector, Vector2};
+use nalgebra::{SVector, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -388,11 +388,18 @@ fn implicit_step(
     h: f64,
 ) -> Result<(Vec9, Vec9), SimError> {
     let l = model.params().legs.length_m;
-    let mut lhs = e.mass;
+    // M with the implicit terms, copied leg by leg (a copy of the whole matrix at once is a
+    // library call that costs twice as much)
+    let mut lhs = Arrowhead {
+        a: e.mass.a,
+        b: [Vector3::zeros(); N_LEGS],
+        d: [0.0; N_LEGS],
+    };
     let mut stiff = Vec9::zeros(); // K v + ∂f/∂t
     for i in 0..N_LEGS {
         let d = &e.drives[i];
-        lhs.d[i] -= h * d.damping + h * h * d.stiffness;
+        lhs.b[i] = e.mass.b[i];
+        lhs.d[i] = e.mass.d[i] - (h * d.damping + h * h * d.stiffness);
         stiff[phi(i)] += d.stiffness * (state.v[phi(i)] - e.refs[i].rate_rad_s);
         if state.anchors[i].is_some() {
             let k = &e.kin[i];
