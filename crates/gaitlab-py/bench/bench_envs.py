@@ -69,14 +69,12 @@ def vector(episodes, action, num_envs, threads):
 def cheetah(steps, num_envs=None):
     import gymnasium as gym
 
+    dt = gym.make("HalfCheetah-v5").unwrapped.dt  # simulated seconds per step
     if num_envs is None:
         env = gym.make("HalfCheetah-v5")
-        dt = env.unwrapped.dt
-        space = env.action_space
     else:
         env = gym.make_vec("HalfCheetah-v5", num_envs=num_envs, vectorization_mode="sync")
-        dt = env.unwrapped.envs[0].unwrapped.dt if hasattr(env.unwrapped, "envs") else 0.05
-        space = env.action_space
+    space = env.action_space
     rng = np.random.default_rng(0)
     actions = rng.uniform(space.low, space.high, size=(steps, *space.shape))
 

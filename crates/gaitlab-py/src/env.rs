@@ -83,11 +83,11 @@ pub fn builtin_file(name: &str) -> std::io::Result<Option<PathBuf>> {
 }
 
 /// The experiment configuration at `path` (`None`: the thesis's defaults) with
-/// `overrides_json`, checked.
+/// `overrides_json`, checked as `gaitlab experiment` checks it.
 fn load(path: Option<PathBuf>, overrides_json: &str) -> PyResult<ExperimentConfig> {
     let config =
         ExperimentConfig::from_source(&source(path, overrides_json)?).map_err(to_py_err)?;
-    config.scenario.validate().map_err(to_py_err)?;
+    config.validate().map_err(to_py_err)?;
     Ok(config)
 }
 

@@ -59,7 +59,6 @@ fn source(path: Option<PathBuf>, overrides_json: &str) -> PyResult<gaittask::con
 /// with `overrides_json`: the summary as JSON (the command's `--json`) and, with
 /// `trajectory`, the trajectory and the events as CSV text.
 #[pyfunction]
-#[pyo3(signature = (path, overrides_json, trajectory))]
 fn simulate(
     py: Python<'_>,
     path: Option<PathBuf>,

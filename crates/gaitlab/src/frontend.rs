@@ -19,6 +19,8 @@ use crate::commands::experiment::{ExperimentArgs, prepare, run_with, summary_tex
 use crate::commands::simulate::check_trajectory_size;
 use crate::output::{Layout, RunFolder};
 
+pub use crate::output::code_version;
+
 /// Parses `gaitlab WORDS…`; a bad command line is an error with clap's message.
 fn parse(words: &[String]) -> anyhow::Result<Command> {
     Cli::try_parse_from(std::iter::once("gaitlab").chain(words.iter().map(String::as_str)))
@@ -177,5 +179,3 @@ pub fn run_portable(portable: &str, r: usize) -> anyhow::Result<String> {
     }
     Ok(serde_json::to_string(&record?)?)
 }
-
-pub use crate::output::code_version;

@@ -639,12 +639,12 @@ fn key_path(table: &toml::Table, key: &str) -> Option<String> {
         }
     }
     let mut found = Vec::new();
-    search(
-        &toml::Value::Table(table.clone()),
-        String::new(),
-        key,
-        &mut found,
-    );
+    for (k, v) in table {
+        if k == key {
+            found.push(k.clone());
+        }
+        search(v, k.clone(), key, &mut found);
+    }
     (found.len() == 1).then(|| found.remove(0))
 }
 

@@ -3,7 +3,7 @@
 //! `--set` on a benchmark set of gaits spread over what a learner may try (docs/simulator.md).
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
@@ -44,7 +44,7 @@ pub struct BenchArgs {
     /// episodes (seeds 0, 1, …) with its initial angles held, one thread, as the Python
     /// package's benchmark steps them (crates/gaitlab-py/bench/bench_envs.py).
     #[arg(long, conflicts_with = "set")]
-    pub task: Option<std::path::PathBuf>,
+    pub task: Option<PathBuf>,
     /// Episodes of `--task`, 1..=100000.
     #[arg(long, default_value_t = 50)]
     pub episodes: usize,
@@ -70,7 +70,7 @@ pub struct TaskBench {
 }
 
 /// Times `episodes` episodes of the task of the experiment configuration at `path`.
-fn run_task(path: &std::path::Path, episodes: usize, json: bool) -> anyhow::Result<String> {
+fn run_task(path: &Path, episodes: usize, json: bool) -> anyhow::Result<String> {
     use enac::Environment;
     anyhow::ensure!(
         (1..=100_000).contains(&episodes),
