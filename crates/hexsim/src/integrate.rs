@@ -612,6 +612,9 @@ const NORMAL_EVENT_RESOLUTION_S: f64 = 5e-5;
 /// An event predicted within this time (s) happens at once: a touching tip starts its
 /// contact now (its damping force acts at once), a lifting one lets go now.
 const EVENT_RESOLUTION_S: f64 = 5e-6;
+/// Added to the reach of a free tip in [`Env::stays_free`] (m): far more than the rounding
+/// of its kinematics.
+const REACH_MARGIN_M: f64 = 1e-9;
 /// Events that can be pending at once: three per touching leg and the body.
 const MAX_PENDING: usize = 3 * N_LEGS + 1;
 /// Event locations per step (a guard against a loop; a step needs a few). A step that used
@@ -821,29 +824,50 @@ impl Env<'_> {
         }
     }
 
-    /// The value whose sign change is `event`, given the legs' kinematics `kin` and the
-    /// body's clearance `body`: positive before the event, zero or negative from it on.
+    /// The value whose sign change is `event` at a point of the step: positive before the
+    /// event, zero or negative from it on. `kin(i)` gives leg `i`'s kinematics there and
+    /// `body()` the body's clearance; only the one the event needs is asked for.
     fn crossing(
         &self,
         event: Event,
-        kin: &[LegKinematics; N_LEGS],
         anchors: &[Option<f64>; N_LEGS],
-        body: f64,
+        kin: &mut impl FnMut(usize) -> LegKinematics,
+        body: impl FnOnce() -> f64,
     ) -> f64 {
         match event {
-            Event::Touchdown(i) => self.gap(&kin[i]),
-            Event::LiftOff(i) => LIFT_OFF_GAP_M - self.gap(&kin[i]),
+            Event::Touchdown(i) => self.gap(&kin(i)),
+            Event::LiftOff(i) => LIFT_OFF_GAP_M - self.gap(&kin(i)),
             Event::Normal { leg, on } => {
-                let f = self.raw_normal_force(&kin[leg]);
+                let f = self.raw_normal_force(&kin(leg));
                 if on { f } else { -f }
             }
             Event::Slip { leg, sticking } => {
-                let margin =
-                    self.friction_margin(&kin[leg], anchors[leg].unwrap_or(kin[leg].tip.x));
+                let k = kin(leg);
+                let margin = self.friction_margin(&k, anchors[leg].unwrap_or(k.tip.x));
                 if sticking { margin } else { -margin }
             }
-            Event::Body => body,
+            Event::Body => body(),
         }
+    }
+
+    /// Whether free leg `i`, with kinematics `k0` at the step's start `q0`, surely stays
+    /// above the ground at the step's end `q1`: its tip moves at most
+    /// `‖Δ(x, z)‖₁ + |p_i| |Δβ| + l |Δθ_i|` (a rotation moves a point by at most its radius
+    /// times the angle), and the ground within that reach stays below it. The event search then needs no kinematics
+    /// of the leg at the end (the same events, at less cost).
+    fn stays_free(&self, k0: &LegKinematics, i: usize, q0: &Vec9, q1: &Vec9) -> bool {
+        let legs = &self.model.params().legs;
+        let d_beta = (q1[BETA] - q0[BETA]).abs();
+        let d_theta = (q1[BETA] - q1[phi(i)] - k0.theta).abs();
+        let reach = (q1[X] - q0[X]).abs()
+            + (q1[Z] - q0[Z]).abs()
+            + legs.hinge_offsets_m[i].abs() * d_beta
+            + legs.length_m * d_theta
+            + REACH_MARGIN_M;
+        k0.tip.y - reach
+            > self
+                .terrain
+                .highest_between(k0.tip.x - reach, k0.tip.x + reach)
     }
 
     /// How far a touching tip's tangential force is within the friction limit (N):
@@ -855,9 +879,19 @@ impl Env<'_> {
         })
     }
 
-    /// The legs' kinematics at `(q, v)` into `kin`; the body's clearance there.
-    fn geometry(&self, q: &Vec9, v: &Vec9, kin: &mut [LegKinematics; N_LEGS]) -> f64 {
-        let pitch = legs_into(self.model, q, v, kin);
+    /// Leg `i`'s kinematics at `(q, v)` with `(sin β, cos β)` = `pitch`, kept in `cache`
+    /// (the event search asks for a leg up to three times).
+    fn leg_at(
+        &self,
+        (q, v, pitch): (&Vec9, &Vec9, (f64, f64)),
+        cache: &mut [Option<LegKinematics>; N_LEGS],
+        i: usize,
+    ) -> LegKinematics {
+        *cache[i].get_or_insert_with(|| LegKinematics::with_pitch(self.model, q, v, i, pitch))
+    }
+
+    /// The body's clearance at `q` with `(sin β, cos β)` = `pitch`.
+    fn body_at(&self, q: &Vec9, pitch: (f64, f64)) -> f64 {
         self.terrain
             .body_clearance(&body_corners(self.model, q, pitch))
     }
@@ -909,15 +943,22 @@ impl Env<'_> {
         body0: f64,
     ) -> Result<Option<Located>, SimError> {
         let mut earliest: Option<(Event, f64, f64, f64)> = None;
-        let mut kin = [LegKinematics::default(); N_LEGS];
-        let body1 = self.geometry(q1, v1, &mut kin);
+        let pitch1 = libm::sincos(q1[BETA]);
+        let mut end_kin = [None; N_LEGS];
+        let mut end = |i| self.leg_at((q1, v1, pitch1), &mut end_kin, i);
+        let body1 = self.body_at(q1, pitch1);
         let (pending, n) = self.pending_events(state, e);
         for &event in &pending[..n] {
-            let c0 = self.crossing(event, &e.kin, &state.anchors, body0);
+            let c0 = self.crossing(event, &state.anchors, &mut |i| e.kin[i], || body0);
             if c0 <= 0.0 {
                 continue;
             }
-            let c1 = self.crossing(event, &kin, &state.anchors, body1);
+            if let Event::Touchdown(i) = event
+                && self.stays_free(&e.kin[i], i, &state.q, q1)
+            {
+                continue;
+            }
+            let c1 = self.crossing(event, &state.anchors, &mut end, || body1);
             if c1 <= 0.0 {
                 let s = c0 / (c0 - c1);
                 // A normal force that fades out approaches zero only asymptotically (Zeno):
@@ -952,8 +993,15 @@ impl Env<'_> {
             let m = (a + (b - a) * ca / (ca - cb))
                 .clamp(a + 0.25 * EVENT_RESOLUTION_S, b - 0.25 * EVENT_RESOLUTION_S);
             let (qm, vm) = implicit_step(self.model, state, e, m)?;
-            let body = self.geometry(&qm, &vm, &mut kin);
-            let cm = self.crossing(event, &kin, &state.anchors, body);
+            // only the event's leg, or the body, at the trial point
+            let pitch = libm::sincos(qm[BETA]);
+            let mut kin = [None; N_LEGS];
+            let cm = self.crossing(
+                event,
+                &state.anchors,
+                &mut |i| self.leg_at((&qm, &vm, pitch), &mut kin, i),
+                || self.body_at(&qm, pitch),
+            );
             if cm <= 0.0 {
                 (b, cb, at_b) = (m, cm, (qm, vm));
                 if side == -1 {
@@ -1232,5 +1280,46 @@ mod tests {
         s.v[phi(3)] = 5000.0;
         let msg = check(&m, &s).unwrap_err().to_string();
         assert!(msg.contains("leg 4"), "{msg}");
+    }
+
+    /// Whenever the event search skips a free leg's end kinematics, the leg's tip is in fact
+    /// above the ground at the end: random states and steps (up to 8 ms, any speed) on a rough
+    /// profile. Most free legs are skipped, so the test sees the bound at work.
+    #[test]
+    fn a_leg_that_stays_free_is_above_the_ground() {
+        use rand::{RngExt, SeedableRng};
+        let model = Model::zebro();
+        let terrain =
+            Terrain::Profile(crate::terrain::Profile::rough(3, -3.0, 6.0, 0.02, 0.04).unwrap());
+        let env = Env {
+            model: &model,
+            terrain: &terrain,
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut free, mut skipped) = (0, 0);
+        for _ in 0..20_000 {
+            let mut q0 = Vec9::zeros();
+            q0[X] = rng.random_range(-1.0..1.0);
+            q0[Z] = rng.random_range(0.05..0.3);
+            q0[BETA] = rng.random_range(-0.5..0.5);
+            for i in 0..N_LEGS {
+                q0[phi(i)] = rng.random_range(-20.0..20.0);
+            }
+            let v = Vec9::from_fn(|_, _| rng.random_range(-30.0..30.0));
+            let q1 = q0 + rng.random_range(1e-6..8e-3) * v;
+            for i in 0..N_LEGS {
+                let k0 = LegKinematics::new(&model, &q0, &v, i);
+                if env.gap(&k0) <= 0.0 {
+                    continue;
+                }
+                free += 1;
+                if env.stays_free(&k0, i, &q0, &q1) {
+                    skipped += 1;
+                    let k1 = LegKinematics::new(&model, &q1, &v, i);
+                    assert!(env.gap(&k1) > 0.0, "leg {i}: q0 {q0:?}, q1 {q1:?}");
+                }
+            }
+        }
+        assert!(skipped > free / 2, "{skipped} of {free} skipped");
     }
 }

@@ -204,6 +204,17 @@ impl Profile {
         self.xs.iter().copied().zip(self.zs.iter().copied())
     }
 
+    /// The highest ground (m) over `lo ≤ x ≤ hi`: at an end of the interval or at a profile
+    /// point within it (the profile is piecewise linear).
+    pub fn highest_between(&self, lo: f64, hi: f64) -> f64 {
+        let start = self.xs.partition_point(|&x| x < lo);
+        let end = self.xs.partition_point(|&x| x <= hi);
+        self.zs[start..end]
+            .iter()
+            .copied()
+            .fold(self.height(lo).max(self.height(hi)), f64::max)
+    }
+
     /// `z_ground(x)` (m).
     pub fn height(&self, x: f64) -> f64 {
         let j = self.xs.partition_point(|&xi| xi <= x);
@@ -230,6 +241,14 @@ impl Terrain {
         match self {
             Self::Flat { height_m } => *height_m,
             Self::Profile(p) => p.height(x),
+        }
+    }
+
+    /// The highest ground (m) over `lo ≤ x ≤ hi`.
+    pub fn highest_between(&self, lo: f64, hi: f64) -> f64 {
+        match self {
+            Self::Flat { height_m } => *height_m,
+            Self::Profile(p) => p.highest_between(lo, hi),
         }
     }
 
@@ -285,6 +304,25 @@ mod tests {
         assert!((p.height(0.5) - 0.05).abs() < 1e-15);
         assert_eq!(p.height(-3.0), 0.0);
         assert_eq!(p.height(5.0), 0.1);
+    }
+
+    #[test]
+    fn highest_ground_over_an_interval() {
+        let p = Profile::new(&[(0.0, 0.0), (1.0, 0.1), (1.0, -0.05), (2.0, 0.0)]).unwrap();
+        // the vertical step's top counts, and the ends of the interval
+        assert_eq!(p.highest_between(0.5, 1.5), 0.1);
+        assert!((p.highest_between(1.2, 1.6) - p.height(1.6)).abs() < 1e-15);
+        assert_eq!(p.highest_between(-3.0, -2.0), 0.0);
+        let t = Terrain::Profile(Profile::rough(7, -1.0, 2.0, 0.02, 0.05).unwrap());
+        for k in 0..200 {
+            let lo = -1.2 + 0.011 * k as f64;
+            let hi = lo + 0.037;
+            let sampled = (0..=100)
+                .map(|j| t.height(lo + (hi - lo) * j as f64 / 100.0))
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(t.highest_between(lo, hi) >= sampled, "[{lo}, {hi}]");
+        }
+        assert_eq!(Terrain::flat().highest_between(-1.0, 1.0), 0.0);
     }
 
     #[test]
