@@ -26,8 +26,10 @@
 //! time before the step is taken: a free tip's touchdown, a touching tip's lift-off, the
 //! switch of a contact's normal force, and the body's first touch of the ground; the step is
 //! shortened (regula falsi, Illinois variant, on the step length) to end within 5 µs past
-//! the earliest. The step size is proposed in the state ([`SimState::next_dt_s`]), so that a
-//! saved state continues with the same steps.
+//! the earliest. The search needs the legs' kinematics at the step's end only where an event
+//! can happen: a free tip that cannot reach the ground within the step (a bound on how far
+//! its tip moves, `Env::stays_free`) is skipped. The step size is proposed in the state
+//! ([`SimState::next_dt_s`]), so that a saved state continues with the same steps.
 //!
 //! **Events of the fixed-step scheme.** A tip that crosses the ground within a step splits
 //! the step at the crossing (located by linear interpolation of the gap), so the contact
