@@ -163,7 +163,7 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     assert!(m.energy_created_j < 1.0, "created {} J", m.energy_created_j);
     let (ours, reference) = with_reference(&c);
     assert_eq!(ours.mean_velocity, m.mean_velocity);
-    // (within the benchmark set's targets: friction has its own, tighter tolerance)
+    // (within the benchmark set's targets: friction has its own scheme, three levels)
     let (dv, dp) = errors(&ours, &reference);
     assert!(dv < 0.005 && dp < 0.02, "velocity {dv}, power {dp}");
     // and it is another gait than with unlimited traction

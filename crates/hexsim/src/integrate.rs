@@ -22,7 +22,10 @@
 //! accepted step keeps the Richardson extrapolation `2 y_{h/2} − y_h`, which is second order,
 //! and whose electrical energy and external work are the midpoint rule. Where a contact's
 //! normal force or a drive's voltage limit switched between the start and the middle, the
-//! two paths were linearized in different regimes and the halves are kept instead. Events are located in
+//! two paths were linearized in different regimes and the halves are kept instead. With a
+//! friction limit the step is also taken as three thirds (the Euler sequence 1, 2, 3): the
+//! third-order extrapolation is kept, the step controlled by the second-order value's error
+//! (`h` follows its cube root), and across a switch the thirds are kept. Events are located in
 //! time before the step is taken: a free tip's touchdown, a touching tip's lift-off, the
 //! switch of a contact's normal force, and the body's first touch of the ground; the step is
 //! shortened (regula falsi, Illinois variant, on the step length) to end within 5 µs past
@@ -97,9 +100,9 @@ pub enum Integrator {
         /// the velocities. Range (0, 1e-2].
         tolerance: f64,
         /// The bound used instead of `tolerance` where the contact has a friction limit
-        /// (`[robot.contact] friction`): its stick-slip switches make the scheme fall back
-        /// to first order across them, and the default `tolerance` leaves the fast gaits'
-        /// velocity 0.7–1.2% off (docs/simulator.md). Range (0, 1e-2].
+        /// (`[robot.contact] friction`), on the second-order error of the three-level
+        /// scheme that such a model uses: its stick-slip switches make the two-level scheme
+        /// fall back to first order across them (docs/simulator.md). Range (0, 1e-2].
         friction_tolerance: f64,
         /// Longest step (s). Range [1e-6, 0.02].
         max_dt_s: f64,
@@ -124,7 +127,7 @@ pub const MIN_DT_S: f64 = 1e-6;
 /// The default local error bound of [`Integrator::Adaptive`].
 pub const DEFAULT_TOLERANCE: f64 = 1.5e-5;
 /// The default local error bound of [`Integrator::Adaptive`] with a friction limit.
-pub const DEFAULT_FRICTION_TOLERANCE: f64 = 3e-6;
+pub const DEFAULT_FRICTION_TOLERANCE: f64 = 6e-6;
 /// The default longest step of [`Integrator::Adaptive`] (s).
 pub const DEFAULT_MAX_DT_S: f64 = 8e-3;
 /// Velocities enter the adaptive scheme's error norm multiplied by this time (s): an error
@@ -448,6 +451,15 @@ fn growth(err: f64) -> f64 {
     }
 }
 
+/// [`growth`] for the three-level scheme, whose error estimate grows as h³.
+fn growth_third_order(err: f64) -> f64 {
+    if err > 0.0 {
+        (0.9 / err.cbrt()).clamp(0.2, 4.0)
+    } else {
+        4.0
+    }
+}
+
 /// One classical RK4 step of `ẋ = f(t, x)` for any dimension.
 pub fn rk4_step<const N: usize>(
     mut f: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
@@ -471,8 +483,9 @@ pub struct Simulator {
     terrain: Arc<Terrain>,
     integrator: Integrator,
     scratch: Evaluation,
-    /// The adaptive scheme's evaluation at the middle of a step.
-    mid: Evaluation,
+    /// The adaptive scheme's evaluations inside a step: the middle, and the thirds where it
+    /// takes three levels.
+    inner: [Evaluation; 3],
 }
 
 impl Simulator {
@@ -489,7 +502,7 @@ impl Simulator {
             terrain,
             integrator,
             scratch: Evaluation::default(),
-            mid: Evaluation::default(),
+            inner: Default::default(),
         })
     }
 
@@ -537,17 +550,22 @@ impl Simulator {
             } => env.adaptive(
                 state,
                 t_end,
-                Tolerance {
-                    tolerance: if self.model.params().contact.friction.is_some() {
-                        friction_tolerance
-                    } else {
-                        tolerance
-                    },
-                    max_dt_s,
+                if self.model.params().contact.friction.is_some() {
+                    Tolerance {
+                        tolerance: friction_tolerance,
+                        max_dt_s,
+                        levels: Levels::Three,
+                    }
+                } else {
+                    Tolerance {
+                        tolerance,
+                        max_dt_s,
+                        levels: Levels::Two,
+                    }
                 },
                 &mut refs,
                 e,
-                &mut self.mid,
+                &mut self.inner,
             )?,
         };
         if t_end - state.t < MIN_SUBSTEP_S {
@@ -579,6 +597,29 @@ impl Simulator {
 struct Tolerance {
     tolerance: f64,
     max_dt_s: f64,
+    levels: Levels,
+}
+
+/// How many Euler paths a step of the adaptive scheme takes (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Levels {
+    /// One step and two halves: the second-order extrapolation, controlled by the
+    /// first-order error (without a friction limit).
+    Two,
+    /// Also three thirds: the third-order extrapolation, controlled by the second-order
+    /// error (with a friction limit, whose stick-slip switches the two-level scheme handles
+    /// at first order; docs/simulator.md).
+    Three,
+}
+
+/// An Euler path across a step: its end, and the sums over its inner points (where a
+/// sub-step starts, after the first) of the electrical power and the power of the
+/// non-conservative forces, with whether every inner point is in the step start's regime.
+struct Path {
+    end: (Vec9, Vec9),
+    power_w: f64,
+    external_power_w: f64,
+    same_regime: bool,
 }
 
 /// An event located within a step: where a tip touches down or lifts off, its normal force
@@ -1025,6 +1066,49 @@ impl Env<'_> {
         }))
     }
 
+    /// `inner.len() + 1` linearly-implicit Euler steps across `h` from `state` (forces in
+    /// `e`), each sub-step linearized at its start; `inner` receives the evaluations there.
+    fn euler_path(
+        &self,
+        state: &SimState,
+        e: &Evaluation,
+        h: f64,
+        inner: &mut [Evaluation],
+        refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
+    ) -> Result<Path, SimError> {
+        let sub = h / (inner.len() + 1) as f64;
+        let mut end = implicit_step(self.model, state, e, sub)?;
+        let mut path = Path {
+            end,
+            power_w: 0.0,
+            external_power_w: 0.0,
+            same_regime: true,
+        };
+        let start = regime(e);
+        for (k, ev) in inner.iter_mut().enumerate() {
+            let (q, v) = end;
+            let point = SimState {
+                t: state.t + (k + 1) as f64 * sub,
+                q,
+                v,
+                anchors: state.anchors,
+                next_dt_s: None,
+            };
+            ev.pitch = legs_into(self.model, &q, &v, &mut ev.kin);
+            refs(point.t, &mut ev.refs);
+            evaluate_into(self.model, self.terrain, ev, &q, &v, &state.anchors);
+            path.power_w += self.model.params().electronics_power_w
+                + (0..N_LEGS)
+                    .map(|i| ev.drives[i].power_w(self.model, v[phi(i)]))
+                    .sum::<f64>();
+            path.external_power_w += self.energy_flows(&state.anchors, &v, ev).1;
+            path.same_regime &= regime(ev) == start;
+            end = implicit_step(self.model, &point, ev, sub)?;
+        }
+        path.end = end;
+        Ok(path)
+    }
+
     /// One step of the adaptive scheme (module docs): from `state` towards `t_end`, at most
     /// `tol.max_dt_s` long, shortened to end just past the earliest event and until the
     /// error estimate is within the tolerance.
@@ -1035,7 +1119,7 @@ impl Env<'_> {
         tol: Tolerance,
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
         e: &mut Evaluation,
-        mid: &mut Evaluation,
+        inner: &mut [Evaluation; 3],
     ) -> Result<StepReport, SimError> {
         let mut held = [None; N_LEGS];
         self.eval(state, refs, e, &held);
@@ -1082,57 +1166,66 @@ impl Env<'_> {
                     }
                 }
             }
-            let half = 0.5 * h;
-            let (qh, vh) = implicit_step(self.model, state, e, half)?;
-            let middle = SimState {
-                t: state.t + half,
-                q: qh,
-                v: vh,
-                anchors: state.anchors,
-                next_dt_s: None,
+            let halves = self.euler_path(state, e, h, &mut inner[..1], refs)?;
+            let (q2, v2) = halves.end;
+            let thirds = match tol.levels {
+                Levels::Two => None,
+                Levels::Three => Some(self.euler_path(state, e, h, &mut inner[1..], refs)?),
             };
-            mid.pitch = legs_into(self.model, &qh, &vh, &mut mid.kin);
-            refs(middle.t, &mut mid.refs);
-            evaluate_into(self.model, self.terrain, mid, &qh, &vh, &state.anchors);
-            let (q2, v2) = implicit_step(self.model, &middle, mid, half)?;
-            let err = error_norm(&(q2 - q1), &(v2 - v1)) / tol.tolerance;
+            // the second-order values: the halves' extrapolation, and the thirds'
+            let (q22, v22) = (2.0 * q2 - q1, 2.0 * v2 - v1);
+            let third_order = thirds.as_ref().map(|t| {
+                let (q3, v3) = t.end;
+                let (q32, v32) = (3.0 * q3 - 2.0 * q2, 3.0 * v3 - 2.0 * v2);
+                (q32, v32, q32 + 0.5 * (q32 - q22), v32 + 0.5 * (v32 - v22))
+            });
+            let err = match third_order {
+                None => error_norm(&(q2 - q1), &(v2 - v1)),
+                Some((q32, v32, q33, v33)) => error_norm(&(q33 - q32), &(v33 - v32)),
+            } / tol.tolerance;
+            let grow = |err: f64| match tol.levels {
+                Levels::Two => growth(err),
+                Levels::Three => growth_third_order(err),
+            };
             if err <= 1.0 || h <= MIN_ADAPTIVE_DT_S || attempts >= MAX_ATTEMPTS {
-                let power = |e: &Evaluation, v: &Vec9| {
-                    self.model.params().electronics_power_w
-                        + (0..N_LEGS)
-                            .map(|i| e.drives[i].power_w(self.model, v[phi(i)]))
-                            .sum::<f64>()
+                let smooth = halves.same_regime && thirds.as_ref().is_none_or(|t| t.same_regime);
+                let (p0, w0) = (report.power_w, report.external_power_w);
+                // Where a contact's normal force, its slip or a drive's voltage limit switched
+                // within the step, the paths were linearized in different regimes, and their
+                // extrapolation can create energy (a standing robot hovers): the finest path
+                // stands, with its energy.
+                let (end, power_w, work_j) = match (&thirds, third_order, smooth) {
+                    // Richardson extrapolation, second order; its energy is the midpoint rule
+                    (None, _, true) => ((q22, v22), halves.power_w, h * halves.external_power_w),
+                    (None, _, false) => (
+                        (q2, v2),
+                        0.5 * (p0 + halves.power_w),
+                        0.5 * h * (w0 + halves.external_power_w),
+                    ),
+                    // third order, and its energy the same combination of the paths' rules
+                    (Some(t), Some((_, _, q33, v33)), true) => (
+                        (q33, v33),
+                        1.5 * t.power_w - 2.0 * halves.power_w,
+                        h * (1.5 * t.external_power_w - 2.0 * halves.external_power_w),
+                    ),
+                    (Some(t), _, _) => (
+                        t.end,
+                        (p0 + t.power_w) / 3.0,
+                        h / 3.0 * (w0 + t.external_power_w),
+                    ),
                 };
-                let (p_mid, w_mid) = (
-                    power(mid, &vh),
-                    self.energy_flows(&middle.anchors, &vh, mid).1,
-                );
-                if regime(e) == regime(mid) {
-                    // Richardson extrapolation: second order, and its energy is the
-                    // midpoint rule.
-                    state.q = 2.0 * q2 - q1;
-                    state.v = 2.0 * v2 - v1;
-                    report.power_w = p_mid;
-                    report.external_work_j = Some(h * w_mid);
-                } else {
-                    // A contact's normal force or a drive's voltage limit switched within the
-                    // step: the two paths were linearized in different regimes, and their
-                    // extrapolation can create energy (a standing robot hovers). The two
-                    // half steps stand, with their energy.
-                    state.q = q2;
-                    state.v = v2;
-                    report.power_w = 0.5 * (report.power_w + p_mid);
-                    report.external_work_j = Some(half * (report.external_power_w + w_mid));
-                }
+                (state.q, state.v) = end;
+                report.power_w = power_w;
+                report.external_work_j = Some(work_j);
                 state.t += h;
                 // a step cut short by an event or `t_end` says little about the next one
-                let next = (h * growth(err)).max(if h < h_err { h_err } else { 0.0 });
+                let next = (h * grow(err)).max(if h < h_err { h_err } else { 0.0 });
                 state.next_dt_s = Some(next.clamp(MIN_ADAPTIVE_DT_S, tol.max_dt_s));
                 report.dt_s = h;
                 report.substeps = attempts;
                 return Ok(report);
             }
-            h_err = (h * growth(err)).max(MIN_ADAPTIVE_DT_S);
+            h_err = (h * grow(err)).max(MIN_ADAPTIVE_DT_S);
             h = h_err;
         }
     }

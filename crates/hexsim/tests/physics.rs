@@ -145,25 +145,29 @@ fn horizontal_momentum_is_conserved_in_flight() {
 #[test]
 fn standing_robot_settles_at_the_static_sink() {
     // Six legs straight down, PD holding φ = 0: the body sinks by m g / (6 K_z) (Figure 4-5's
-    // one-leg analysis, with six legs).
-    let model = Model::zebro();
-    let terrain = Terrain::flat();
-    let mut sim = Simulator::new(
-        Arc::new(model.clone()),
-        Arc::new(terrain.clone()),
-        Integrator::default(),
-    )
-    .unwrap();
-    let mut s = SimState::at_rest(0.15);
-    sim.advance(&mut s, 2.0, no_refs, |_, _, _| Ok(())).unwrap();
-    let sink = 10.6 * 9.81 / (6.0 * 1.5e5);
-    assert!(
-        (s.q[Z] - (0.15 - sink)).abs() < 0.01 * sink,
-        "z = {}, expected {}",
-        s.q[Z],
-        0.15 - sink
-    );
-    assert!(s.q[BETA].abs() < 1e-9);
-    assert!(s.v.norm() < 1e-6);
-    assert!(s.anchors.iter().all(Option::is_some));
+    // one-leg analysis, with six legs). With Coulomb friction too: the three-level scheme
+    // that a friction limit uses must not hover either.
+    for friction in [None, Some(0.6)] {
+        let mut params = hexsim::ModelParams::zebro();
+        params.contact.friction = friction;
+        let model = Model::new(params).unwrap();
+        let mut sim = Simulator::new(
+            Arc::new(model),
+            Arc::new(Terrain::flat()),
+            Integrator::default(),
+        )
+        .unwrap();
+        let mut s = SimState::at_rest(0.15);
+        sim.advance(&mut s, 2.0, no_refs, |_, _, _| Ok(())).unwrap();
+        let sink = 10.6 * 9.81 / (6.0 * 1.5e5);
+        assert!(
+            (s.q[Z] - (0.15 - sink)).abs() < 0.01 * sink,
+            "friction {friction:?}: z = {}, expected {}",
+            s.q[Z],
+            0.15 - sink
+        );
+        assert!(s.q[BETA].abs() < 1e-9);
+        assert!(s.v.norm() < 1e-6);
+        assert!(s.anchors.iter().all(Option::is_some));
+    }
 }
