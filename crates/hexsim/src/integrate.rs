@@ -441,20 +441,16 @@ fn error_norm(dq: &Vec9, dv: &Vec9) -> f64 {
     dq.amax().max(dv.amax() * VELOCITY_ERROR_SCALE_S)
 }
 
-/// The factor on the step after an error estimate `err` (in tolerances): the step-doubling
-/// estimate of Euler's local error grows as h², hence the square root.
-fn growth(err: f64) -> f64 {
+/// The factor on the step after an error estimate `err` (in tolerances): the two-level
+/// estimate (Euler's local error) grows as h², hence the square root; the three-level one as
+/// h³, hence the cube root.
+fn growth(err: f64, levels: Levels) -> f64 {
     if err > 0.0 {
-        (0.9 / err.sqrt()).clamp(0.2, 4.0)
-    } else {
-        4.0
-    }
-}
-
-/// [`growth`] for the three-level scheme, whose error estimate grows as h³.
-fn growth_third_order(err: f64) -> f64 {
-    if err > 0.0 {
-        (0.9 / err.cbrt()).clamp(0.2, 4.0)
+        let root = match levels {
+            Levels::Two => err.sqrt(),
+            Levels::Three => err.cbrt(),
+        };
+        (0.9 / root).clamp(0.2, 4.0)
     } else {
         4.0
     }
@@ -483,9 +479,10 @@ pub struct Simulator {
     terrain: Arc<Terrain>,
     integrator: Integrator,
     scratch: Evaluation,
-    /// The adaptive scheme's evaluations inside a step: the middle, and the thirds where it
-    /// takes three levels.
-    inner: [Evaluation; 3],
+    /// The adaptive scheme's evaluations inside a step: at the middle, and at the thirds
+    /// where it takes three levels.
+    mid: [Evaluation; 1],
+    thirds: [Evaluation; 2],
 }
 
 impl Simulator {
@@ -502,7 +499,8 @@ impl Simulator {
             terrain,
             integrator,
             scratch: Evaluation::default(),
-            inner: Default::default(),
+            mid: Default::default(),
+            thirds: Default::default(),
         })
     }
 
@@ -547,26 +545,25 @@ impl Simulator {
                 tolerance,
                 friction_tolerance,
                 max_dt_s,
-            } => env.adaptive(
-                state,
-                t_end,
-                if self.model.params().contact.friction.is_some() {
-                    Tolerance {
-                        tolerance: friction_tolerance,
-                        max_dt_s,
-                        levels: Levels::Three,
-                    }
+            } => {
+                let (tolerance, levels) = if self.model.params().contact.friction.is_some() {
+                    (friction_tolerance, Levels::Three)
                 } else {
+                    (tolerance, Levels::Two)
+                };
+                env.adaptive(
+                    state,
+                    t_end,
                     Tolerance {
                         tolerance,
                         max_dt_s,
-                        levels: Levels::Two,
-                    }
-                },
-                &mut refs,
-                e,
-                &mut self.inner,
-            )?,
+                        levels,
+                    },
+                    &mut refs,
+                    e,
+                    (&mut self.mid, &mut self.thirds),
+                )?
+            }
         };
         if t_end - state.t < MIN_SUBSTEP_S {
             state.t = t_end;
@@ -612,13 +609,12 @@ enum Levels {
     Three,
 }
 
-/// An Euler path across a step: its end, and the sums over its inner points (where a
-/// sub-step starts, after the first) of the electrical power and the power of the
-/// non-conservative forces, with whether every inner point is in the step start's regime.
-struct Path {
+/// An Euler path across a step: its end, the velocities at its inner points (where a
+/// sub-step starts, after the first), and whether every inner point is in the step start's
+/// regime.
+struct Path<const N: usize> {
     end: (Vec9, Vec9),
-    power_w: f64,
-    external_power_w: f64,
+    inner_v: [Vec9; N],
     same_regime: bool,
 }
 
@@ -896,8 +892,8 @@ impl Env<'_> {
     /// Whether free leg `i`, with kinematics `k0` at the step's start `q0`, surely stays
     /// above the ground at the step's end `q1`: its tip moves at most
     /// `‖Δ(x, z)‖₁ + |p_i| |Δβ| + l |Δθ_i|` (a rotation moves a point by at most its radius
-    /// times the angle), and the ground within that reach stays below it. The event search then needs no kinematics
-    /// of the leg at the end (the same events, at less cost).
+    /// times the angle), and the ground within that reach stays below it. The event search
+    /// then needs no kinematics of the leg at the end (the same events, at less cost).
     fn stays_free(&self, k0: &LegKinematics, i: usize, q0: &Vec9, q1: &Vec9) -> bool {
         let legs = &self.model.params().legs;
         let d_beta = (q1[BETA] - q0[BETA]).abs();
@@ -1066,27 +1062,21 @@ impl Env<'_> {
         }))
     }
 
-    /// `inner.len() + 1` linearly-implicit Euler steps across `h` from `state` (forces in
-    /// `e`), each sub-step linearized at its start; `inner` receives the evaluations there.
-    fn euler_path(
+    /// `N + 1` linearly-implicit Euler steps across `h` from `state` (forces in `e`), each
+    /// sub-step linearized at its start; `inner` receives the evaluations at the inner points.
+    #[inline(always)]
+    fn euler_path<const N: usize>(
         &self,
-        state: &SimState,
-        e: &Evaluation,
-        h: f64,
-        inner: &mut [Evaluation],
+        (state, e, h): (&SimState, &Evaluation, f64),
+        inner: &mut [Evaluation; N],
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
-    ) -> Result<Path, SimError> {
-        let sub = h / (inner.len() + 1) as f64;
-        let mut end = implicit_step(self.model, state, e, sub)?;
-        let mut path = Path {
-            end,
-            power_w: 0.0,
-            external_power_w: 0.0,
-            same_regime: true,
-        };
+    ) -> Result<Path<N>, SimError> {
+        let sub = h / (N + 1) as f64;
+        let (mut q, mut v) = implicit_step(self.model, state, e, sub)?;
+        let mut inner_v = [Vec9::zeros(); N];
         let start = regime(e);
+        let mut same_regime = true;
         for (k, ev) in inner.iter_mut().enumerate() {
-            let (q, v) = end;
             let point = SimState {
                 t: state.t + (k + 1) as f64 * sub,
                 q,
@@ -1097,16 +1087,36 @@ impl Env<'_> {
             ev.pitch = legs_into(self.model, &q, &v, &mut ev.kin);
             refs(point.t, &mut ev.refs);
             evaluate_into(self.model, self.terrain, ev, &q, &v, &state.anchors);
-            path.power_w += self.model.params().electronics_power_w
-                + (0..N_LEGS)
-                    .map(|i| ev.drives[i].power_w(self.model, v[phi(i)]))
-                    .sum::<f64>();
-            path.external_power_w += self.energy_flows(&state.anchors, &v, ev).1;
-            path.same_regime &= regime(ev) == start;
-            end = implicit_step(self.model, &point, ev, sub)?;
+            inner_v[k] = v;
+            same_regime &= regime(ev) == start;
+            (q, v) = implicit_step(self.model, &point, ev, sub)?;
         }
-        path.end = end;
-        Ok(path)
+        Ok(Path {
+            end: (q, v),
+            inner_v,
+            same_regime,
+        })
+    }
+
+    /// The sums over a path's inner points (their evaluations `inner`) of the electrical
+    /// power and of the power of the non-conservative forces (W): what the step's energy
+    /// needs, computed only for the step that is accepted.
+    fn path_powers<const N: usize>(
+        &self,
+        anchors: &[Option<f64>; N_LEGS],
+        inner: &[Evaluation; N],
+        path: &Path<N>,
+    ) -> (f64, f64) {
+        inner
+            .iter()
+            .zip(&path.inner_v)
+            .fold((0.0, 0.0), |(p, w), (ev, v)| {
+                let electrical = self.model.params().electronics_power_w
+                    + (0..N_LEGS)
+                        .map(|i| ev.drives[i].power_w(self.model, v[phi(i)]))
+                        .sum::<f64>();
+                (p + electrical, w + self.energy_flows(anchors, v, ev).1)
+            })
     }
 
     /// One step of the adaptive scheme (module docs): from `state` towards `t_end`, at most
@@ -1119,7 +1129,7 @@ impl Env<'_> {
         tol: Tolerance,
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
         e: &mut Evaluation,
-        inner: &mut [Evaluation; 3],
+        (mid, thirds_at): (&mut [Evaluation; 1], &mut [Evaluation; 2]),
     ) -> Result<StepReport, SimError> {
         let mut held = [None; N_LEGS];
         self.eval(state, refs, e, &held);
@@ -1166,11 +1176,11 @@ impl Env<'_> {
                     }
                 }
             }
-            let halves = self.euler_path(state, e, h, &mut inner[..1], refs)?;
+            let halves = self.euler_path((state, e, h), mid, refs)?;
             let (q2, v2) = halves.end;
             let thirds = match tol.levels {
                 Levels::Two => None,
-                Levels::Three => Some(self.euler_path(state, e, h, &mut inner[1..], refs)?),
+                Levels::Three => Some(self.euler_path((state, e, h), thirds_at, refs)?),
             };
             // the second-order values: the halves' extrapolation, and the thirds'
             let (q22, v22) = (2.0 * q2 - q1, 2.0 * v2 - v1);
@@ -1183,10 +1193,6 @@ impl Env<'_> {
                 None => error_norm(&(q2 - q1), &(v2 - v1)),
                 Some((q32, v32, q33, v33)) => error_norm(&(q33 - q32), &(v33 - v32)),
             } / tol.tolerance;
-            let grow = |err: f64| match tol.levels {
-                Levels::Two => growth(err),
-                Levels::Three => growth_third_order(err),
-            };
             if err <= 1.0 || h <= MIN_ADAPTIVE_DT_S || attempts >= MAX_ATTEMPTS {
                 let smooth = halves.same_regime && thirds.as_ref().is_none_or(|t| t.same_regime);
                 let (p0, w0) = (report.power_w, report.external_power_w);
@@ -1194,38 +1200,40 @@ impl Env<'_> {
                 // within the step, the paths were linearized in different regimes, and their
                 // extrapolation can create energy (a standing robot hovers): the finest path
                 // stands, with its energy.
+                let halves_powers = || self.path_powers(&state.anchors, mid, &halves);
                 let (end, power_w, work_j) = match (&thirds, third_order, smooth) {
                     // Richardson extrapolation, second order; its energy is the midpoint rule
-                    (None, _, true) => ((q22, v22), halves.power_w, h * halves.external_power_w),
-                    (None, _, false) => (
-                        (q2, v2),
-                        0.5 * (p0 + halves.power_w),
-                        0.5 * h * (w0 + halves.external_power_w),
-                    ),
+                    (None, _, true) => {
+                        let (p, w) = halves_powers();
+                        ((q22, v22), p, h * w)
+                    }
+                    (None, _, false) => {
+                        let (p, w) = halves_powers();
+                        ((q2, v2), 0.5 * (p0 + p), 0.5 * h * (w0 + w))
+                    }
                     // third order, and its energy the same combination of the paths' rules
-                    (Some(t), Some((_, _, q33, v33)), true) => (
-                        (q33, v33),
-                        1.5 * t.power_w - 2.0 * halves.power_w,
-                        h * (1.5 * t.external_power_w - 2.0 * halves.external_power_w),
-                    ),
-                    (Some(t), _, _) => (
-                        t.end,
-                        (p0 + t.power_w) / 3.0,
-                        h / 3.0 * (w0 + t.external_power_w),
-                    ),
+                    (Some(t), Some((_, _, q33, v33)), true) => {
+                        let (p2, w2) = halves_powers();
+                        let (p3, w3) = self.path_powers(&state.anchors, thirds_at, t);
+                        ((q33, v33), 1.5 * p3 - 2.0 * p2, h * (1.5 * w3 - 2.0 * w2))
+                    }
+                    (Some(t), _, _) => {
+                        let (p3, w3) = self.path_powers(&state.anchors, thirds_at, t);
+                        (t.end, (p0 + p3) / 3.0, h / 3.0 * (w0 + w3))
+                    }
                 };
                 (state.q, state.v) = end;
                 report.power_w = power_w;
                 report.external_work_j = Some(work_j);
                 state.t += h;
                 // a step cut short by an event or `t_end` says little about the next one
-                let next = (h * grow(err)).max(if h < h_err { h_err } else { 0.0 });
+                let next = (h * growth(err, tol.levels)).max(if h < h_err { h_err } else { 0.0 });
                 state.next_dt_s = Some(next.clamp(MIN_ADAPTIVE_DT_S, tol.max_dt_s));
                 report.dt_s = h;
                 report.substeps = attempts;
                 return Ok(report);
             }
-            h_err = (h * grow(err)).max(MIN_ADAPTIVE_DT_S);
+            h_err = (h * growth(err, tol.levels)).max(MIN_ADAPTIVE_DT_S);
             h = h_err;
         }
     }
