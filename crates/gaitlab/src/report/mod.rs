@@ -469,9 +469,6 @@ fn episode_figures(
                 t.series("t", "z", "z (m)")?,
                 t.series("t", "beta", "beta (rad)")?,
             ],
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -484,9 +481,6 @@ fn episode_figures(
             x_label: "t (s)".into(),
             y_label: "x_dot (m/s)".into(),
             series: vec![t.series("t", "x_dot", "x_dot")?],
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -499,9 +493,6 @@ fn episode_figures(
             x_label: "t (s)".into(),
             y_label: "P (W)".into(),
             series: vec![t.series("t", "power", "P")?],
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -517,9 +508,6 @@ fn episode_figures(
                 t.series("t", "phi_ref1", "reference")?,
                 t.series("t", "phi1", "actual")?,
             ],
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -532,9 +520,6 @@ fn episode_figures(
             x_label: "t (s)".into(),
             y_label: "U (V)".into(),
             series: vec![t.series("t", "u1", "U")?],
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -548,9 +533,6 @@ fn episode_figures(
             x_label: "x (m)".into(),
             y_label: "z (m)".into(),
             series: tip_paths(&[("tip", t)], model, terrain)?,
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -841,8 +823,6 @@ fn experiment_figures(
             points: bars.iter().map(|b| (b.0, b.2)).collect(),
         }],
         bars: bars.clone(),
-        bands: Vec::new(),
-        clouds: Vec::new(),
         legend: true,
         ..Figure::new(
             "returns",
@@ -868,9 +848,6 @@ fn experiment_figures(
         x_label: "parameter update".into(),
         y_label: "average return".into(),
         series,
-        bars: Vec::new(),
-        bands: Vec::new(),
-        clouds: Vec::new(),
         legend: false,
         ..Figure::new("runs", caption)
     });
@@ -900,9 +877,6 @@ fn experiment_figures(
                     points: points(half),
                 },
             ],
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::new("parameters", caption)
         });
@@ -932,9 +906,6 @@ fn experiment_figures(
                 x_label: "parameter number (phi_l's features, then phi_t's)".into(),
                 y_label: "weight".into(),
                 series: top,
-                bars: Vec::new(),
-                bands: Vec::new(),
-                clouds: Vec::new(),
                 legend: true,
                 ..Figure::new("parameters-top", caption)
             });
@@ -1218,9 +1189,6 @@ fn run_figures(
             x_label: "t (s)".into(),
             y_label: "angle (rad)".into(),
             series: actions,
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1234,9 +1202,6 @@ fn run_figures(
                 x_label: "t (s)".into(),
                 y_label: format!("{state} ({unit})"),
                 series: pair(sb, sa, "t", state, state)?,
-                bars: Vec::new(),
-                bands: Vec::new(),
-                clouds: Vec::new(),
                 legend: true,
                 ..Figure::default()
             },
@@ -1250,9 +1215,6 @@ fn run_figures(
             x_label: "t (s)".into(),
             y_label: "P (W)".into(),
             series: pair(tb, ta, "t", "power", "P")?,
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1265,9 +1227,6 @@ fn run_figures(
             x_label: "t (s)".into(),
             y_label: "phi_ref (rad)".into(),
             series: pair(tb, ta, "t", "phi_ref1", "phi_ref1")?,
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1280,9 +1239,6 @@ fn run_figures(
             x_label: "t (s)".into(),
             y_label: "r".into(),
             series: pair(sb, sa, "t", "reward", "r")?,
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1314,9 +1270,6 @@ fn run_figures(
             x_label: "t (s)".into(),
             y_label: "P / (m g x_dot)".into(),
             series: vec![sr(tb, "before")?, sr(ta, "after")?],
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1329,9 +1282,6 @@ fn run_figures(
             x_label: "t (s)".into(),
             y_label: "U (V)".into(),
             series: pair(tb, ta, "t", "u1", "U")?,
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1344,9 +1294,6 @@ fn run_figures(
             x_label: "x (m)".into(),
             y_label: "z (m)".into(),
             series: tip_paths(&[("before", tb), ("after", ta)], model, terrain)?,
-            bars: Vec::new(),
-            bands: Vec::new(),
-            clouds: Vec::new(),
             legend: true,
             ..Figure::default()
         },
@@ -1417,9 +1364,6 @@ fn influence_figures(
                 x_label: "fraction of the observed range".into(),
                 y_label: action.into(),
                 series,
-                bars: Vec::new(),
-                bands: Vec::new(),
-                clouds: Vec::new(),
                 legend: true,
                 ..Figure::default()
             },
