@@ -654,6 +654,9 @@ const EVENT_RESOLUTION_S: f64 = 5e-6;
 /// Added to the reach of a free tip in [`Env::stays_free`] (m): far more than the rounding
 /// of its kinematics.
 const REACH_MARGIN_M: f64 = 1e-9;
+/// Added to the bound on a touching tip's speed in [`Env::keeps_contact`] (m/s): far more
+/// than the rounding of its kinematics.
+const SPEED_MARGIN_M_S: f64 = 1e-9;
 /// Events that can be pending at once: three per touching leg and the body.
 const MAX_PENDING: usize = 3 * N_LEGS + 1;
 /// Event locations per step (a guard against a loop; a step needs a few). A step that used
@@ -906,7 +909,55 @@ impl Env<'_> {
         k0.tip.y - reach
             > self
                 .terrain
-                .highest_between(k0.tip.x - reach, k0.tip.x + reach)
+                .height_range(k0.tip.x - reach, k0.tip.x + reach)
+                .1
+    }
+
+    /// Whether touching leg `i`, with kinematics `k0` at the step's start and its normal
+    /// force on (`normal_on`) or off, surely neither lifts off nor switches its normal force
+    /// at the step's end `(q1, v1)` (`(sin β, cos β)` = `pitch1`). The hinge there is exact;
+    /// the leg's direction `d(θ₁)` is `d(θ₀) + d'(θ₀) Δθ` within `Δθ²/2` in each component
+    /// (Taylor: sine and cosine have second derivatives of at most one), and so is `d'(θ₁)`
+    /// with `d'' = −d`; the tip's height and vertical speed, hence the gap and the normal
+    /// force (Eq. 2-38), follow in intervals. The event search then needs no kinematics of
+    /// the leg at the end. Without a friction limit only (a slip switch needs the tangential
+    /// force as well).
+    fn keeps_contact(
+        &self,
+        k0: &LegKinematics,
+        i: usize,
+        (q1, v1, (sb, cb)): (&Vec9, &Vec9, (f64, f64)),
+        normal_on: bool,
+    ) -> bool {
+        let p = self.model.params();
+        if p.contact.friction.is_some() {
+            return false;
+        }
+        let (l, offset) = (p.legs.length_m, p.legs.hinge_offsets_m[i]);
+        let theta_dot = v1[BETA] - v1[phi(i)];
+        let d_theta = q1[BETA] - q1[phi(i)] - k0.theta;
+        let remainder = 0.5 * l * d_theta * d_theta;
+        let dir = k0.dir + k0.dir_perp * d_theta;
+        let tip_x = q1[X] + offset * cb + l * dir.x;
+        let tip_z = q1[Z] + offset * sb + l * dir.y;
+        let (low, high) = self
+            .terrain
+            .height_range(tip_x - remainder, tip_x + remainder);
+        let reach = remainder + REACH_MARGIN_M;
+        let gap = (tip_z - reach - high, tip_z + reach - low);
+        if gap.1 >= LIFT_OFF_GAP_M {
+            return false;
+        }
+        let dir_perp_z = k0.dir_perp.y - k0.dir.y * d_theta;
+        let vz = v1[Z] + offset * cb * v1[BETA] + l * dir_perp_z * theta_dot;
+        let vz_reach = remainder * theta_dot.abs() + SPEED_MARGIN_M_S;
+        let c = &p.contact;
+        let force = |gap: f64, vz: f64| -c.damping_z_n_s_per_m * vz - c.stiffness_z_n_per_m * gap;
+        if normal_on {
+            force(gap.1, vz + vz_reach) > 0.0
+        } else {
+            force(gap.0, vz - vz_reach) < 0.0
+        }
     }
 
     /// How far a touching tip's tangential force is within the friction limit (N):
@@ -984,6 +1035,7 @@ impl Env<'_> {
         let mut earliest: Option<(Event, f64, f64, f64)> = None;
         let pitch1 = libm::sincos(q1[BETA]);
         let mut end_kin = [None; N_LEGS];
+        let mut settled = [None; N_LEGS];
         let mut end = |i| self.leg_at((q1, v1, pitch1), &mut end_kin, i);
         let body1 = self.body_at(q1, pitch1);
         let (pending, n) = self.pending_events(state, e);
@@ -992,9 +1044,16 @@ impl Env<'_> {
             if c0 <= 0.0 {
                 continue;
             }
-            if let Event::Touchdown(i) = event
-                && self.stays_free(&e.kin[i], i, &state.q, q1)
-            {
+            let unchanged = match event {
+                Event::Touchdown(i) => self.stays_free(&e.kin[i], i, &state.q, q1),
+                Event::LiftOff(i) | Event::Normal { leg: i, .. } => {
+                    *settled[i].get_or_insert_with(|| {
+                        self.keeps_contact(&e.kin[i], i, (q1, v1, pitch1), e.contact_k[i].y > 0.0)
+                    })
+                }
+                Event::Slip { .. } | Event::Body => false,
+            };
+            if unchanged {
                 continue;
             }
             let c1 = self.crossing(event, &state.anchors, &mut end, || body1);
@@ -1424,5 +1483,46 @@ mod tests {
             }
         }
         assert!(skipped > free / 2, "{skipped} of {free} skipped");
+    }
+
+    #[test]
+    fn a_leg_that_keeps_contact_neither_lifts_off_nor_switches_its_normal_force() {
+        use rand::{RngExt, SeedableRng};
+        let model = Model::zebro();
+        let terrain =
+            Terrain::Profile(crate::terrain::Profile::rough(5, -3.0, 6.0, 0.02, 0.04).unwrap());
+        let env = Env {
+            model: &model,
+            terrain: &terrain,
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let (mut touching, mut kept) = (0, 0);
+        for _ in 0..20_000 {
+            let i = rng.random_range(0..N_LEGS);
+            let mut q0 = Vec9::zeros();
+            q0[X] = rng.random_range(-1.0..1.0);
+            q0[Z] = 0.15;
+            q0[BETA] = rng.random_range(-0.3..0.3);
+            q0[phi(i)] = rng.random_range(-0.8..0.8)
+                + std::f64::consts::TAU * f64::from(rng.random_range(-3..3));
+            // the tip from 2 mm deep to 0.2 mm above the ground
+            let k = LegKinematics::new(&model, &q0, &Vec9::zeros(), i);
+            q0[Z] -= env.gap(&k) + rng.random_range(-2e-3..2e-4);
+            let scale = rng.random_range(0.01..1.0);
+            let v = Vec9::from_fn(|_, _| scale * rng.random_range(-10.0..10.0));
+            let q1 = q0 + rng.random_range(1e-6..4e-3) * v;
+            let v1 = v + Vec9::from_fn(|_, _| scale * rng.random_range(-1.0..1.0));
+            let k0 = LegKinematics::new(&model, &q0, &v, i);
+            let k1 = LegKinematics::new(&model, &q1, &v1, i);
+            let (f0, f1) = (env.raw_normal_force(&k0), env.raw_normal_force(&k1));
+            touching += 1;
+            if env.keeps_contact(&k0, i, (&q1, &v1, libm::sincos(q1[BETA])), f0 > 0.0) {
+                kept += 1;
+                let at = format!("leg {i}: q0 {q0:?}, q1 {q1:?}, v1 {v1:?}");
+                assert!(env.gap(&k1) < LIFT_OFF_GAP_M, "{at}");
+                assert_eq!(f1 > 0.0, f0 > 0.0, "{at}");
+            }
+        }
+        assert!(kept > touching / 4, "{kept} of {touching} kept");
     }
 }

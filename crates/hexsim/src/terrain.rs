@@ -204,15 +204,17 @@ impl Profile {
         self.xs.iter().copied().zip(self.zs.iter().copied())
     }
 
-    /// The highest ground (m) over `lo ≤ x ≤ hi`: at an end of the interval or at a profile
-    /// point within it (the profile is piecewise linear).
-    pub fn highest_between(&self, lo: f64, hi: f64) -> f64 {
+    /// The lowest and the highest ground (m) over `lo ≤ x ≤ hi`: each at an end of the
+    /// interval or at a profile point within it (the profile is piecewise linear).
+    pub fn height_range(&self, lo: f64, hi: f64) -> (f64, f64) {
         let start = self.xs.partition_point(|&x| x < lo);
         let end = self.xs.partition_point(|&x| x <= hi);
+        let (a, b) = (self.height(lo), self.height(hi));
         self.zs[start..end]
             .iter()
-            .copied()
-            .fold(self.height(lo).max(self.height(hi)), f64::max)
+            .fold((a.min(b), a.max(b)), |(low, high), &z| {
+                (low.min(z), high.max(z))
+            })
     }
 
     /// `z_ground(x)` (m).
@@ -244,11 +246,11 @@ impl Terrain {
         }
     }
 
-    /// The highest ground (m) over `lo ≤ x ≤ hi`.
-    pub fn highest_between(&self, lo: f64, hi: f64) -> f64 {
+    /// The lowest and the highest ground (m) over `lo ≤ x ≤ hi`.
+    pub fn height_range(&self, lo: f64, hi: f64) -> (f64, f64) {
         match self {
-            Self::Flat { height_m } => *height_m,
-            Self::Profile(p) => p.highest_between(lo, hi),
+            Self::Flat { height_m } => (*height_m, *height_m),
+            Self::Profile(p) => p.height_range(lo, hi),
         }
     }
 
@@ -307,22 +309,24 @@ mod tests {
     }
 
     #[test]
-    fn highest_ground_over_an_interval() {
+    fn ground_range_over_an_interval() {
         let p = Profile::new(&[(0.0, 0.0), (1.0, 0.1), (1.0, -0.05), (2.0, 0.0)]).unwrap();
-        // the vertical step's top counts, and the ends of the interval
-        assert_eq!(p.highest_between(0.5, 1.5), 0.1);
-        assert!((p.highest_between(1.2, 1.6) - p.height(1.6)).abs() < 1e-15);
-        assert_eq!(p.highest_between(-3.0, -2.0), 0.0);
+        // both sides of the vertical step count, and the ends of the interval
+        assert_eq!(p.height_range(0.5, 1.5), (-0.05, 0.1));
+        let (low, high) = p.height_range(1.2, 1.6);
+        assert!((low - p.height(1.2)).abs() < 1e-15 && (high - p.height(1.6)).abs() < 1e-15);
+        assert_eq!(p.height_range(-3.0, -2.0), (0.0, 0.0));
         let t = Terrain::Profile(Profile::rough(7, -1.0, 2.0, 0.02, 0.05).unwrap());
         for k in 0..200 {
             let lo = -1.2 + 0.011 * k as f64;
             let hi = lo + 0.037;
-            let sampled = (0..=100)
-                .map(|j| t.height(lo + (hi - lo) * j as f64 / 100.0))
-                .fold(f64::NEG_INFINITY, f64::max);
-            assert!(t.highest_between(lo, hi) >= sampled, "[{lo}, {hi}]");
+            let (low, high) = t.height_range(lo, hi);
+            for j in 0..=100 {
+                let z = t.height(lo + (hi - lo) * j as f64 / 100.0);
+                assert!(low <= z && z <= high, "[{lo}, {hi}]");
+            }
         }
-        assert_eq!(Terrain::flat().highest_between(-1.0, 1.0), 0.0);
+        assert_eq!(Terrain::flat().height_range(-1.0, 1.0), (0.0, 0.0));
     }
 
     #[test]
