@@ -869,6 +869,7 @@ impl Env<'_> {
     /// The value whose sign change is `event` at a point of the step: positive before the
     /// event, zero or negative from it on. `kin(i)` gives leg `i`'s kinematics there and
     /// `body()` the body's clearance; only the one the event needs is asked for.
+    #[inline(always)]
     fn crossing(
         &self,
         event: Event,
@@ -913,50 +914,69 @@ impl Env<'_> {
                 .1
     }
 
-    /// Whether touching leg `i`, with kinematics `k0` at the step's start and its normal
-    /// force on (`normal_on`) or off, surely neither lifts off nor switches its normal force
-    /// at the step's end `(q1, v1)` (`(sin β, cos β)` = `pitch1`). The hinge there is exact;
-    /// the leg's direction `d(θ₁)` is `d(θ₀) + d'(θ₀) Δθ` within `Δθ²/2` in each component
-    /// (Taylor: sine and cosine have second derivatives of at most one), and so is `d'(θ₁)`
-    /// with `d'' = −d`; the tip's height and vertical speed, hence the gap and the normal
-    /// force (Eq. 2-38), follow in intervals. The event search then needs no kinematics of
-    /// the leg at the end. Without a friction limit only (a slip switch needs the tangential
-    /// force as well).
+    /// Whether touching leg `i`, anchored at `x0`, surely neither lifts off nor switches
+    /// its normal force or (with a friction limit) its slip (Eq. 2-36, 2-38) between the
+    /// evaluation `e` at the step's start and the step's end `(q1, v1)` (`(sin β, cos β)` =
+    /// `pitch1`), without the leg's kinematics at the end. The hinge there is exact; the leg's
+    /// direction `d(θ₁)` is `d(θ₀) + d'(θ₀) Δθ` within `Δθ²/2` in each component (Taylor: sine
+    /// and cosine have second derivatives of at most one), and so is `d'(θ₁)` (`d'' = −d`):
+    /// the tip's position is known within `l Δθ²/2` and its velocity within `l |θ̇₁| Δθ²/2`,
+    /// and the gap and the contact forces follow in intervals.
     fn keeps_contact(
         &self,
-        k0: &LegKinematics,
+        e: &Evaluation,
         i: usize,
+        x0: f64,
         (q1, v1, (sb, cb)): (&Vec9, &Vec9, (f64, f64)),
-        normal_on: bool,
     ) -> bool {
         let p = self.model.params();
-        if p.contact.friction.is_some() {
-            return false;
-        }
+        let (k0, c) = (&e.kin[i], &p.contact);
         let (l, offset) = (p.legs.length_m, p.legs.hinge_offsets_m[i]);
         let theta_dot = v1[BETA] - v1[phi(i)];
         let d_theta = q1[BETA] - q1[phi(i)] - k0.theta;
         let remainder = 0.5 * l * d_theta * d_theta;
         let dir = k0.dir + k0.dir_perp * d_theta;
-        let tip_x = q1[X] + offset * cb + l * dir.x;
-        let tip_z = q1[Z] + offset * sb + l * dir.y;
-        let (low, high) = self
-            .terrain
-            .height_range(tip_x - remainder, tip_x + remainder);
+        let dir_perp = k0.dir_perp - k0.dir * d_theta;
+        let tip = Vector2::new(q1[X] + offset * cb, q1[Z] + offset * sb) + l * dir;
         let reach = remainder + REACH_MARGIN_M;
-        let gap = (tip_z - reach - high, tip_z + reach - low);
+        let speed_reach = remainder * theta_dot.abs() + SPEED_MARGIN_M_S;
+        let (low, high) = self.terrain.height_range(tip.x - reach, tip.x + reach);
+        let gap = (tip.y - reach - high, tip.y + reach - low);
         if gap.1 >= LIFT_OFF_GAP_M {
             return false;
         }
-        let dir_perp_z = k0.dir_perp.y - k0.dir.y * d_theta;
-        let vz = v1[Z] + offset * cb * v1[BETA] + l * dir_perp_z * theta_dot;
-        let vz_reach = remainder * theta_dot.abs() + SPEED_MARGIN_M_S;
-        let c = &p.contact;
-        let force = |gap: f64, vz: f64| -c.damping_z_n_s_per_m * vz - c.stiffness_z_n_per_m * gap;
-        if normal_on {
-            force(gap.1, vz + vz_reach) > 0.0
+        // the normal force falls with the gap and the tip's vertical speed
+        let normal = |gap: f64, vz: f64| -c.damping_z_n_s_per_m * vz - c.stiffness_z_n_per_m * gap;
+        let vz = v1[Z] + offset * cb * v1[BETA] + l * dir_perp.y * theta_dot;
+        let fz = (
+            normal(gap.1, vz + speed_reach),
+            normal(gap.0, vz - speed_reach),
+        );
+        let normal_kept = if e.contact_k[i].y > 0.0 {
+            fz.0 > 0.0
         } else {
-            force(gap.0, vz - vz_reach) < 0.0
+            fz.1 < 0.0
+        };
+        let (true, Some(mu)) = (normal_kept, c.friction) else {
+            return normal_kept;
+        };
+        let vx = v1[X] - offset * sb * v1[BETA] + l * dir_perp.x * theta_dot;
+        let tangential =
+            |x: f64, vx: f64| -c.damping_x_n_s_per_m * vx - c.stiffness_x_n_per_m * (x - x0);
+        let fx = (
+            tangential(tip.x + reach, vx + speed_reach),
+            tangential(tip.x - reach, vx - speed_reach),
+        );
+        let largest = fx.0.abs().max(fx.1.abs());
+        let least = if fx.0 <= 0.0 && 0.0 <= fx.1 {
+            0.0
+        } else {
+            fx.0.abs().min(fx.1.abs())
+        };
+        if e.contact_k[i].x > 0.0 {
+            mu * fz.0.max(0.0) - largest > 0.0
+        } else {
+            mu * fz.1.max(0.0) - least < 0.0
         }
     }
 
@@ -1046,12 +1066,13 @@ impl Env<'_> {
             }
             let unchanged = match event {
                 Event::Touchdown(i) => self.stays_free(&e.kin[i], i, &state.q, q1),
-                Event::LiftOff(i) | Event::Normal { leg: i, .. } => {
+                Event::LiftOff(i) | Event::Normal { leg: i, .. } | Event::Slip { leg: i, .. } => {
                     *settled[i].get_or_insert_with(|| {
-                        self.keeps_contact(&e.kin[i], i, (q1, v1, pitch1), e.contact_k[i].y > 0.0)
+                        let x0 = state.anchors[i].unwrap_or(e.kin[i].tip.x);
+                        self.keeps_contact(e, i, x0, (q1, v1, pitch1))
                     })
                 }
-                Event::Slip { .. } | Event::Body => false,
+                Event::Body => false,
             };
             if unchanged {
                 continue;
@@ -1486,43 +1507,56 @@ mod tests {
     }
 
     #[test]
-    fn a_leg_that_keeps_contact_neither_lifts_off_nor_switches_its_normal_force() {
+    fn a_leg_that_keeps_contact_switches_nothing() {
         use rand::{RngExt, SeedableRng};
-        let model = Model::zebro();
         let terrain =
             Terrain::Profile(crate::terrain::Profile::rough(5, -3.0, 6.0, 0.02, 0.04).unwrap());
-        let env = Env {
-            model: &model,
-            terrain: &terrain,
-        };
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
-        let (mut touching, mut kept) = (0, 0);
-        for _ in 0..20_000 {
-            let i = rng.random_range(0..N_LEGS);
-            let mut q0 = Vec9::zeros();
-            q0[X] = rng.random_range(-1.0..1.0);
-            q0[Z] = 0.15;
-            q0[BETA] = rng.random_range(-0.3..0.3);
-            q0[phi(i)] = rng.random_range(-0.8..0.8)
-                + std::f64::consts::TAU * f64::from(rng.random_range(-3..3));
-            // the tip from 2 mm deep to 0.2 mm above the ground
-            let k = LegKinematics::new(&model, &q0, &Vec9::zeros(), i);
-            q0[Z] -= env.gap(&k) + rng.random_range(-2e-3..2e-4);
-            let scale = rng.random_range(0.01..1.0);
-            let v = Vec9::from_fn(|_, _| scale * rng.random_range(-10.0..10.0));
-            let q1 = q0 + rng.random_range(1e-6..4e-3) * v;
-            let v1 = v + Vec9::from_fn(|_, _| scale * rng.random_range(-1.0..1.0));
-            let k0 = LegKinematics::new(&model, &q0, &v, i);
-            let k1 = LegKinematics::new(&model, &q1, &v1, i);
-            let (f0, f1) = (env.raw_normal_force(&k0), env.raw_normal_force(&k1));
-            touching += 1;
-            if env.keeps_contact(&k0, i, (&q1, &v1, libm::sincos(q1[BETA])), f0 > 0.0) {
-                kept += 1;
-                let at = format!("leg {i}: q0 {q0:?}, q1 {q1:?}, v1 {v1:?}");
-                assert!(env.gap(&k1) < LIFT_OFF_GAP_M, "{at}");
-                assert_eq!(f1 > 0.0, f0 > 0.0, "{at}");
+        for friction in [None, Some(0.6)] {
+            let mut params = crate::ModelParams::zebro();
+            params.contact.friction = friction;
+            let model = Model::new(params).unwrap();
+            let env = Env {
+                model: &model,
+                terrain: &terrain,
+            };
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+            let (mut touching, mut kept) = (0, 0);
+            for _ in 0..20_000 {
+                let i = rng.random_range(0..N_LEGS);
+                let mut q0 = Vec9::zeros();
+                q0[X] = rng.random_range(-1.0..1.0);
+                q0[Z] = 0.15;
+                q0[BETA] = rng.random_range(-0.3..0.3);
+                q0[phi(i)] = rng.random_range(-0.8..0.8)
+                    + std::f64::consts::TAU * f64::from(rng.random_range(-3..3));
+                // the tip from 2 mm deep to 0.2 mm above the ground
+                let k = LegKinematics::new(&model, &q0, &Vec9::zeros(), i);
+                q0[Z] -= env.gap(&k) + rng.random_range(-2e-3..2e-4);
+                let scale = rng.random_range(0.01..1.0);
+                let v = Vec9::from_fn(|_, _| scale * rng.random_range(-10.0..10.0));
+                let q1 = q0 + rng.random_range(1e-6..4e-3) * v;
+                let v1 = v + Vec9::from_fn(|_, _| scale * rng.random_range(-1.0..1.0));
+                let mut e = Evaluation::default();
+                e.kin[i] = LegKinematics::new(&model, &q0, &v, i);
+                let (k0, k1) = (e.kin[i], LegKinematics::new(&model, &q1, &v1, i));
+                let x0 = k0.tip.x + rng.random_range(-1e-3..1e-3);
+                let f0 = env.raw_normal_force(&k0);
+                let m0 = env.friction_margin(&k0, x0);
+                e.contact_k[i] =
+                    V2::new(f64::from(u8::from(m0 > 0.0)), f64::from(u8::from(f0 > 0.0)));
+                touching += 1;
+                if env.keeps_contact(&e, i, x0, (&q1, &v1, libm::sincos(q1[BETA]))) {
+                    kept += 1;
+                    let at = format!("{friction:?}, leg {i}: q0 {q0:?}, q1 {q1:?}, v1 {v1:?}");
+                    assert!(env.gap(&k1) < LIFT_OFF_GAP_M, "{at}");
+                    assert_eq!(env.raw_normal_force(&k1) > 0.0, f0 > 0.0, "{at}");
+                    assert_eq!(env.friction_margin(&k1, x0) > 0.0, m0 > 0.0, "{at}");
+                }
             }
+            assert!(
+                kept > touching / 4,
+                "{friction:?}: {kept} of {touching} kept"
+            );
         }
-        assert!(kept > touching / 4, "{kept} of {touching} kept");
     }
 }
