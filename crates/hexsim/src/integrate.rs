@@ -31,7 +31,9 @@
 //! shortened (regula falsi, Illinois variant, on the step length) to end within 5 µs past
 //! the earliest. The search needs the legs' kinematics at the step's end only where an event
 //! can happen: a free tip that cannot reach the ground within the step (a bound on how far
-//! its tip moves, `Env::stays_free`) is skipped. The step size is proposed in the state
+//! its tip moves, `Env::stays_free`) is skipped, and so is a touching tip whose gap and
+//! forces at the end, bounded by a Taylor expansion of its direction, cannot switch
+//! (`Env::keeps_contact`). The step size is proposed in the state
 //! ([`SimState::next_dt_s`]), so that a saved state continues with the same steps.
 //!
 //! **Events of the fixed-step scheme.** A tip that crosses the ground within a step splits
