@@ -330,15 +330,15 @@ struct Evaluation {
 }
 
 /// A contact's tangential spring-damper force before any friction limit (N), Eq. 2-36: the
-/// tip with kinematics `k` anchored at `x0`.
-fn tangential_force(c: &crate::model::Contact, k: &LegKinematics, x0: f64) -> f64 {
-    -c.damping_x_n_s_per_m * k.tip_vel.x - c.stiffness_x_n_per_m * (k.tip.x - x0)
+/// tip at `x` moving at `vx`, anchored at `x0`.
+fn tangential_force(c: &crate::model::Contact, x: f64, vx: f64, x0: f64) -> f64 {
+    -c.damping_x_n_s_per_m * vx - c.stiffness_x_n_per_m * (x - x0)
 }
 
-/// A contact's normal force before the clipping at zero (N), Eq. 2-38: the tip with
-/// kinematics `k` at `gap` above the ground.
-fn raw_normal_force(c: &crate::model::Contact, k: &LegKinematics, gap: f64) -> f64 {
-    -c.damping_z_n_s_per_m * k.tip_vel.y - c.stiffness_z_n_per_m * gap
+/// A contact's normal force before the clipping at zero (N), Eq. 2-38: the tip at `gap`
+/// above the ground, moving up at `vz`.
+fn raw_normal_force(c: &crate::model::Contact, gap: f64, vz: f64) -> f64 {
+    -c.damping_z_n_s_per_m * vz - c.stiffness_z_n_per_m * gap
 }
 
 /// Fills `e` with the forces at `(q, q̇)`, its `kin` and `refs` already holding the legs'
@@ -364,8 +364,8 @@ fn evaluate_into(
         e.contact_k[i] = Vector2::zeros();
         e.contact_d[i] = Vector2::zeros();
         let Some(x0) = anchors[i] else { continue };
-        let fx = tangential_force(&c, k, x0);
-        let fz = raw_normal_force(&c, k, k.tip.y - terrain.height(k.tip.x));
+        let fx = tangential_force(&c, k.tip.x, k.tip_vel.x, x0);
+        let fz = raw_normal_force(&c, k.tip.y - terrain.height(k.tip.x), k.tip_vel.y);
         // The ground pushes, never pulls: a clipped normal force has no stiffness.
         let (fz, kz, dz) = if fz > 0.0 {
             (fz, c.stiffness_z_n_per_m, c.damping_z_n_s_per_m)
@@ -682,7 +682,7 @@ impl Env<'_> {
     }
 
     fn raw_normal_force(&self, k: &LegKinematics) -> f64 {
-        raw_normal_force(&self.model.params().contact, k, self.gap(k))
+        raw_normal_force(&self.model.params().contact, self.gap(k), k.tip_vel.y)
     }
 
     /// Contacts by geometry (Eq. 2-38): a tip at or below the ground is in contact, keeping
@@ -947,12 +947,11 @@ impl Env<'_> {
         if gap.1 >= LIFT_OFF_GAP_M {
             return false;
         }
-        // the normal force falls with the gap and the tip's vertical speed
-        let normal = |gap: f64, vz: f64| -c.damping_z_n_s_per_m * vz - c.stiffness_z_n_per_m * gap;
+        // the forces fall with the gap (the tip's x) and the tip's speed
         let vz = v1[Z] + offset * cb * v1[BETA] + l * dir_perp.y * theta_dot;
         let fz = (
-            normal(gap.1, vz + speed_reach),
-            normal(gap.0, vz - speed_reach),
+            raw_normal_force(c, gap.1, vz + speed_reach),
+            raw_normal_force(c, gap.0, vz - speed_reach),
         );
         let normal_kept = if e.contact_k[i].y > 0.0 {
             fz.0 > 0.0
@@ -963,11 +962,9 @@ impl Env<'_> {
             return normal_kept;
         };
         let vx = v1[X] - offset * sb * v1[BETA] + l * dir_perp.x * theta_dot;
-        let tangential =
-            |x: f64, vx: f64| -c.damping_x_n_s_per_m * vx - c.stiffness_x_n_per_m * (x - x0);
         let fx = (
-            tangential(tip.x + reach, vx + speed_reach),
-            tangential(tip.x - reach, vx - speed_reach),
+            tangential_force(c, tip.x + reach, vx + speed_reach, x0),
+            tangential_force(c, tip.x - reach, vx - speed_reach, x0),
         );
         let largest = fx.0.abs().max(fx.1.abs());
         let least = if fx.0 <= 0.0 && 0.0 <= fx.1 {
@@ -987,7 +984,8 @@ impl Env<'_> {
     fn friction_margin(&self, k: &LegKinematics, x0: f64) -> f64 {
         let c = self.model.params().contact;
         c.friction.map_or(f64::INFINITY, |mu| {
-            mu * self.raw_normal_force(k).max(0.0) - tangential_force(&c, k, x0).abs()
+            mu * self.raw_normal_force(k).max(0.0)
+                - tangential_force(&c, k.tip.x, k.tip_vel.x, x0).abs()
         })
     }
 
@@ -1508,6 +1506,10 @@ mod tests {
         assert!(skipped > free / 2, "{skipped} of {free} skipped");
     }
 
+    /// Whenever the event search skips a touching leg's end kinematics, the leg has in fact
+    /// neither lifted off nor switched its normal force or slip at the end: random legs from
+    /// 2 mm deep to 0.2 mm above a rough profile, random steps, with and without friction.
+    /// Over a quarter are kept, so the test sees the bound at work.
     #[test]
     fn a_leg_that_keeps_contact_switches_nothing() {
         use rand::{RngExt, SeedableRng};
