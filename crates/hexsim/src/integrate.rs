@@ -61,12 +61,6 @@ use crate::{Model, N_LEGS, Terrain};
 /// contact at once.
 const MIN_SUBSTEP_S: f64 = 1e-7;
 
-/// A tip in contact lets go of the ground once it is this high above it (m): a contact
-/// begins at zero gap and ends at this one, so that a tip skimming the ground does not
-/// touch down and lift off again at every step (Zeno chatter). The normal force is clipped
-/// at zero, so only the tangential spring-damper acts over this last tenth of a millimetre.
-pub const LIFT_OFF_GAP_M: f64 = 1e-4;
-
 /// Sub-steps after which a step finishes without looking for more touchdowns (a guard:
 /// six touchdowns and the impact refinement need far fewer).
 const MAX_SUBSTEPS: u32 = 32;
@@ -458,14 +452,13 @@ fn growth(err: f64, levels: Levels) -> f64 {
     }
 }
 
-/// One classical RK4 step of `ẋ = f(t, x)` for any dimension.
+/// One classical RK4 step of `ẋ = f(t, x)` for any dimension, `k1 = f(t, x)` given (the
+/// caller has it from the step's start).
 pub fn rk4_step<const N: usize>(
     mut f: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-    t: f64,
-    x: &SVector<f64, N>,
+    (t, x, k1): (f64, &SVector<f64, N>, SVector<f64, N>),
     h: f64,
 ) -> SVector<f64, N> {
-    let k1 = f(t, x);
     let k2 = f(t + h / 2.0, &(x + h / 2.0 * k1));
     let k3 = f(t + h / 2.0, &(x + h / 2.0 * k2));
     let k4 = f(t + h, &(x + h * k3));
@@ -704,7 +697,7 @@ impl Env<'_> {
         let c = self.model.params().contact;
         for ((anchor, k), &held) in state.anchors.iter_mut().zip(kin).zip(held) {
             let release_at = if anchor.is_some() {
-                LIFT_OFF_GAP_M
+                c.release_gap_m
             } else {
                 0.0
             };
@@ -881,7 +874,7 @@ impl Env<'_> {
     ) -> f64 {
         match event {
             Event::Touchdown(i) => self.gap(&kin(i)),
-            Event::LiftOff(i) => LIFT_OFF_GAP_M - self.gap(&kin(i)),
+            Event::LiftOff(i) => self.model.params().contact.release_gap_m - self.gap(&kin(i)),
             Event::Normal { leg, on } => {
                 let f = self.raw_normal_force(&kin(leg));
                 if on { f } else { -f }
@@ -944,7 +937,7 @@ impl Env<'_> {
         let speed_reach = remainder * theta_dot.abs() + SPEED_MARGIN_M_S;
         let (low, high) = self.terrain.height_range(tip.x - reach, tip.x + reach);
         let gap = (tip.y - reach - high, tip.y + reach - low);
-        if gap.1 >= LIFT_OFF_GAP_M {
+        if gap.1 >= c.release_gap_m {
             return false;
         }
         // the forces fall with the gap (the tip's x) and the tip's speed
@@ -1333,6 +1326,18 @@ impl Env<'_> {
         x.fixed_rows_mut::<NQ>(NQ).copy_from(&state.v);
         let anchors = state.anchors;
         let mut singular = false;
+        let mut derivative = |v: &Vec9, e: &Evaluation| {
+            let a = e.mass.solve(&e.force).unwrap_or_else(|| {
+                singular = true;
+                Vec9::zeros()
+            });
+            let mut dx = SVector::<f64, { 2 * NQ }>::zeros();
+            dx.fixed_rows_mut::<NQ>(0).copy_from(v);
+            dx.fixed_rows_mut::<NQ>(NQ).copy_from(&a);
+            dx
+        };
+        // the first stage is the evaluation at the step's start, which `eval` made
+        let k1 = derivative(&state.v, e);
         let next = rk4_step(
             |t, x| {
                 let q: Vec9 = x.fixed_rows::<NQ>(0).into_owned();
@@ -1340,17 +1345,9 @@ impl Env<'_> {
                 e.pitch = legs_into(self.model, &q, &v, &mut e.kin);
                 refs(t, &mut e.refs);
                 evaluate_into(self.model, self.terrain, e, &q, &v, &anchors);
-                let a = e.mass.solve(&e.force).unwrap_or_else(|| {
-                    singular = true;
-                    Vec9::zeros()
-                });
-                let mut dx = SVector::<f64, { 2 * NQ }>::zeros();
-                dx.fixed_rows_mut::<NQ>(0).copy_from(&v);
-                dx.fixed_rows_mut::<NQ>(NQ).copy_from(&a);
-                dx
+                derivative(&v, e)
             },
-            state.t,
-            &x,
+            (state.t, &x, k1),
             dt,
         );
         if singular {
@@ -1428,7 +1425,7 @@ mod tests {
         let mut x = V2::new(1.0, 0.0);
         let h = 0.01;
         for k in 0..500 {
-            x = rk4_step(f, k as f64 * h, &x, h);
+            x = rk4_step(f, (k as f64 * h, &x, f(k as f64 * h, &x)), h);
         }
         let t = 5.0_f64;
         assert!((x.x - t.cos()).abs() < 1e-8 && (x.y + t.sin()).abs() < 1e-8);
@@ -1552,7 +1549,7 @@ mod tests {
                 if env.keeps_contact(&e, i, x0, (&q1, &v1, libm::sincos(q1[BETA]))) {
                     kept += 1;
                     let at = format!("{friction:?}, leg {i}: q0 {q0:?}, q1 {q1:?}, v1 {v1:?}");
-                    assert!(env.gap(&k1) < LIFT_OFF_GAP_M, "{at}");
+                    assert!(env.gap(&k1) < model.params().contact.release_gap_m, "{at}");
                     assert_eq!(env.raw_normal_force(&k1) > 0.0, f0 > 0.0, "{at}");
                     assert_eq!(env.friction_margin(&k1, x0) > 0.0, m0 > 0.0, "{at}");
                 }

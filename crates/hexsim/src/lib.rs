@@ -35,8 +35,8 @@ pub use arrowhead::Arrowhead;
 pub use drive::LegRef;
 pub use dynamics::{kinetic_energy, mass_matrix, potential_energy};
 pub use integrate::{
-    DEFAULT_FRICTION_TOLERANCE, DEFAULT_MAX_DT_S, DEFAULT_TOLERANCE, Integrator, LIFT_OFF_GAP_M,
-    SimError, Simulator, StepReport, VELOCITY_ERROR_SCALE_S,
+    DEFAULT_FRICTION_TOLERANCE, DEFAULT_MAX_DT_S, DEFAULT_TOLERANCE, Integrator, SimError,
+    Simulator, StepReport, VELOCITY_ERROR_SCALE_S,
 };
 pub use kinematics::LegKinematics;
 pub use measures::{Accumulator, Interval, Measures, specific_resistance};

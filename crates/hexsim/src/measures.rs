@@ -280,6 +280,11 @@ impl Accumulator {
         Ok(())
     }
 
+    /// The least clearance between body and ground so far (m).
+    pub fn min_body_clearance(&self) -> f64 {
+        self.min_body_clearance_m
+    }
+
     /// The measures so far.
     pub fn finish(&self) -> Measures {
         let duration = self.end_t - self.start_t;

@@ -144,6 +144,13 @@ pub struct Contact {
     /// force, and a tip pushed past it slides (its anchor follows). `None`: no limit, the
     /// thesis's spring-damper alone. Range (0, 10].
     pub friction: Option<f64>,
+    /// A contact's release gap (m): a tip in contact keeps its anchor and its tangential
+    /// spring-damper until it is this high above the ground (the normal force is zero over
+    /// the gap). A deviation from the thesis's contact law (Eq. 2-36..2-38: a contact exists
+    /// while the tip is at or below the ground), kept as an option for comparison
+    /// (docs/deviations.md measures its effect); 0, the thesis's law, by default.
+    /// Range [0, 1e-3].
+    pub release_gap_m: f64,
 }
 
 impl Default for Contact {
@@ -155,6 +162,7 @@ impl Default for Contact {
             damping_x_n_s_per_m: 100.0,
             damping_z_n_s_per_m: 2200.0,
             friction: None,
+            release_gap_m: 0.0,
         }
     }
 }
@@ -335,6 +343,14 @@ impl Model {
                 field: "contact.friction",
                 value,
                 expected: "a friction coefficient in (0, 10]",
+            });
+        }
+        let gap = params.contact.release_gap_m;
+        if !(gap.is_finite() && (0.0..=1e-3).contains(&gap)) {
+            return Err(ParamError {
+                field: "contact.release_gap_m",
+                value: gap,
+                expected: "a gap in [0, 0.001] metres",
             });
         }
         for value in params.legs.hinge_offsets_m {

@@ -3,7 +3,10 @@
 use std::sync::Arc;
 
 use hexsim::{BETA, X, Z, phi};
-use hexsim::{Integrator, LegRef, Model, ModelParams, N_LEGS, SimState, Simulator, Terrain, Vec9};
+use hexsim::{
+    Integrator, LegKinematics, LegRef, Model, ModelParams, N_LEGS, SimState, Simulator, Terrain,
+    Vec9,
+};
 use hexsim::{kinetic_energy, mass_matrix, potential_energy};
 use nalgebra::{SMatrix, Vector2};
 use proptest::prelude::*;
@@ -169,5 +172,77 @@ fn standing_robot_settles_at_the_static_sink() {
         assert!(s.q[BETA].abs() < 1e-9);
         assert!(s.v.norm() < 1e-6);
         assert!(s.anchors.iter().all(Option::is_some));
+    }
+}
+
+/// Leg 3 turning at `RATE` under its PD while the others point up, the body floating without
+/// gravity, over `passes` turns on flat ground at `height_m` (contact on): the steps, leg 3's
+/// touchdowns and lift-offs, and its tip's lowest height.
+fn skimming_leg(height_m: f64, passes: u32, integrator: Integrator) -> (u32, u32, u32, f64) {
+    const RATE: f64 = 4.0;
+    let mut params = ModelParams::zebro();
+    params.gravity_m_s2 = 0.0;
+    let model = Arc::new(Model::new(params).unwrap());
+    let terrain = Terrain::Flat { height_m };
+    let mut sim = Simulator::new(Arc::clone(&model), Arc::new(terrain), integrator).unwrap();
+    let mut s = SimState::at_rest(params.legs.length_m);
+    let up = std::f64::consts::PI;
+    s.q[phi(2)] = -up;
+    s.v[phi(2)] = RATE;
+    for i in [0, 1, 3, 4, 5] {
+        s.q[phi(i)] = up;
+    }
+    let refs = |t: f64, out: &mut [LegRef; N_LEGS]| {
+        *out = [LegRef {
+            angle_rad: up,
+            ..LegRef::default()
+        }; N_LEGS];
+        out[2] = LegRef {
+            angle_rad: -up + RATE * t,
+            rate_rad_s: RATE,
+            ..LegRef::default()
+        };
+    };
+    let t_end = f64::from(passes) * std::f64::consts::TAU / RATE;
+    let (mut steps, mut touchdowns, mut liftoffs, mut lowest) = (0, 0, 0, f64::INFINITY);
+    sim.advance(&mut s, t_end, refs, |before, _, after| {
+        steps += 1;
+        match (before.anchors[2].is_some(), after.anchors[2].is_some()) {
+            (false, true) => touchdowns += 1,
+            (true, false) => liftoffs += 1,
+            _ => {}
+        }
+        lowest = lowest.min(LegKinematics::new(&model, &after.q, &after.v, 2).tip.y);
+        Ok(())
+    })
+    .unwrap();
+    (steps, touchdowns, liftoffs, lowest)
+}
+
+/// A tip that skims the ground: the ground set so that a turning leg's tip dips into it by
+/// `dip` at its first pass (30 µm to 1 mm), with little normal force. The thesis's contact
+/// law (no release gap) must not make the event logic chase it (Zeno chatter): each pass is
+/// at most one touchdown and one lift-off (the first pass touches; the recoil can lift the
+/// later ones clear), and the contacts cost a few dozen steps each. (A dip of
+/// 10 µm or less that begins and ends within one step of the default tolerance goes unseen;
+/// at tolerance 1e-8 a 1 µm dip is found: docs/simulator.md.)
+#[test]
+fn a_skimming_tip_touches_down_once_a_pass_without_chatter() {
+    let passes = 3;
+    // the tip's lowest point in the air, at RK4's 10 µs steps (within 1e-10 m: the tip
+    // passes its lowest point at about 1.2 m/s² t²)
+    let (_, _, _, lowest) = skimming_leg(-1.0, 1, Integrator::Rk4 { dt_s: 1e-5 });
+    let (free_steps, ..) = skimming_leg(-1.0, passes, Integrator::default());
+    for dip in [3e-5, 1e-4, 1e-3] {
+        let (steps, touchdowns, liftoffs, _) =
+            skimming_leg(lowest + dip, passes, Integrator::default());
+        assert!(
+            (1..=passes).contains(&touchdowns) && liftoffs == touchdowns,
+            "dip {dip}: {touchdowns} touchdowns and {liftoffs} lift-offs in {passes} passes"
+        );
+        assert!(
+            steps < free_steps + 60 * passes,
+            "dip {dip}: {steps} steps, {free_steps} in the air"
+        );
     }
 }
