@@ -1,11 +1,12 @@
 //! The learners behind one configuration: `[learner] kind = "enac" | "vpg" | "fd" | "pgpe" |
-//! "cmaes" | "ars"` with each one's settings ([`LearnerConfig`]), one record type for all
+//! "cmaes" | "ars" | "bayes"` with each one's settings ([`LearnerConfig`]), one record type for all
 //! ([`LearnerRecord`], tagged by the same `kind`), and [`AnyLearner`], which runs whichever
 //! was chosen behind the [`Learner`] trait.
 
 use serde::{Deserialize, Serialize};
 
 use crate::ars::{Ars, ArsConfig, ArsRecord};
+use crate::bayes::{Bayes, BayesConfig, BayesRecord};
 use crate::cmaes::{Cmaes, CmaesConfig, CmaesRecord};
 use crate::fd::{FdConfig, FiniteDifference};
 use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
@@ -14,7 +15,7 @@ use crate::vpg::{Vpg, VpgConfig};
 use crate::{Enac, EnacConfig, Environment, EpisodeOutcome, GaussianPolicy, UpdateRecord};
 
 /// A learner and its settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum LearnerConfig {
     /// The episodic Natural Actor-Critic (thesis Chapter 3).
@@ -29,10 +30,12 @@ pub enum LearnerConfig {
     Cmaes(CmaesConfig),
     /// Augmented random search.
     Ars(ArsConfig),
+    /// Bayesian optimisation.
+    Bayes(BayesConfig),
 }
 
 /// The kinds [`LearnerConfig`] offers, as written in a configuration.
-pub const LEARNER_KINDS: [&str; 6] = ["enac", "vpg", "fd", "pgpe", "cmaes", "ars"];
+pub const LEARNER_KINDS: [&str; 7] = ["enac", "vpg", "fd", "pgpe", "cmaes", "ars", "bayes"];
 
 impl Default for LearnerConfig {
     fn default() -> Self {
@@ -50,6 +53,7 @@ impl LearnerConfig {
             "pgpe" => Self::Pgpe(PgpeConfig::default()),
             "cmaes" => Self::Cmaes(CmaesConfig::default()),
             "ars" => Self::Ars(ArsConfig::default()),
+            "bayes" => Self::Bayes(BayesConfig::default()),
             _ => return None,
         })
     }
@@ -63,6 +67,7 @@ impl LearnerConfig {
             Self::Pgpe(_) => "pgpe",
             Self::Cmaes(_) => "cmaes",
             Self::Ars(_) => "ars",
+            Self::Bayes(_) => "bayes",
         }
     }
 
@@ -78,6 +83,7 @@ impl LearnerConfig {
             Self::Pgpe(c) => (2 * c.pairs, 0),
             Self::Cmaes(c) => (c.population(n_weights), 0),
             Self::Ars(c) => (2 * c.directions, 0),
+            Self::Bayes(_) => (1, 0),
         }
     }
 }
@@ -98,6 +104,8 @@ pub enum LearnerRecord {
     Cmaes(CmaesRecord),
     /// ARS's.
     Ars(ArsRecord),
+    /// Bayesian optimisation's.
+    Bayes(BayesRecord),
 }
 
 impl LearnerRecord {
@@ -115,6 +123,7 @@ impl LearnerRecord {
             Self::Pgpe(r) => r,
             Self::Cmaes(r) => r,
             Self::Ars(r) => r,
+            Self::Bayes(r) => r,
         }
     }
 }
@@ -135,7 +144,7 @@ impl UpdateStats for LearnerRecord {
 }
 
 /// The learner a [`LearnerConfig`] chose, its settings checked.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum AnyLearner {
     /// eNAC.
     Enac(Enac),
@@ -149,6 +158,8 @@ pub enum AnyLearner {
     Cmaes(Cmaes),
     /// ARS.
     Ars(Ars),
+    /// Bayesian optimisation.
+    Bayes(Bayes),
 }
 
 impl AnyLearner {
@@ -161,6 +172,7 @@ impl AnyLearner {
             LearnerConfig::Pgpe(c) => Self::Pgpe(Pgpe::new(c)?),
             LearnerConfig::Cmaes(c) => Self::Cmaes(Cmaes::new(c)?),
             LearnerConfig::Ars(c) => Self::Ars(Ars::new(c)?),
+            LearnerConfig::Bayes(c) => Self::Bayes(Bayes::new(c)?),
         })
     }
 }
@@ -224,6 +236,7 @@ impl Learner for AnyLearner {
             Self::Pgpe(l) => run(l, ctx, prev!(R::Pgpe), observer, R::Pgpe),
             Self::Cmaes(l) => run(l, ctx, prev!(R::Cmaes), observer, R::Cmaes),
             Self::Ars(l) => run(l, ctx, prev!(R::Ars), observer, R::Ars),
+            Self::Bayes(l) => run(l, ctx, prev!(R::Bayes), observer, R::Bayes),
         }
     }
 }

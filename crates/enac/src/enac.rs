@@ -131,6 +131,10 @@ pub struct EpisodeRecord {
     pub target: f64,
     /// Steps (samples).
     pub steps: usize,
+    /// The environment's constraint value at the episode's end
+    /// ([`crate::Environment::constraint`]); none without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub constraint: Option<f64>,
 }
 
 /// What an episode produced.
@@ -227,6 +231,7 @@ pub fn run_episode<E: Environment>(
             average_reward: 0.0,
             target: 0.0,
             steps: 0,
+            constraint: None,
         },
         psi: DVector::zeros(0),
         observations: Vec::new(),
@@ -265,6 +270,7 @@ pub fn run_episode<E: Environment>(
     out.record.average_reward = total / n as f64;
     out.record.target = target;
     out.record.steps = n;
+    out.record.constraint = env.constraint();
     out.psi = psi;
     Ok(out)
 }

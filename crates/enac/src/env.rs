@@ -33,4 +33,11 @@ pub trait Environment {
     fn reset(&mut self, seed: u64) -> Result<DVector<f64>, Self::Error>;
     /// Applies `action` in the current state.
     fn step(&mut self, action: &DVector<f64>) -> Result<Transition<Self::Info>, Self::Error>;
+    /// The episode's constraint value so far: at least 0 where the episode kept the
+    /// environment's constraint (for the hexapod: the body's least clearance above the
+    /// learner's margin, m), for learners that model it ([`crate::Bayes`]); none for an
+    /// environment without one.
+    fn constraint(&self) -> Option<f64> {
+        None
+    }
 }

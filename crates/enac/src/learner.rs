@@ -123,6 +123,14 @@ pub enum LearnError<E: std::error::Error + 'static> {
         /// Update index, from 0.
         update: usize,
     },
+    /// The learner's settings do not fit the policy (a search box of another dimension).
+    #[error("update {update}: {reason}")]
+    Mismatch {
+        /// Update index, from 0.
+        update: usize,
+        /// What does not fit.
+        reason: String,
+    },
     /// The estimate's linear system has no solution (ridge regression whose matrix is
     /// singular).
     #[error("update {update}: the regression's matrix is singular")]

@@ -13,6 +13,8 @@
 //! - [`Learner`]: the seam for a policy-search method — one update from the previous
 //!   update's record — with [`UpdateStats`] that every record gives; [`Enac`] implements it,
 //!   with the [`Safeguard`]'s backtracking line search.
+//! - [`Bayes`]: Bayesian optimisation of the mean weights, Gaussian processes on the return
+//!   and on the environment's constraint ([`Environment::constraint`]).
 //! - [`Executor`]: the loop over any learner's updates, with iteration limits, the return
 //!   criterion of Algorithm 4-2, named termination reasons and observers.
 //! - [`lqr`]: the scalar discounted LQR, a problem with a known optimum, and [`lqr::learn`],
@@ -20,6 +22,7 @@
 
 mod any;
 mod ars;
+mod bayes;
 mod cmaes;
 mod enac;
 mod env;
@@ -27,6 +30,7 @@ mod executor;
 mod explore;
 mod fd;
 mod features;
+mod gp;
 mod learner;
 pub mod lqr;
 mod pgpe;
@@ -37,6 +41,7 @@ mod vpg;
 
 pub use any::{AnyLearner, LEARNER_KINDS, LearnerConfig, LearnerRecord};
 pub use ars::{Ars, ArsConfig, ArsRecord};
+pub use bayes::{Bayes, BayesConfig, BayesRecord, LinearConstraint, Prediction, Sample};
 pub use cmaes::{CmaState, Cmaes, CmaesConfig, CmaesRecord};
 pub use enac::{
     Baseline, Enac, EnacConfig, EpisodeOutcome, EpisodeRecord, Estimate, Regression, Setting,

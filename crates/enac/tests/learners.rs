@@ -79,13 +79,13 @@ impl<E: Environment<Info = ()>> Observer<(), LearnerRecord> for Judge<E> {
 
 /// Runs updates `history.len()..updates` of `config` from `policy`.
 fn learn<E: Environment<Info = ()>>(
-    config: LearnerConfig,
+    config: &LearnerConfig,
     make: fn() -> E,
     setting: Setting,
     (policy, history): (&mut GaussianPolicy, &mut Vec<LearnerRecord>),
     updates: usize,
 ) {
-    let learner = AnyLearner::new(config).unwrap();
+    let learner = AnyLearner::new(config.clone()).unwrap();
     let executor = Executor {
         max_updates: updates,
         ..Executor::default()
@@ -160,7 +160,7 @@ fn every_learner_finds_the_bandits_optimum_within_one_percent() {
         let (mut policy, mut history) = (bandit_policy(), Vec::new());
         let make = || Bandit(ChaCha8Rng::seed_from_u64(0));
         learn(
-            config,
+            &config,
             make,
             Setting::AverageReward,
             (&mut policy, &mut history),
@@ -195,7 +195,7 @@ fn every_learner_finds_the_riccati_gain_within_one_percent() {
     for config in configs(setting, 0.2, 0.1) {
         let (mut policy, mut history) = (lqr::initial_policy(), Vec::new());
         learn(
-            config,
+            &config,
             Lqr::default,
             setting,
             (&mut policy, &mut history),
@@ -217,7 +217,7 @@ fn a_run_split_in_two_gives_the_same_bits() {
         let make = || Bandit(ChaCha8Rng::seed_from_u64(0));
         let (mut whole, mut history) = (bandit_policy(), Vec::new());
         learn(
-            config,
+            &config,
             make,
             Setting::AverageReward,
             (&mut whole, &mut history),
@@ -225,7 +225,7 @@ fn a_run_split_in_two_gives_the_same_bits() {
         );
         let (mut split, mut records) = (bandit_policy(), Vec::new());
         learn(
-            config,
+            &config,
             make,
             Setting::AverageReward,
             (&mut split, &mut records),
@@ -238,7 +238,7 @@ fn a_run_split_in_two_gives_the_same_bits() {
         resumed.set_params(&split.params()).unwrap();
         let mut records = saved;
         learn(
-            config,
+            &config,
             make,
             Setting::AverageReward,
             (&mut resumed, &mut records),
@@ -252,7 +252,7 @@ fn a_run_split_in_two_gives_the_same_bits() {
 /// Runs CMA-ES (6 one-step episodes an update) on the bandit under `executor`'s budget:
 /// why it stopped and after how many updates.
 fn budgeted(executor: Executor) -> (enac::Termination, usize) {
-    let config = configs(Setting::AverageReward, 0.1, 1.0)[4];
+    let config = configs(Setting::AverageReward, 0.1, 1.0)[4].clone();
     let learner = AnyLearner::new(config).unwrap();
     let make = || Bandit(ChaCha8Rng::seed_from_u64(0));
     let mut history = Vec::new();

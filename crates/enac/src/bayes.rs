@@ -1,0 +1,584 @@
+//! Bayesian optimisation of the policy's mean weights (beyond the thesis; Lizotte et al.
+//! 2007, Calandra et al. 2016 for gait parameters): one deterministic episode per update,
+//! from a random start; a Gaussian process on the return of the episodes that kept the
+//! environment's constraint and one on the constraint's value (for the hexapod the body's
+//! least clearance above the margin, [`crate::Environment::constraint`]); the next point
+//! maximises the expected improvement times the probability that it is feasible (Gardner et
+//! al. 2014, Gelbart et al. 2014), within a box and known linear constraints (φ_t < φ_l).
+//!
+//! - **Design.** The first update evaluates the policy's own weights, the next
+//!   `initial_points` a space-filling design (each the candidate farthest from the points
+//!   before it, of a seeded uniform sample of the feasible box).
+//! - **Noise.** The episodes start from random states: the processes carry a nugget, and the
+//!   incumbent of the expected improvement is the best posterior mean at an evaluated point
+//!   (a plug-in for noisy observations), not the best observation.
+//! - **Hand-over.** After each update the policy becomes the evaluated point of the best
+//!   posterior mean among those the constraint's model predicts feasible by
+//!   `hand_over_sigmas` standard deviations (`μ_g ≥ k σ_g`): it never hands over a point it
+//!   predicts infeasible.
+//! - **State.** Every evaluation and the processes' hyperparameters are in the update's
+//!   record ([`BayesRecord`]); the next update refits nothing it need not, and a resumed run
+//!   continues bit for bit.
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::explore::{candidate, noise};
+use crate::gp::Gp;
+use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
+use crate::vpg::check_setting;
+use crate::{Environment, EpisodeRecord, GaussianPolicy, Setting};
+
+/// A known linear constraint on the mean weights: `coefficients · w ≤ bound`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearConstraint {
+    /// One coefficient per mean weight.
+    pub coefficients: Vec<f64>,
+    /// The bound.
+    pub bound: f64,
+}
+
+impl LinearConstraint {
+    fn holds(&self, w: &[f64]) -> bool {
+        self.coefficients
+            .iter()
+            .zip(w)
+            .map(|(a, x)| a * x)
+            .sum::<f64>()
+            <= self.bound
+    }
+}
+
+/// Bayesian optimisation's settings (`[learner] kind = "bayes"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BayesConfig {
+    /// The return setting.
+    pub setting: Setting,
+    /// The search box: `[low, high]` for each mean weight, in the policy's order (φ_l's
+    /// features, then φ_t's). One pair per weight, low < high.
+    pub bounds: Vec<[f64; 2]>,
+    /// Known constraints on the mean weights; no point that breaks one is evaluated.
+    pub constraints: Vec<LinearConstraint>,
+    /// Space-filling points after the policy's own weights, before the models choose.
+    /// Range 0..=100.
+    pub initial_points: usize,
+    /// Uniform candidates per update for the acquisition (and as many again around the best
+    /// points). Range 16..=100000.
+    pub candidates: usize,
+    /// The return's process's nugget: the observation noise's share of its variance (the
+    /// random starts' spread of a gait's return). Range [1e-10, 1].
+    pub value_nugget: f64,
+    /// The constraint's process's nugget (a gait's body clearance spreads over the random
+    /// starts by millimetres near the cliff). Range [1e-10, 1].
+    pub constraint_nugget: f64,
+    /// The constraint's values are clipped to ± this before they are modelled, so that the
+    /// process spends its flexibility near the boundary (units of the environment's
+    /// constraint: m for the hexapod). Range (0, 1e6].
+    pub constraint_clip: f64,
+    /// A point is handed over only where the constraint's model predicts it feasible by
+    /// this many standard deviations. Range [0, 5].
+    pub hand_over_sigmas: f64,
+}
+
+impl Default for BayesConfig {
+    /// No box (a configuration must give one), eight initial points, 2,000 candidates,
+    /// nuggets of 1e-4 (return) and 1e-2 (constraint), the constraint clipped at ±0.05,
+    /// hand-over at one standard deviation.
+    fn default() -> Self {
+        Self {
+            setting: Setting::AverageReward,
+            bounds: Vec::new(),
+            constraints: Vec::new(),
+            initial_points: 8,
+            candidates: 2000,
+            value_nugget: 1e-4,
+            constraint_nugget: 1e-2,
+            constraint_clip: 0.05,
+            hand_over_sigmas: 1.0,
+        }
+    }
+}
+
+/// One evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// The mean weights.
+    pub weights: Vec<f64>,
+    /// The episode's return.
+    pub value: f64,
+    /// The environment's constraint value (≥ 0: kept); none for an environment without one.
+    pub constraint: Option<f64>,
+}
+
+impl Sample {
+    fn feasible(&self) -> bool {
+        self.constraint.is_none_or(|g| g >= 0.0)
+    }
+}
+
+/// The models' view of the handed-over point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    /// Posterior mean and standard deviation of the return.
+    pub value: (f64, f64),
+    /// Posterior mean and standard deviation of the (clipped) constraint; none without its
+    /// model.
+    pub constraint: Option<(f64, f64)>,
+}
+
+/// One update's record: the episode, every evaluation so far and the models' settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BayesRecord {
+    /// The update's episode.
+    pub episodes: Vec<EpisodeRecord>,
+    /// Every evaluation of the run, this update's last.
+    pub samples: Vec<Sample>,
+    /// The return's process's hyperparameters after the update (empty: no model yet).
+    pub value_theta: Vec<f64>,
+    /// The constraint's process's hyperparameters (empty: no model).
+    pub constraint_theta: Vec<f64>,
+    /// The expected improvement times the probability of feasibility at the evaluated
+    /// point; none in the initial design.
+    pub acquisition: Option<f64>,
+    /// The sample handed over (an index into `samples`).
+    pub handed_over: usize,
+    /// The models' prediction there; none before the return's model exists.
+    pub prediction: Option<Prediction>,
+}
+
+impl UpdateStats for BayesRecord {
+    fn episodes(&self) -> &[EpisodeRecord] {
+        &self.episodes
+    }
+    fn converged(&self) -> bool {
+        false
+    }
+}
+
+/// The Bayesian-optimisation learner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bayes {
+    config: BayesConfig,
+}
+
+fn bad(field: &'static str, value: impl std::fmt::Debug, expected: &'static str) -> ConfigError {
+    ConfigError {
+        field,
+        value: format!("{value:?}"),
+        expected,
+    }
+}
+
+impl Bayes {
+    /// A learner; checks the settings.
+    pub fn new(config: BayesConfig) -> Result<Self, ConfigError> {
+        let c = &config;
+        check_setting(c.setting)?;
+        if c.bounds.is_empty()
+            || c.bounds
+                .iter()
+                .any(|[lo, hi]| !(lo < hi && lo.is_finite() && hi.is_finite()))
+        {
+            return Err(bad(
+                "bounds",
+                &c.bounds,
+                "a [low, high] pair for each mean weight, low < high, finite",
+            ));
+        }
+        if let Some(k) = c.constraints.iter().find(|k| {
+            k.coefficients.len() != c.bounds.len()
+                || !k.bound.is_finite()
+                || k.coefficients.iter().any(|a| !a.is_finite())
+        }) {
+            return Err(bad(
+                "constraints",
+                k,
+                "one finite coefficient per weight (as many as bounds) and a finite bound",
+            ));
+        }
+        if c.initial_points > 100 {
+            return Err(bad("initial_points", c.initial_points, "0..=100"));
+        }
+        if !(16..=100_000).contains(&c.candidates) {
+            return Err(bad("candidates", c.candidates, "16..=100000"));
+        }
+        for (field, nugget) in [
+            ("value_nugget", c.value_nugget),
+            ("constraint_nugget", c.constraint_nugget),
+        ] {
+            if !(1e-10..=1.0).contains(&nugget) {
+                return Err(bad(field, nugget, "a variance share in [1e-10, 1]"));
+            }
+        }
+        if !(c.constraint_clip > 0.0 && c.constraint_clip <= 1e6) {
+            return Err(bad("constraint_clip", c.constraint_clip, "(0, 1e6]"));
+        }
+        if !(0.0..=5.0).contains(&c.hand_over_sigmas) {
+            return Err(bad(
+                "hand_over_sigmas",
+                c.hand_over_sigmas,
+                "[0, 5] standard deviations",
+            ));
+        }
+        Ok(Self { config })
+    }
+
+    /// Weights to the unit cube.
+    fn unit(&self, w: &[f64]) -> Vec<f64> {
+        w.iter()
+            .zip(&self.config.bounds)
+            .map(|(x, [lo, hi])| (x - lo) / (hi - lo))
+            .collect()
+    }
+
+    /// The unit cube to weights.
+    fn weights(&self, u: &[f64]) -> Vec<f64> {
+        u.iter()
+            .zip(&self.config.bounds)
+            .map(|(x, [lo, hi])| lo + x * (hi - lo))
+            .collect()
+    }
+
+    fn allowed(&self, u: &[f64]) -> bool {
+        let w = self.weights(u);
+        self.config.constraints.iter().all(|k| k.holds(&w))
+    }
+
+    /// `n` uniform points of the unit cube that keep the known constraints (as many as 100
+    /// draws per point find).
+    fn uniform(&self, rng: &mut ChaCha8Rng, n: usize) -> Vec<Vec<f64>> {
+        let d = self.config.bounds.len();
+        (0..100 * n)
+            .map(|_| (0..d).map(|_| rng.random::<f64>()).collect::<Vec<f64>>())
+            .filter(|u| self.allowed(u))
+            .take(n)
+            .collect()
+    }
+
+    /// The space-filling design after `start` (unit cube): each point the farthest of a
+    /// seeded uniform sample from the points before it.
+    fn design(&self, run_seed: u64, start: &[f64]) -> Vec<Vec<f64>> {
+        let mut rng = noise(Step {
+            run_seed,
+            update: usize::MAX,
+        });
+        let pool = self.uniform(&mut rng, 64 * self.config.initial_points.max(1));
+        let mut chosen = vec![start.to_vec()];
+        for _ in 0..self.config.initial_points {
+            let far = pool.iter().max_by(|a, b| {
+                let d = |p: &Vec<f64>| {
+                    chosen
+                        .iter()
+                        .map(|c| distance(p, c))
+                        .fold(f64::INFINITY, f64::min)
+                };
+                d(a).total_cmp(&d(b))
+            });
+            match far {
+                Some(p) => chosen.push(p.clone()),
+                None => break,
+            }
+        }
+        chosen.split_off(1)
+    }
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The standard normal density and distribution function.
+fn normal_pdf_cdf(z: f64) -> (f64, f64) {
+    (
+        (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt(),
+        0.5 * libm::erfc(-z / std::f64::consts::SQRT_2),
+    )
+}
+
+/// The two processes over the run's samples (unit-cube inputs).
+struct Models {
+    value: Option<Gp>,
+    constraint: Option<Gp>,
+}
+
+impl Models {
+    /// Fitted to `samples`, with the hyperparameters `thetas` kept where given.
+    fn fit(learner: &Bayes, samples: &[Sample], thetas: (&[f64], &[f64])) -> Self {
+        let keep = |t: &[f64]| (!t.is_empty()).then(|| t.to_vec());
+        let feasible: Vec<&Sample> = samples.iter().filter(|s| s.feasible()).collect();
+        let xs = |set: &[&Sample]| {
+            set.iter()
+                .map(|s| learner.unit(&s.weights))
+                .collect::<Vec<_>>()
+        };
+        let c = &learner.config;
+        let value = (feasible.len() >= 3)
+            .then(|| {
+                let y: Vec<f64> = feasible.iter().map(|s| s.value).collect();
+                Gp::fit(
+                    &xs(&feasible),
+                    &y,
+                    c.value_nugget,
+                    keep(thetas.0).as_deref(),
+                )
+            })
+            .flatten();
+        let all: Vec<&Sample> = samples.iter().collect();
+        let clip = c.constraint_clip;
+        let g: Option<Vec<f64>> = all
+            .iter()
+            .map(|s| s.constraint.map(|g| g.clamp(-clip, clip)))
+            .collect();
+        let constraint = g.filter(|g| g.len() >= 3).and_then(|g| {
+            Gp::fit(
+                &xs(&all),
+                &g,
+                c.constraint_nugget,
+                keep(thetas.1).as_deref(),
+            )
+        });
+        Self { value, constraint }
+    }
+
+    /// The probability that each point keeps the constraint, and its (mean, std).
+    fn feasibility(&self, u: &[Vec<f64>]) -> Vec<(f64, Option<(f64, f64)>)> {
+        match &self.constraint {
+            None => vec![(1.0, None); u.len()],
+            Some(gp) => gp
+                .predict(u)
+                .into_iter()
+                .map(|(m, s)| {
+                    let p = if s > 0.0 {
+                        normal_pdf_cdf(m / s).1
+                    } else {
+                        f64::from(u8::from(m >= 0.0))
+                    };
+                    (p, Some((m, s)))
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Bayes {
+    /// The sample to hand over: the best posterior mean (else the best value) among the
+    /// samples predicted feasible by `hand_over_sigmas` (else observed feasible); the first
+    /// sample if none is.
+    fn hand_over(&self, models: &Models, samples: &[Sample]) -> (usize, Option<Prediction>) {
+        let u: Vec<Vec<f64>> = samples.iter().map(|s| self.unit(&s.weights)).collect();
+        let values = models.value.as_ref().map(|gp| gp.predict(&u));
+        let feasibility = models.feasibility(&u);
+        let k = self.config.hand_over_sigmas;
+        let best = (0..samples.len())
+            .filter(|&i| match feasibility[i].1 {
+                Some((m, s)) => m >= k * s,
+                None => samples[i].feasible(),
+            })
+            .max_by(|&i, &j| {
+                let v = |i: usize| values.as_ref().map_or(samples[i].value, |p| p[i].0);
+                v(i).total_cmp(&v(j)).then(j.cmp(&i))
+            })
+            .unwrap_or(0);
+        let prediction = values.map(|p| Prediction {
+            value: p[best],
+            constraint: feasibility[best].1,
+        });
+        (best, prediction)
+    }
+
+    /// The next point (unit cube) and its acquisition: the expected improvement over the
+    /// best posterior mean at a feasible sample, times the probability of feasibility, over
+    /// uniform candidates and as many around the best samples.
+    fn propose(
+        &self,
+        models: &Models,
+        samples: &[Sample],
+        rng: &mut ChaCha8Rng,
+    ) -> (Vec<f64>, f64) {
+        let n = self.config.candidates;
+        let mut pool = self.uniform(rng, n);
+        let u: Vec<Vec<f64>> = samples.iter().map(|s| self.unit(&s.weights)).collect();
+        let values = models.value.as_ref().map(|gp| gp.predict(&u));
+        let incumbent = (0..samples.len())
+            .filter(|&i| samples[i].feasible())
+            .map(|i| values.as_ref().map_or(samples[i].value, |p| p[i].0))
+            .fold(f64::NEG_INFINITY, f64::max);
+        // local candidates: Gaussian steps of 5% of the box around the four best samples
+        let mut order: Vec<usize> = (0..samples.len())
+            .filter(|&i| samples[i].feasible())
+            .collect();
+        order.sort_by(|&i, &j| {
+            let v = |i: usize| values.as_ref().map_or(samples[i].value, |p| p[i].0);
+            v(j).total_cmp(&v(i)).then(i.cmp(&j))
+        });
+        for &i in order.iter().take(4) {
+            for _ in 0..n / 4 {
+                let p: Vec<f64> = u[i]
+                    .iter()
+                    .map(|x| {
+                        let step: f64 =
+                            rand_distr::Distribution::sample(&rand_distr::StandardNormal, rng);
+                        (x + 0.05 * step).clamp(0.0, 1.0)
+                    })
+                    .collect();
+                if self.allowed(&p) {
+                    pool.push(p);
+                }
+            }
+        }
+        let feasibility = models.feasibility(&pool);
+        let scores: Vec<f64> = match &models.value {
+            // no model of the return yet: find where the constraint holds
+            None => feasibility.iter().map(|f| f.0).collect(),
+            Some(gp) => gp
+                .predict(&pool)
+                .iter()
+                .zip(&feasibility)
+                .map(|(&(m, s), f)| {
+                    let ei = if s > 0.0 {
+                        let z = (m - incumbent) / s;
+                        let (pdf, cdf) = normal_pdf_cdf(z);
+                        (m - incumbent) * cdf + s * pdf
+                    } else {
+                        (m - incumbent).max(0.0)
+                    };
+                    ei * f.0
+                })
+                .collect(),
+        };
+        let best = (0..pool.len())
+            .max_by(|&i, &j| scores[i].total_cmp(&scores[j]).then(j.cmp(&i)))
+            .expect("the box has allowed points");
+        (pool.swap_remove(best), scores[best])
+    }
+}
+
+impl Learner for Bayes {
+    type Record = BayesRecord;
+
+    fn update<E: Environment>(
+        &self,
+        env: &mut E,
+        policy: &mut GaussianPolicy,
+        step: Step,
+        previous: Option<&BayesRecord>,
+        observer: &mut impl Observer<E::Info, BayesRecord>,
+    ) -> Result<BayesRecord, LearnError<E::Error>> {
+        if policy.weights().len() != self.config.bounds.len() {
+            return Err(LearnError::Mismatch {
+                update: step.update,
+                reason: format!(
+                    "learner.bounds has {} pairs for a policy of {} mean weights",
+                    self.config.bounds.len(),
+                    policy.weights().len()
+                ),
+            });
+        }
+        let mut samples = previous.map_or_else(Vec::new, |r| r.samples.clone());
+        let thetas = previous.map_or((&[][..], &[][..]), |r| {
+            (&r.value_theta[..], &r.constraint_theta[..])
+        });
+        let start = self.unit(previous.map_or(policy.weights(), |r| &r.samples[0].weights));
+        let design = self.design(step.run_seed, &start);
+        let mut rng = noise(step);
+        let (u, acquisition) = match samples.len() {
+            0 => (start, None),
+            k if k <= design.len() => (design[k - 1].clone(), None),
+            _ => {
+                let models = Models::fit(self, &samples, thetas);
+                let (u, a) = self.propose(&models, &samples, &mut rng);
+                (u, Some(a))
+            }
+        };
+        let weights = self.weights(&u);
+        let (value, out) = candidate(
+            env,
+            policy,
+            &weights,
+            (step, 0, 0),
+            self.config.setting,
+            observer,
+        )?;
+        samples.push(Sample {
+            weights,
+            value,
+            constraint: out.record.constraint,
+        });
+        let models = Models::fit(self, &samples, (&[], &[]));
+        let (handed_over, prediction) = self.hand_over(&models, &samples);
+        *policy = policy
+            .with_weights(&samples[handed_over].weights)
+            .expect("as many weights as bounds");
+        Ok(BayesRecord {
+            episodes: vec![out.record],
+            value_theta: models.value.as_ref().map_or_else(Vec::new, Gp::theta),
+            constraint_theta: models.constraint.as_ref().map_or_else(Vec::new, Gp::theta),
+            samples,
+            acquisition,
+            handed_over,
+            prediction,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn learner() -> Bayes {
+        Bayes::new(BayesConfig {
+            bounds: vec![[0.0, 2.0], [-1.5, 0.8]],
+            constraints: vec![LinearConstraint {
+                coefficients: vec![-1.0, 1.0],
+                bound: -0.01,
+            }],
+            ..BayesConfig::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn the_design_fills_the_allowed_box() {
+        let b = learner();
+        let start = b.unit(&[0.4, -0.4]);
+        let design = b.design(3, &start);
+        assert_eq!(design.len(), b.config.initial_points);
+        assert_eq!(design, b.design(3, &start), "seeded");
+        for u in &design {
+            assert!(b.allowed(u) && u.iter().all(|x| (0.0..=1.0).contains(x)));
+            assert!(distance(u, &start) > 0.2, "{u:?} is far from the start");
+        }
+    }
+
+    #[test]
+    fn settings_are_checked_by_name() {
+        let e = Bayes::new(BayesConfig::default()).unwrap_err();
+        assert_eq!(e.field, "bounds");
+        let e = Bayes::new(BayesConfig {
+            bounds: vec![[0.0, 1.0]],
+            constraints: vec![LinearConstraint {
+                coefficients: vec![1.0, 1.0],
+                bound: 0.0,
+            }],
+            ..BayesConfig::default()
+        })
+        .unwrap_err();
+        assert_eq!(e.field, "constraints");
+    }
+
+    #[test]
+    fn unit_and_weights_are_inverse() {
+        let b = learner();
+        let w = [1.3, 0.1];
+        let back = b.weights(&b.unit(&w));
+        assert!((back[0] - w[0]).abs() < 1e-15 && (back[1] - w[1]).abs() < 1e-15);
+        assert!(b.allowed(&b.unit(&[1.0, 0.5])) && !b.allowed(&b.unit(&[0.5, 1.0])));
+    }
+}
