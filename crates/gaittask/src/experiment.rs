@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{ConfigSource, ConstantPolicy, Scenario, World};
 use crate::reward::RewardConfig;
+use crate::share::{ShareReached, median};
 use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, TaskSettings};
 
 /// The task's state names and periodicity, for labelling features.
@@ -41,9 +42,26 @@ pub struct ExperimentSection {
     pub updates: usize,
     /// Seed of the experiment; run r uses `episode_seed(seed, r, u64::MAX)`.
     pub seed: u64,
-    /// Re-simulate each valid run's final policy with RK4 at 10 µs (about 3 s per run) and
-    /// report whether its return and body-contact verdict hold there.
+    /// Re-simulate each valid run's final policy with `reference_integrator` (RK4 at 10 µs
+    /// by default, about 4 s per episode) from the nominal start, and from
+    /// `reference_starts` seeded random starts, and report whether it holds there: its
+    /// return within 1% of the experiment's integrator's, and no body contact. A random
+    /// start on which the experiment's own integrator keeps the body `reference_band_m` or
+    /// more above the ground is judged by it alone (docs/learning.md, "The reference
+    /// check"); the others by the reference.
     pub reference_check: bool,
+    /// Random starts of the reference check besides the nominal one, drawn from the
+    /// thesis's start distribution (Section 5-1, `episode.start_sigma`). Range 0..=1000.
+    pub reference_starts: usize,
+    /// The body clearance (m) from which the experiment's own integrator decides a random
+    /// start's verdict without the reference: more than the two ever differ over the
+    /// benchmark set's verdicts (`gaitlab bench --verdicts`: 4.3 mm without friction, 7.3 mm
+    /// with μ = 0.6). 0 leaves every random start to the experiment's integrator; infinite
+    /// (`inf`) sends every one to the reference. Range [0, ∞].
+    pub reference_band_m: f64,
+    /// The integrator that judges the final policies (RK4 at 10 µs by default: the
+    /// reference of docs/simulator.md, on the configuration's own robot model).
+    pub reference_integrator: Integrator,
     /// The safeguard rejects a step whose deterministic episode brings the body closer to the
     /// ground than this (m), not only one that touches: on rough ground the lowest point of
     /// a fast gait differs between integrators by millimetres. Range [0, 0.05].
@@ -74,6 +92,9 @@ impl Default for ExperimentSection {
             updates: 20,
             seed: 1,
             reference_check: false,
+            reference_starts: DEFAULT_REFERENCE_STARTS,
+            reference_band_m: DEFAULT_REFERENCE_BAND_M,
+            reference_integrator: REFERENCE_INTEGRATOR,
             body_margin_m: 0.0,
             return_criterion: None,
             landscape: None,
@@ -221,6 +242,20 @@ impl ExperimentConfig {
             "experiment.body_margin_m = {}: expected [0, 0.05] m",
             self.experiment.body_margin_m
         );
+        anyhow::ensure!(
+            self.experiment.reference_starts <= 1000,
+            "experiment.reference_starts = {}: expected 0..=1000 random starts",
+            self.experiment.reference_starts
+        );
+        anyhow::ensure!(
+            self.experiment.reference_band_m >= 0.0,
+            "experiment.reference_band_m = {}: expected a clearance in [0, inf] m",
+            self.experiment.reference_band_m
+        );
+        self.experiment
+            .reference_integrator
+            .validate()
+            .map_err(|e| anyhow::anyhow!("experiment.reference_integrator: {e}"))?;
         if let Some(b) = self.experiment.episode_budget {
             anyhow::ensure!(
                 (1..=10_000_000).contains(&b),
@@ -245,7 +280,8 @@ impl ExperimentConfig {
             "the experiment asks for up to {episodes:.3e} episodes, {:.3e} s of simulated time (experiment.runs x experiment.updates x learner.max_episodes x episode.duration_s): more than {MAX_SIMULATED_S:e} s, weeks on this machine; make it smaller",
             simulated_s
         );
-        AnyLearner::new(self.learner).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+        AnyLearner::new(self.learner.clone()).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+        self.check_dimension("learner", &self.learner)?;
         let mut kinds = vec![self.learner.kind()];
         for (i, l) in self.learners.iter().enumerate() {
             anyhow::ensure!(
@@ -254,7 +290,22 @@ impl ExperimentConfig {
                 l.kind()
             );
             kinds.push(l.kind());
-            AnyLearner::new(*l).map_err(|e| anyhow::anyhow!("learners[{i}].{e}"))?;
+            AnyLearner::new(l.clone()).map_err(|e| anyhow::anyhow!("learners[{i}].{e}"))?;
+            self.check_dimension(&format!("learners[{i}]"), l)?;
+        }
+        Ok(())
+    }
+
+    /// A learner's search box, where it has one, fits the policy's mean weights.
+    fn check_dimension(&self, field: &str, learner: &LearnerConfig) -> anyhow::Result<()> {
+        let weights = 2 * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
+        if let LearnerConfig::Bayes(b) = learner {
+            anyhow::ensure!(
+                b.bounds.len() == weights,
+                "{field}.bounds = {:?}: expected {weights} [low, high] pairs, one per mean weight of the policy (policy.features: {} per action)",
+                b.bounds,
+                weights / 2
+            );
         }
         Ok(())
     }
@@ -283,7 +334,7 @@ impl ExperimentConfig {
         std::iter::once(&self.learner)
             .chain(&self.learners)
             .find(|l| l.kind() == kind)
-            .copied()
+            .cloned()
             .or_else(|| LearnerConfig::default_of(kind))
     }
 
@@ -309,6 +360,7 @@ impl ExperimentConfig {
             reward: self.reward,
             integrator: self.scenario.integrator,
             episode: e.clone(),
+            body_margin_m: self.experiment.body_margin_m,
         })
     }
 
@@ -439,19 +491,82 @@ pub struct RunRecord<R = LearnerRecord> {
 }
 
 /// The final deterministic policy of a run re-simulated with the reference integrator
-/// (RK4 at 10 µs): does the learned gait rely on integration error?
+/// (RK4 at 10 µs by default) from the nominal start and from seeded random starts: does the
+/// learned gait rely on integration error, or on the one start it was judged from?
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceCheck {
     /// The reference integrator.
     pub integrator: Integrator,
-    /// The return with it.
+    /// The return with it, from the nominal start.
     pub average_return: f64,
-    /// Whether the body touched the ground with it.
+    /// Whether the body touched the ground with it, from the nominal start.
     pub body_touched: bool,
-    /// |return − reference| / |reference|.
+    /// |return − reference| / |reference|, from the nominal start.
     pub return_rel_error: f64,
-    /// The body-contact verdicts agree.
+    /// The body-contact verdicts agree, from the nominal start.
     pub body_verdict_agrees: bool,
+    /// The body's least clearance with the reference, from the nominal start (m).
+    #[serde(default)]
+    pub min_body_clearance_m: f64,
+    /// The same from each random start.
+    #[serde(default)]
+    pub starts: Vec<StartCheck>,
+}
+
+/// The reference check of a final policy from one random start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StartCheck {
+    /// The start's seed (the thesis's start distribution, Section 5-1).
+    pub seed: u64,
+    /// Whether the reference integrator judged this start (the experiment's own kept the
+    /// body less than `experiment.reference_band_m` above the ground); else its own did.
+    pub by_reference: bool,
+    /// The return with the integrator that judged it.
+    pub average_return: f64,
+    /// |return of the experiment's integrator − reference| / |reference| from this start;
+    /// 0 where the experiment's integrator judged it alone.
+    pub return_rel_error: f64,
+    /// Whether the body touched the ground.
+    pub body_touched: bool,
+    /// The body's least clearance (m).
+    pub min_body_clearance_m: f64,
+}
+
+impl StartCheck {
+    /// The gait holds from this start: its return within [`REFERENCE_RETURN_TOLERANCE`] of
+    /// the reference's, and no body contact there.
+    pub fn holds(&self) -> bool {
+        self.return_rel_error <= REFERENCE_RETURN_TOLERANCE && !self.body_touched
+    }
+}
+
+impl ReferenceCheck {
+    /// The gait holds from the nominal start (as [`StartCheck::holds`]).
+    pub fn holds(&self) -> bool {
+        self.return_rel_error <= REFERENCE_RETURN_TOLERANCE && !self.body_touched
+    }
+
+    /// It holds from the nominal start and from every random start.
+    pub fn holds_robustly(&self) -> bool {
+        self.holds() && self.starts.iter().all(StartCheck::holds)
+    }
+
+    /// The least body clearance over the nominal and the random starts (m).
+    pub fn min_clearance_m(&self) -> f64 {
+        self.starts
+            .iter()
+            .map(|s| s.min_body_clearance_m)
+            .fold(self.min_body_clearance_m, f64::min)
+    }
+
+    /// The spread of the reference's returns over the starts, (max − min) / |nominal|.
+    pub fn return_spread(&self) -> f64 {
+        let returns = self.starts.iter().map(|s| s.average_return);
+        let (lo, hi) = returns.fold((self.average_return, self.average_return), |(a, b), r| {
+            (a.min(r), b.max(r))
+        });
+        (hi - lo) / self.average_return.abs()
+    }
 }
 
 impl<R> RunRecord<R> {
@@ -467,13 +582,24 @@ pub fn evaluate(
     world: &World,
     policy: &GaussianPolicy,
 ) -> anyhow::Result<Evaluation> {
+    evaluate_from(config, world, policy, None)
+}
+
+/// Evaluates the deterministic policy from the nominal start (`start` none) or from the
+/// random start of seed `start` (Section 5-1).
+pub fn evaluate_from(
+    config: &ExperimentConfig,
+    world: &World,
+    policy: &GaussianPolicy,
+    start: Option<u64>,
+) -> anyhow::Result<Evaluation> {
     let mut env = HexapodEnv::new(
         Arc::clone(&world.model),
         Arc::clone(&world.terrain),
         config.task()?,
-        false,
+        start.is_some(),
     )?;
-    let out = enac::run_deterministic(&mut env, policy, 0)?;
+    let out = enac::run_deterministic(&mut env, policy, start.unwrap_or(0))?;
     let m = env.measures();
     Ok(Evaluation {
         average_return: out.record.average_reward,
@@ -593,7 +719,8 @@ pub fn run_one(
     checkpoint: Option<RunRecord>,
     on_checkpoint: impl FnMut(&RunRecord),
 ) -> anyhow::Result<RunRecord> {
-    let learner = AnyLearner::new(config.learner).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+    let learner =
+        AnyLearner::new(config.learner.clone()).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
     run_with(&learner, config, r, checkpoint, on_checkpoint)
 }
 
@@ -695,35 +822,82 @@ fn run_with<L: Learner>(
             _ => RunStatus::Valid,
         },
     };
-    if config.experiment.reference_check
-        && record.status == RunStatus::Valid
-        && let Some(ours) = &record.final_evaluation
-    {
-        record.reference_check = Some(reference_check(config, &world, &policy, ours)?);
+    if config.experiment.reference_check && record.status == RunStatus::Valid {
+        record.reference_check = Some(reference_check(config, &world, &policy, seed)?);
     }
     (observer.on_checkpoint)(&record);
     Ok(record)
 }
 
-/// The reference integrator of [`ReferenceCheck`].
+/// The default reference integrator of [`ReferenceCheck`]: RK4 at 10 µs.
 pub const REFERENCE_INTEGRATOR: Integrator = Integrator::Rk4 { dt_s: 1e-5 };
 
-/// Re-simulates `policy` (evaluated as `ours`) with [`REFERENCE_INTEGRATOR`].
-fn reference_check(
+/// The default number of random starts of [`ReferenceCheck`].
+pub const DEFAULT_REFERENCE_STARTS: usize = 10;
+
+/// The default `experiment.reference_band_m` (m).
+pub const DEFAULT_REFERENCE_BAND_M: f64 = 0.008;
+
+/// The seed of random start `k` of the reference check of the run of seed `run_seed` (a
+/// stream of its own: no update of the run draws it).
+pub fn reference_start_seed(run_seed: u64, k: usize) -> u64 {
+    episode_seed(run_seed, u64::MAX, k as u64)
+}
+
+/// Re-simulates `policy` with the reference integrator from the nominal start, and judges
+/// it from `experiment.reference_starts` random starts of the run of seed `run_seed`: by
+/// the experiment's integrator where that keeps the body `experiment.reference_band_m`
+/// above the ground, else by the reference, against the experiment's integrator from the
+/// same start. Both judge the thesis's task: the learner's body margin
+/// (`experiment.body_margin_m`) is no part of the verdict.
+pub fn reference_check(
     config: &ExperimentConfig,
     world: &World,
     policy: &GaussianPolicy,
-    ours: &Evaluation,
+    run_seed: u64,
 ) -> anyhow::Result<ReferenceCheck> {
-    let mut reference = config.clone();
-    reference.scenario.integrator = REFERENCE_INTEGRATOR;
+    let mut task = config.clone();
+    task.experiment.body_margin_m = 0.0;
+    let integrator = config.experiment.reference_integrator;
+    let mut reference = task.clone();
+    reference.scenario.integrator = integrator;
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    let ours = evaluate(&task, world, policy)?;
     let e = evaluate(&reference, world, policy).context("reference check")?;
+    let starts = (0..config.experiment.reference_starts)
+        .map(|k| {
+            let seed = reference_start_seed(run_seed, k);
+            let own = evaluate_from(&task, world, policy, Some(seed))?;
+            if own.min_body_clearance_m >= config.experiment.reference_band_m {
+                return Ok(StartCheck {
+                    seed,
+                    by_reference: false,
+                    average_return: own.average_return,
+                    return_rel_error: 0.0,
+                    body_touched: own.body_touched,
+                    min_body_clearance_m: own.min_body_clearance_m,
+                });
+            }
+            let r = evaluate_from(&reference, world, policy, Some(seed))
+                .with_context(|| format!("reference check from random start {k}"))?;
+            Ok(StartCheck {
+                seed,
+                by_reference: true,
+                average_return: r.average_return,
+                return_rel_error: rel(own.average_return, r.average_return),
+                body_touched: r.body_touched,
+                min_body_clearance_m: r.min_body_clearance_m,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(ReferenceCheck {
-        integrator: REFERENCE_INTEGRATOR,
+        integrator,
         average_return: e.average_return,
         body_touched: e.body_touched,
-        return_rel_error: ((ours.average_return - e.average_return) / e.average_return).abs(),
+        return_rel_error: rel(ours.average_return, e.average_return),
         body_verdict_agrees: ours.body_touched == e.body_touched,
+        min_body_clearance_m: e.min_body_clearance_m,
+        starts,
     })
 }
 
@@ -771,6 +945,20 @@ pub struct Summary {
     /// best for a positive best, best / final for a negative one (a cost such as the cost of
     /// transport), so that 1 is the optimum and less is worse either way.
     pub fraction_of_optimum: Option<f64>,
+    /// The same share, the median over the valid runs (beyond the thesis: the mean hides
+    /// the runs that fail).
+    #[serde(default)]
+    pub median_fraction_of_optimum: Option<f64>,
+    /// The worst valid run's share.
+    #[serde(default)]
+    pub worst_fraction_of_optimum: Option<f64>,
+    /// The worst valid run.
+    #[serde(default)]
+    pub worst_run: Option<usize>,
+    /// For each of [`SHARES`] of a positive landscape best: the learner episodes until a
+    /// valid run's deterministic return first reached it (median over the valid runs).
+    #[serde(default)]
+    pub episodes_to_share: Vec<ShareReached>,
     /// Mean over the valid runs of the final policy's steady cost of transport, velocity
     /// (m/s) and steady power (W), and the same of the initial policy.
     #[serde(default)]
@@ -795,13 +983,33 @@ pub struct Summary {
     pub runs_reaching_thesis_final: usize,
     /// Steps the safeguard rejected, over all valid runs.
     pub rejected_steps: usize,
-    /// Valid runs re-simulated with the reference integrator, those whose return (within
-    /// 1%) and body-contact verdict held, and the largest return error.
+    /// Valid runs re-simulated with the reference integrator.
     pub reference_checked: usize,
-    /// Those whose return and body-contact verdict held.
+    /// Those that hold from the nominal start: the return within 1% of the reference's,
+    /// no body contact with the reference.
     pub reference_agreeing: usize,
-    /// The largest relative return error.
+    /// The largest relative return error from the nominal start.
     pub max_reference_return_error: Option<f64>,
+    /// The reference integrator.
+    #[serde(default)]
+    pub reference_integrator: Option<Integrator>,
+    /// Random starts per checked run.
+    #[serde(default)]
+    pub reference_starts: usize,
+    /// Of all checked runs' random starts, those the reference judged (the others: the
+    /// experiment's integrator, with the body clear by `experiment.reference_band_m`).
+    #[serde(default)]
+    pub reference_judged_starts: usize,
+    /// Checked runs that hold from the nominal start and from every random start.
+    #[serde(default)]
+    pub reference_robust: usize,
+    /// The least body clearance with the reference over every checked run and start (m).
+    #[serde(default)]
+    pub min_reference_clearance_m: Option<f64>,
+    /// The largest spread of a checked run's reference returns over its starts,
+    /// (max − min) / |nominal|.
+    #[serde(default)]
+    pub max_reference_return_spread: Option<f64>,
 }
 
 /// `results.json`: the summary, the thesis's figures and every run's record; the report
@@ -830,6 +1038,9 @@ pub struct Targets {
 
 /// A return within this share of the reference's counts as agreeing.
 pub const REFERENCE_RETURN_TOLERANCE: f64 = 0.01;
+
+/// The shares of the landscape's best whose first passing the summary counts.
+pub const SHARES: [f64; 3] = [0.9, 0.95, 0.99];
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
@@ -909,6 +1120,33 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
         .iter()
         .filter_map(|r| r.reference_check.as_ref())
         .collect();
+    let share_of = |(b, f): (f64, f64)| if b < 0.0 { b / f } else { f / b };
+    // each valid run's (index, share of the optimum), worst first
+    let mut per_run: Vec<(usize, f64)> = targets
+        .landscape_best_return
+        .map(|b| {
+            valid
+                .iter()
+                .filter_map(|r| {
+                    Some((r.run, share_of((b, r.updates.last()?.deterministic_return))))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    per_run.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let curves: Vec<Vec<(f64, f64)>> = valid
+        .iter()
+        .map(|r| {
+            let mut episodes = 0;
+            r.updates
+                .iter()
+                .map(|u| {
+                    episodes += u.episodes;
+                    (episodes as f64, u.deterministic_return)
+                })
+                .collect()
+        })
+        .collect();
     Summary {
         runs: records.len(),
         valid: valid.len(),
@@ -936,10 +1174,20 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
             .zip(final_det)
             .map(|(a, b)| improvement(a, b)),
         landscape_best_return: targets.landscape_best_return,
-        fraction_of_optimum: targets
+        fraction_of_optimum: targets.landscape_best_return.zip(final_det).map(share_of),
+        median_fraction_of_optimum: median(&per_run.iter().map(|r| r.1).collect::<Vec<_>>()),
+        worst_fraction_of_optimum: per_run.first().map(|r| r.1),
+        worst_run: per_run.first().map(|r| r.0),
+        episodes_to_share: targets
             .landscape_best_return
-            .zip(final_det)
-            .map(|(b, f)| if b < 0.0 { b / f } else { f / b }),
+            .filter(|&b| b > 0.0)
+            .map(|b| {
+                SHARES
+                    .iter()
+                    .map(|&s| ShareReached::of(s, b, &curves))
+                    .collect()
+            })
+            .unwrap_or_default(),
         final_cost_of_transport: final_mean(&|e| e.cost_of_transport),
         final_velocity: final_mean(&|e| Some(e.mean_velocity)),
         final_steady_power: final_mean(&|e| e.steady_power),
@@ -954,13 +1202,26 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
             .map(|u| u.rejected_steps)
             .sum(),
         reference_checked: checks.len(),
-        reference_agreeing: checks
-            .iter()
-            .filter(|c| c.body_verdict_agrees && c.return_rel_error <= REFERENCE_RETURN_TOLERANCE)
-            .count(),
+        reference_agreeing: checks.iter().filter(|c| c.holds()).count(),
         max_reference_return_error: checks
             .iter()
             .map(|c| c.return_rel_error)
+            .max_by(f64::total_cmp),
+        reference_integrator: checks.first().map(|c| c.integrator),
+        reference_starts: checks.iter().map(|c| c.starts.len()).max().unwrap_or(0),
+        reference_judged_starts: checks
+            .iter()
+            .flat_map(|c| &c.starts)
+            .filter(|s| s.by_reference)
+            .count(),
+        reference_robust: checks.iter().filter(|c| c.holds_robustly()).count(),
+        min_reference_clearance_m: checks
+            .iter()
+            .map(|c| c.min_clearance_m())
+            .min_by(f64::total_cmp),
+        max_reference_return_spread: checks
+            .iter()
+            .map(|c| c.return_spread())
             .max_by(f64::total_cmp),
     }
 }
@@ -1094,6 +1355,17 @@ mod tests {
         assert_eq!(s.episodes_per_run, 20.0);
         assert!((s.final_deterministic_return.unwrap() - 0.41).abs() < 1e-12);
         assert!((s.fraction_of_optimum.unwrap() - 0.5).abs() < 1e-12);
+        // the worst run ends at 0.31 of 0.82, the median of two at 0.41
+        assert_eq!(s.worst_run, Some(0));
+        assert!((s.worst_fraction_of_optimum.unwrap() - 0.31 / 0.82).abs() < 1e-12);
+        assert!((s.median_fraction_of_optimum.unwrap() - 0.41 / 0.82).abs() < 1e-12);
+        // neither reaches 90% of 0.82: the median is "never", no run counted
+        let shares: Vec<(f64, Option<f64>, usize)> = s
+            .episodes_to_share
+            .iter()
+            .map(|r| (r.share, r.median, r.runs))
+            .collect();
+        assert_eq!(shares, [(0.9, None, 0), (0.95, None, 0), (0.99, None, 0)]);
         // run 0 reaches 0.3 (deterministic 0.31) after 20 episodes, run 1 too
         assert_eq!(s.episodes_to_thesis_final, Some(20.0));
         assert_eq!(s.runs_reaching_thesis_final, 2);

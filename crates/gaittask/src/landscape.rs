@@ -2,8 +2,9 @@
 //! lift-off and touchdown angles `(φ_l, φ_t)` of a grid, held for a whole deterministic
 //! episode from the nominal start of the experiment's task, with its return, velocity, power,
 //! cost of transport and body contact. It shows where a learner can go and what it can
-//! reach: the best *feasible* point (no body contact, φ_t < φ_l) is the yardstick of the
-//! experiments (docs/learning.md).
+//! reach: the best *feasible* point (no body contact, the body at least the experiment's
+//! `body_margin_m` above the ground, φ_t < φ_l) is the yardstick of the experiments
+//! (docs/learning.md).
 
 use std::fmt::Write as _;
 
@@ -85,7 +86,11 @@ pub struct Point {
     pub cost_of_transport: Option<f64>,
     /// Whether the body touched the ground.
     pub body_touched: bool,
-    /// No body contact, φ_t < φ_l and a finished simulation.
+    /// The body's least clearance above the ground (m).
+    #[serde(default)]
+    pub min_body_clearance_m: Option<f64>,
+    /// No body contact, the body at least `experiment.body_margin_m` above the ground,
+    /// φ_t < φ_l and a finished simulation: what the experiment's learner may hand over.
     pub feasible: bool,
     /// Why the simulation failed, if it did.
     pub error: Option<String>,
@@ -100,7 +105,24 @@ pub struct Landscape {
     pub phi_t: Axis,
     /// Every point, φ_t fastest.
     pub points: Vec<Point>,
-    /// The best feasible point: no body contact, φ_t < φ_l.
+    /// The best feasible point: no body contact, the body margin kept, φ_t < φ_l; the
+    /// refinement's where it found a better one.
+    pub best: Option<Point>,
+    /// A finer grid around the coarse grid's best feasible point, when asked for: the best
+    /// of a landscape whose optimum lies on a cliff's edge moves by more than the grid's
+    /// spacing resolves.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<Refinement>,
+}
+
+/// The finer grid of [`Landscape::refinement`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Refinement {
+    /// Lift-off angle φ_l (rad).
+    pub phi_l: Axis,
+    /// Touchdown angle φ_t (rad).
+    pub phi_t: Axis,
+    /// Its best feasible point.
     pub best: Option<Point>,
 }
 
@@ -124,7 +146,10 @@ pub fn point(
             steady_power: e.steady_power,
             cost_of_transport: e.cost_of_transport,
             body_touched: e.body_touched,
-            feasible: !e.body_touched && phi_t < phi_l,
+            min_body_clearance_m: Some(e.min_body_clearance_m),
+            feasible: !e.body_touched
+                && e.min_body_clearance_m >= config.experiment.body_margin_m
+                && phi_t < phi_l,
             error: None,
         },
         Err(err) => Point {
@@ -136,19 +161,60 @@ pub fn point(
             steady_power: None,
             cost_of_transport: None,
             body_touched: false,
+            min_body_clearance_m: None,
             feasible: false,
             error: Some(format!("{err:#}")),
         },
     })
 }
 
+/// Points of a refinement per axis: one coarse step either side of the best, in tenths.
+pub const REFINEMENT_POINTS: usize = 21;
+
+/// The best feasible point of `points`.
+fn best_of(points: &[Point]) -> Option<Point> {
+    points
+        .iter()
+        .filter(|p| p.feasible)
+        .max_by(|a, b| {
+            let v = |p: &Point| p.average_return.unwrap_or(f64::NEG_INFINITY);
+            v(a).total_cmp(&v(b))
+        })
+        .cloned()
+}
+
+/// Every point of the grid `phi_l` × `phi_t` (φ_t fastest) in `pool`, calling `tick` after
+/// each.
+fn grid(
+    (config, world): (&ExperimentConfig, &World),
+    (phi_l, phi_t): (Axis, Axis),
+    pool: &rayon::ThreadPool,
+    tick: &(dyn Fn() + Sync),
+) -> anyhow::Result<Vec<Point>> {
+    pool.install(|| {
+        (0..phi_l.n * phi_t.n)
+            .into_par_iter()
+            .map(|k| {
+                let p = point(
+                    config,
+                    world,
+                    phi_l.value(k / phi_t.n),
+                    phi_t.value(k % phi_t.n),
+                );
+                tick();
+                p
+            })
+            .collect()
+    })
+}
+
 /// Computes the landscape on `jobs` threads (all cores by default), calling `tick` after
-/// each point. Points do not depend on the threads.
+/// each point; with `refine`, also a grid of [`REFINEMENT_POINTS`]² around the best
+/// feasible point, a coarse step either side. Points do not depend on the threads.
 pub fn compute(
     config: &ExperimentConfig,
-    phi_l: Axis,
-    phi_t: Axis,
-    jobs: Option<usize>,
+    (phi_l, phi_t): (Axis, Axis),
+    (jobs, refine): (Option<usize>, bool),
     tick: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Landscape> {
     let world = config.scenario.world()?;
@@ -158,34 +224,38 @@ pub fn compute(
         pool = pool.num_threads(j);
     }
     let pool = pool.build().context("thread pool")?;
-    let points: Vec<Point> = pool.install(|| {
-        (0..phi_l.n * phi_t.n)
-            .into_par_iter()
-            .map(|k| {
-                let p = point(
-                    config,
-                    &world,
-                    phi_l.value(k / phi_t.n),
-                    phi_t.value(k % phi_t.n),
-                );
-                tick();
-                p
+    let points = grid((config, &world), (phi_l, phi_t), &pool, tick)?;
+    let mut best = best_of(&points);
+    let refinement = match (&best, refine) {
+        (Some(b), true) => {
+            let around = |centre: f64, axis: Axis| Axis {
+                start: centre - axis.step(),
+                end: centre + axis.step(),
+                n: REFINEMENT_POINTS,
+            };
+            let (l, t) = (around(b.phi_l, phi_l), around(b.phi_t, phi_t));
+            let fine = best_of(&grid((config, &world), (l, t), &pool, tick)?);
+            Some(Refinement {
+                phi_l: l,
+                phi_t: t,
+                best: fine,
             })
-            .collect::<anyhow::Result<_>>()
-    })?;
-    let best = points
-        .iter()
-        .filter(|p| p.feasible)
-        .max_by(|a, b| {
-            let v = |p: &Point| p.average_return.unwrap_or(f64::NEG_INFINITY);
-            v(a).total_cmp(&v(b))
-        })
-        .cloned();
+        }
+        _ => None,
+    };
+    if let Some(fine) = refinement.as_ref().and_then(|r| r.best.as_ref())
+        && best
+            .as_ref()
+            .is_none_or(|b| fine.average_return > b.average_return)
+    {
+        best = Some(fine.clone());
+    }
     Ok(Landscape {
         phi_l,
         phi_t,
         points,
         best,
+        refinement,
     })
 }
 
@@ -200,13 +270,13 @@ impl Landscape {
     /// `landscape.csv`: one row per point.
     pub fn csv(&self) -> String {
         let mut out = String::from(
-            "phi_l,phi_t,average_return,mean_velocity,mean_power,steady_power,cost_of_transport,body_touched,feasible\n",
+            "phi_l,phi_t,average_return,mean_velocity,mean_power,steady_power,cost_of_transport,body_touched,min_body_clearance_m,feasible\n",
         );
         let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
         for p in &self.points {
             writeln!(
                 out,
-                "{:.4},{:.4},{},{},{},{},{},{},{}",
+                "{:.4},{:.4},{},{},{},{},{},{},{},{}",
                 p.phi_l,
                 p.phi_t,
                 opt(p.average_return),
@@ -215,6 +285,8 @@ impl Landscape {
                 opt(p.steady_power),
                 opt(p.cost_of_transport),
                 p.body_touched,
+                p.min_body_clearance_m
+                    .map_or(String::new(), |c| format!("{c:.6}")),
                 p.feasible
             )
             .expect("write to String");

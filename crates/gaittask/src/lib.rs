@@ -9,7 +9,8 @@
 //! - [`task`]: the learning environment (Eq. 4-9 state, [φ_l, φ_t] actions);
 //! - [`reward`]: the rewards (Eq. 4-17, 4-21, 4-22), pure functions of a sample interval;
 //! - [`experiment`]: independent learning runs, their records and summary (Chapter 5);
-//! - [`landscape`]: the return of every constant policy of a grid.
+//! - [`landscape`]: the return of every constant policy of a grid;
+//! - [`share`]: when runs first reach a share of the landscape's best.
 //!
 //! The `gaitlab` crate adds the command line, the run folders and the reports.
 
@@ -19,6 +20,7 @@ pub mod episode;
 pub mod experiment;
 pub mod landscape;
 pub mod reward;
+pub mod share;
 pub mod task;
 
 pub use episode::{EpisodeSummary, simulate};

@@ -114,6 +114,10 @@ pub struct TaskSettings {
     /// period: at a rate locked to the gait the samples otherwise repeat the same phases,
     /// docs/learning.md), the start state and its randomisation (σ, Table 5-2).
     pub episode: EpisodeConfig,
+    /// A sample interval in which the body came closer to the ground than this (m) earns
+    /// the reward's body-contact penalty as if the body had touched (`experiment.body_margin_m`;
+    /// 0, the thesis's rule: only a touch is penalised). Range [0, 0.05].
+    pub body_margin_m: f64,
 }
 
 /// The `samples + 1` boundaries of an episode's sample intervals: `k / rate`, each inner one
@@ -296,6 +300,7 @@ impl Environment for HexapodEnv {
         let model = Arc::clone(self.sim.model());
         let weight = model.weight_n();
         let mut interval = Interval::default();
+        let mut clearance = f64::INFINITY;
         let t_end = self.times[self.k + 1];
         let (measures, trajectory) = (&mut self.measures, &mut self.trajectory);
         drive(
@@ -309,15 +314,21 @@ impl Environment for HexapodEnv {
                     t.record(before, report, after);
                 }
                 interval.record(weight, before, report, after);
+                clearance = clearance.min(report.body_clearance_m);
                 Ok(())
             },
         )?;
+        // the reward judges the body against the margin; the info reports the touch itself
+        let judged = Interval {
+            body_touched: interval.body_touched || clearance < self.settings.body_margin_m,
+            ..interval
+        };
         let mut terms = self
             .settings
             .reward
-            .evaluate(&interval, self.settings.gait.initial.ground_time_s());
+            .evaluate(&judged, self.settings.gait.initial.ground_time_s());
         if t_end <= self.settings.episode.warm_up_s {
-            terms = terms.in_warm_up(interval.body_touched);
+            terms = terms.in_warm_up(judged.body_touched);
         }
         if !terms.reward.is_finite() {
             return Err(TaskError::NonFiniteReward {
@@ -343,6 +354,12 @@ impl Environment for HexapodEnv {
             truncated: self.k >= self.samples,
             info,
         })
+    }
+
+    /// The body's least clearance above the margin so far (m): negative where the body came
+    /// closer to the ground than `body_margin_m` (the reward's penalty applied).
+    fn constraint(&self) -> Option<f64> {
+        Some(self.measures.min_body_clearance() - self.settings.body_margin_m)
     }
 }
 

@@ -90,6 +90,52 @@ fn adaptive_scheme_is_accurate_at_a_fast_gait() {
     assert_eq!(ours.body_touched, reference.body_touched);
 }
 
+/// Near the cliff where the body starts to touch (docs/simulator.md, "The cliff"): the
+/// default scheme against RK4 at 10 µs, both on the thesis's contact law (no release gap),
+/// over three cycles of a gait over the edge and two of the last stable gaits before it.
+/// The same body-contact verdict, steady power within 2%, and on the stable gaits the body's
+/// least clearance within 1.5 mm.
+#[test]
+fn near_the_cliff_the_default_agrees_with_zero_gap_rk4() {
+    assert_eq!(ModelParams::default().contact.release_gap_m, 0.0);
+    for (phi_l, phi_t, touches) in [(1.65, 0.30, true), (1.65, 0.275, false), (1.6, 0.31, false)] {
+        let mut base = SimulateConfig::default();
+        base.scenario.episode.duration_s = 4.8;
+        base.policy.phi_l = phi_l;
+        base.policy.phi_t = phi_t;
+        let (ours, reference) = with_reference(&base);
+        let at = format!("({phi_l}, {phi_t})");
+        assert_eq!(reference.body_touched, touches, "{at}: the reference");
+        assert_eq!(ours.body_touched, touches, "{at}: the default scheme");
+        let (p, r) = (ours.steady_power.unwrap(), reference.steady_power.unwrap());
+        assert!((p - r).abs() < 0.02 * r, "{at}: steady power {p} vs {r} W");
+        if !touches {
+            let (c, rc) = (ours.min_body_clearance, reference.min_body_clearance);
+            assert!((c - rc).abs() < 1.5e-3, "{at}: clearance {c} vs {rc} m");
+        }
+    }
+}
+
+/// The release gap is an option, not the model: 0.1 mm of it (a tip that keeps its
+/// tangential spring until it is that high above the ground) lifts the body clear of the
+/// ground at (1.65, 0.30), where the thesis's law puts it down every half cycle.
+#[test]
+fn a_release_gap_moves_the_cliff() {
+    let mut base = SimulateConfig::default();
+    base.scenario.episode.duration_s = 4.8;
+    base.policy.phi_l = 1.65;
+    base.policy.phi_t = 0.30;
+    let mut gap = base.clone();
+    gap.scenario.robot.contact.release_gap_m = 1e-4;
+    let (thesis, with_gap) = (run(&base), run(&gap));
+    assert!(thesis.body_touched, "{}", thesis.min_body_clearance);
+    assert!(
+        !with_gap.body_touched && with_gap.min_body_clearance > 2e-3,
+        "{}",
+        with_gap.min_body_clearance
+    );
+}
+
 #[test]
 fn a_violent_start_balances_its_energy() {
     // (1.5, −0.35): the two tripods stall each other at the voltage limit in the start
