@@ -296,13 +296,14 @@ fn the_return_criterion_stops_runs_and_resumes_where_they_stopped() {
         let a = args(extra);
         ok(gaitlab(&a.iter().map(String::as_str).collect::<Vec<_>>()))
     };
-    run(&[]);
+    // CMA-ES's mean return moves by less than epsilon from its first update to its second
+    run(&["--learner", "cmaes"]);
     let first = results(&dir);
     for r in first["runs"].as_array().unwrap() {
         assert_eq!(r["updates"].as_array().unwrap().len(), 2, "{r}");
         assert_eq!(r["stopped_by_return_criterion"], true);
     }
-    run(&["--resume"]);
+    run(&["--learner", "cmaes", "--resume"]);
     assert_eq!(results(&dir), first, "a resumed run stays where it stopped");
     let _ = std::fs::remove_dir_all(&base);
 }

@@ -19,7 +19,16 @@ fn learner_config(dir: &Path, kind: &str) -> PathBuf {
     let mut config: toml::Table = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let mut learner = toml::Table::new();
     learner.insert("kind".into(), toml::Value::String(kind.into()));
+    if kind == "bayes" {
+        // (Bayesian optimisation has no default box)
+        let bounds: toml::Table = toml::from_str("bounds = [[0.0, 2.0], [-1.5, 0.8]]").unwrap();
+        learner.extend(bounds);
+    }
     config.insert("learner".into(), toml::Value::Table(learner));
+    // (a [[learners]] entry of the same kind would name it twice)
+    if let Some(toml::Value::Array(entries)) = config.get_mut("learners") {
+        entries.retain(|e| e.get("kind").and_then(|k| k.as_str()) != Some(kind));
+    }
     let out = dir.join(format!("{kind}.toml"));
     std::fs::write(&out, toml::to_string(&config).unwrap()).unwrap();
     out
@@ -42,7 +51,7 @@ fn experiment(config: &Path, out: &Path, extra: &[&str]) -> Value {
 #[test]
 fn every_learner_is_bit_identical_across_jobs_and_resume() {
     let base = temp_dir("learners-determinism");
-    for kind in ["vpg", "fd", "pgpe", "cmaes", "ars"] {
+    for kind in ["vpg", "fd", "pgpe", "cmaes", "ars", "bayes"] {
         let config = learner_config(&base, kind);
         let one = experiment(
             &config,
@@ -121,7 +130,10 @@ fn compare_runs_every_learner_on_the_same_seeds_and_budget() {
         .iter()
         .map(|l| l["kind"].as_str().unwrap())
         .collect();
-    assert_eq!(kinds, ["enac", "vpg", "fd", "pgpe", "cmaes", "ars"]);
+    assert_eq!(
+        kinds,
+        ["enac", "vpg", "fd", "pgpe", "cmaes", "ars", "bayes"]
+    );
     for l in learners {
         let sub = json(&out.join(l["kind"].as_str().unwrap()).join("results.json"));
         for r in sub["runs"].as_array().unwrap() {

@@ -76,6 +76,11 @@ fn gaitlab_experiment_1_with_enac() {
 }
 
 #[test]
+fn gaitlab_experiment_1_with_cmaes() {
+    pin_experiment_with("exp1-flat.toml", Some("cmaes"));
+}
+
+#[test]
 fn gaitlab_experiment_2() {
     pin_experiment("exp2-rough.toml");
 }

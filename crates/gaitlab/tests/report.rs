@@ -272,15 +272,27 @@ fn an_experiment_with_a_landscape_draws_the_runs_over_it() {
             toml::Value::String(landscape.to_string_lossy().into_owned()),
         )],
     );
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&landscape).unwrap()).unwrap();
+    let best = &best["best"];
     let (out, text) = small_experiment(&path, &dir);
-    assert!(text.contains("landscape optimum  0.8770"), "{text}");
+    let optimum = format!(
+        "landscape optimum  {:.4}",
+        best["average_return"].as_f64().unwrap()
+    );
+    assert!(text.contains(&optimum), "{optimum}: {text}");
     check_report(&out, &["landscape-return.svg", "returns.svg"]);
     let svg = std::fs::read_to_string(out.join("landscape-return.svg")).unwrap();
     assert!(
         svg.contains("run 0") && svg.contains("run 1"),
         "both runs' paths"
     );
-    assert!(svg.contains("best feasible (1.65, 0.30)"));
+    let label = format!(
+        "best feasible ({:.2}, {:.2})",
+        best["phi_l"].as_f64().unwrap(),
+        best["phi_t"].as_f64().unwrap()
+    );
+    assert!(svg.contains(&label), "{label}");
     // the landscape travels with the folder: the report redraws without the configs/ file
     assert!(out.join("landscape.json").exists());
     ok(&["report", out.to_str().unwrap()]);

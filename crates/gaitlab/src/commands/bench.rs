@@ -2,10 +2,12 @@
 //! ground, constant policy φ_l = 0.4, φ_t = −0.4, tripod, τ_f = 0.6 s, τ_Δ = 0.2 s), and with
 //! `--set` on a benchmark set of gaits spread over what a learner may try (docs/simulator.md).
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use anyhow::Context;
 use clap::Args;
 use hexsim::{Integrator, Measures};
 use rayon::prelude::*;
@@ -24,9 +26,25 @@ pub struct BenchArgs {
     /// untimed warm-up runs; default 21, and 5 with `--set`.
     #[arg(long)]
     pub repeats: Option<usize>,
-    /// Run the benchmark set (every gait of [`SET`]) instead of the thesis walk alone.
+    /// Run the benchmark set (docs/simulator.md: 32 gaits, the cliff where the body starts to
+    /// touch among them, and the main job's final gaits) instead of the thesis walk alone.
     #[arg(long)]
     pub set: bool,
+    /// Judge every case of the set from the nominal start and from `--starts` seeded random
+    /// starts with RK4 at `--reference-dt` and with the adaptive scheme (at `--tolerance`,
+    /// or the default): do the two give the same robust verdicts, the verdicts by which an
+    /// experiment's reference check judges a learned gait? Slow: about 10 minutes per random
+    /// start of the set on two cores.
+    #[arg(long, conflicts_with_all = ["set", "task", "fixed_dt"])]
+    pub verdicts: bool,
+    /// Random starts of `--verdicts` per case (seeds 0, 1, …), 0..=100.
+    #[arg(long, default_value_t = 10)]
+    pub starts: u64,
+    /// Print the benchmark set's cases, one a line (tab-separated: name, gait, phi_l, phi_t,
+    /// ground, seed, friction), and nothing else: what crates/gaitlab/bench/callgrind-set.sh
+    /// runs.
+    #[arg(long, conflicts_with_all = ["set", "task"])]
+    pub cases: bool,
     /// Benchmark the adaptive scheme with this tolerance (with and without friction) instead
     /// of the default ones.
     #[arg(long, conflicts_with = "fixed_dt")]
@@ -159,7 +177,7 @@ pub struct BenchReport {
 }
 
 /// The integrator under test.
-fn integrator(args: &BenchArgs) -> Integrator {
+pub(crate) fn integrator(args: &BenchArgs) -> Integrator {
     match (args.fixed_dt, args.tolerance) {
         (Some(dt_s), _) => Integrator::LinearlyImplicit { dt_s },
         (None, Some(tolerance)) => Integrator::Adaptive {
@@ -194,8 +212,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     if let Some(path) = &args.task {
         return run_task(path, args.episodes, args.json);
     }
+    if args.cases {
+        return Ok(all_cases()?.iter().map(|c| c.tsv() + "\n").collect());
+    }
     if args.set {
         return run_set(args);
+    }
+    if args.verdicts {
+        return crate::commands::verdicts::run(args);
     }
     let config = SimulateConfig::default().with_integrator(integrator(args));
     config.scenario.integrator.validate()?;
@@ -290,9 +314,9 @@ pub enum Ground {
 
 /// One episode of the benchmark set: a constant policy on a gait and a ground, from the
 /// nominal start or a seeded random one.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct Case {
-    pub name: &'static str,
+    pub name: Cow<'static, str>,
     pub gait: &'static str,
     pub phi_l: f64,
     pub phi_t: f64,
@@ -304,7 +328,7 @@ pub struct Case {
 
 const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) -> Case {
     Case {
-        name,
+        name: Cow::Borrowed(name),
         gait,
         phi_l,
         phi_t,
@@ -314,10 +338,32 @@ const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) ->
     }
 }
 
+impl Case {
+    /// The case on `ground`.
+    const fn on(mut self, ground: Ground) -> Self {
+        self.ground = ground;
+        self
+    }
+
+    /// The case from the random start of `seed`.
+    const fn seeded(mut self, seed: u64) -> Self {
+        self.seed = Some(seed);
+        self
+    }
+
+    /// The case with Coulomb friction `mu`.
+    const fn with_friction(mut self, mu: f64) -> Self {
+        self.friction = Some(mu);
+        self
+    }
+}
+
 /// The benchmark set (docs/simulator.md): the thesis walk, strokes up to the fast and
 /// violent gaits a learner reaches (φ_l to 1.8, φ_t to 0.6), the cliff where the body starts
-/// to touch, the other named gaits, the Experiment 2 ground, a random start, and the walk and
-/// fast gaits again with Coulomb friction μ = 0.6.
+/// to touch (a grid over φ_l 1.55–1.75 × φ_t 0.20–0.35, and the last stable gaits before the
+/// edge and one on it), the other named gaits, the Experiment 2 ground, a random start, and
+/// the walk and fast gaits again with Coulomb friction μ = 0.6. [`LEARNED_GAITS`] adds the
+/// main job's final gaits.
 pub const SET: &[Case] = &[
     case("thesis walk", "tripod", 0.4, -0.4),
     case("long stroke", "tripod", 1.0, -1.0),
@@ -327,38 +373,68 @@ pub const SET: &[Case] = &[
     case("over the cliff", "tripod", 1.65, 0.35),
     case("fast stroke", "tripod", 1.8, 0.6),
     case("stalled start", "tripod", 1.5, -0.35),
+    case("cliff 1.55/0.20", "tripod", 1.55, 0.2),
+    case("cliff 1.55/0.275", "tripod", 1.55, 0.275),
+    case("cliff 1.55/0.35", "tripod", 1.55, 0.35),
+    case("cliff 1.65/0.20", "tripod", 1.65, 0.2),
+    case("cliff 1.65/0.275", "tripod", 1.65, 0.275),
+    case("cliff 1.65/0.30", "tripod", 1.65, 0.3),
+    case("cliff 1.75/0.20", "tripod", 1.75, 0.2),
+    case("cliff 1.75/0.275", "tripod", 1.75, 0.275),
+    case("cliff 1.75/0.35", "tripod", 1.75, 0.35),
+    case("edge 1.60/0.31", "tripod", 1.6, 0.31),
+    case("edge 1.65/0.285", "tripod", 1.65, 0.285),
+    case("edge 1.70/0.265", "tripod", 1.7, 0.265),
+    case("edge 1.75/0.24", "tripod", 1.75, 0.24),
+    case("on the edge 1.60/0.315", "tripod", 1.6, 0.315),
     case("tetrapod", "tetrapod", 0.4, -0.4),
     case("ripple", "ripple", 0.4, -0.4),
     case("wave", "wave", 0.4, -0.4),
-    Case {
-        ground: Ground::Exp2,
-        ..case("Exp. 2 ground", "tripod", 0.4, -0.4)
-    },
-    Case {
-        ground: Ground::Exp2,
-        ..case("Exp. 2 ground, fast", "tripod", 1.2, -0.3)
-    },
-    Case {
-        seed: Some(7),
-        ..case("random start", "tripod", 0.4, -0.4)
-    },
-    Case {
-        friction: Some(0.6),
-        ..case("thesis walk, mu 0.6", "tripod", 0.4, -0.4)
-    },
-    Case {
-        friction: Some(0.6),
-        ..case("faster, mu 0.6", "tripod", 1.4, -0.1)
-    },
-    Case {
-        friction: Some(0.6),
-        ..case("cliff edge, mu 0.6", "tripod", 1.5, 0.2)
-    },
-    Case {
-        friction: Some(0.6),
-        ..case("fast stroke, mu 0.6", "tripod", 1.8, 0.6)
-    },
+    case("Exp. 2 ground", "tripod", 0.4, -0.4).on(Ground::Exp2),
+    case("Exp. 2 ground, fast", "tripod", 1.2, -0.3).on(Ground::Exp2),
+    case("random start", "tripod", 0.4, -0.4).seeded(7),
+    case("thesis walk, mu 0.6", "tripod", 0.4, -0.4).with_friction(0.6),
+    case("faster, mu 0.6", "tripod", 1.4, -0.1).with_friction(0.6),
+    case("cliff edge, mu 0.6", "tripod", 1.5, 0.2).with_friction(0.6),
+    case("fast stroke, mu 0.6", "tripod", 1.8, 0.6).with_friction(0.6),
 ];
+
+/// The main job's final gaits (`configs/bench/learned-gaits.csv`: `run,phi_l,phi_t`, the
+/// constant policies of `runs/exp1-flat/results.json` at seed 1; its header says how to
+/// make it again).
+pub const LEARNED_GAITS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../configs/bench/learned-gaits.csv"
+);
+
+/// The cases of [`LEARNED_GAITS`], named "learned, run N".
+pub fn learned_cases() -> anyhow::Result<Vec<Case>> {
+    let path = Path::new(LEARNED_GAITS);
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading the learned gaits {}", path.display()))?;
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .enumerate()
+        .map(|(k, line)| {
+            let at = || format!("{}: data line {}: {line:?}", path.display(), k + 1);
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            let [run, phi_l, phi_t] = fields[..] else {
+                anyhow::bail!("{}: expected run,phi_l,phi_t", at());
+            };
+            let number = |s: &str| s.parse::<f64>().with_context(at);
+            Ok(Case {
+                name: Cow::Owned(format!("learned, run {run}")),
+                ..case("", "tripod", number(phi_l)?, number(phi_t)?)
+            })
+        })
+        .collect()
+}
+
+/// Every case of the set: [`SET`], then the learned gaits.
+pub fn all_cases() -> anyhow::Result<Vec<Case>> {
+    Ok(SET.iter().cloned().chain(learned_cases()?).collect())
+}
 
 impl Case {
     /// The case's simulation settings with `integrator`.
@@ -378,6 +454,25 @@ impl Case {
             };
         }
         c
+    }
+
+    /// The case as a tab-separated line for the benchmark scripts (`gaitlab bench --cases`):
+    /// name, gait, φ_l, φ_t, ground, seed, friction (`-` for none).
+    fn tsv(&self) -> String {
+        let or_dash = |x: Option<String>| x.unwrap_or_else(|| "-".into());
+        format!(
+            "{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            self.name,
+            self.gait,
+            self.phi_l,
+            self.phi_t,
+            match self.ground {
+                Ground::Flat => "flat",
+                Ground::Exp2 => "exp2",
+            },
+            or_dash(self.seed.map(|s| s.to_string())),
+            or_dash(self.friction.map(|m| m.to_string()))
+        )
     }
 }
 
@@ -431,10 +526,25 @@ pub struct CaseResult {
     pub power_rel_error: f64,
     pub steady_power_rel_error: Option<f64>,
     pub cost_of_transport_rel_error: Option<f64>,
+    /// The reference at half its step, where the scheme's body-contact samples differ from
+    /// the reference's: is the reference itself converged there?
+    pub reference_half_step: Option<Figures>,
+    /// The body-contact verdicts agree: the same samples, or, where the reference at half
+    /// its step touches in other samples than at its own (the trajectory there is decided by
+    /// numerical noise, docs/simulator.md), both touch.
     pub body_verdicts_equal: bool,
     /// Median wall time of one episode, one thread (s).
     pub wall_time_s: f64,
     pub real_time_factor: f64,
+}
+
+impl CaseResult {
+    /// The reference's samples were not converged in its step (its half step differs).
+    pub fn reference_unconverged(&self) -> bool {
+        self.reference_half_step
+            .as_ref()
+            .is_some_and(|h| h.body_contact_samples != self.reference.body_contact_samples)
+    }
 }
 
 /// What `gaitlab bench --set --json` prints.
@@ -449,48 +559,83 @@ pub struct SetReport {
     pub body_verdicts_equal: bool,
 }
 
+/// The reference at `dt_s` on every case, in parallel.
+fn references(cases: &[Case], dt_s: f64) -> anyhow::Result<Vec<Measures>> {
+    let reference = Integrator::Rk4 { dt_s };
+    reference.validate()?;
+    cases
+        .par_iter()
+        .map(|c| Ok(simulate(&c.config(reference), false)?.0.measures))
+        .collect()
+}
+
+/// The case's result from the scheme's measures `m` (median wall time `wall`) and the
+/// reference's `r`; `half` runs the reference at half its step, asked for only where the
+/// body-contact samples differ.
+fn case_result(
+    case: &Case,
+    (m, wall): (&Measures, f64),
+    r: &Measures,
+    half: impl FnOnce() -> anyhow::Result<Measures>,
+) -> anyhow::Result<CaseResult> {
+    let both = |f: fn(&Measures) -> Option<f64>| f(m).zip(f(r)).map(|(x, y)| rel_error(x, y));
+    let (scheme, reference) = (Figures::from(m), Figures::from(r));
+    let same = scheme.body_contact_samples == reference.body_contact_samples;
+    let reference_half_step = if same {
+        None
+    } else {
+        Some(Figures::from(&half()?))
+    };
+    let mut result = CaseResult {
+        case: case.clone(),
+        velocity_rel_error: rel_error(m.mean_velocity, r.mean_velocity),
+        power_rel_error: rel_error(m.mean_power, r.mean_power),
+        steady_power_rel_error: both(|m| m.steady_power),
+        cost_of_transport_rel_error: both(|m| m.cost_of_transport),
+        reference_half_step,
+        body_verdicts_equal: same,
+        scheme,
+        reference,
+        wall_time_s: wall,
+        real_time_factor: m.duration_s / wall,
+    };
+    let touches = |f: &Figures| !f.body_contact_samples.is_empty();
+    result.body_verdicts_equal |=
+        result.reference_unconverged() && touches(&result.scheme) && touches(&result.reference);
+    Ok(result)
+}
+
 fn run_set(args: &BenchArgs) -> anyhow::Result<String> {
     let integrator = integrator(args);
     integrator.validate()?;
-    let reference = Integrator::Rk4 {
-        dt_s: args.reference_dt,
-    };
-    reference.validate()?;
+    let cases = all_cases()?;
     // the references in parallel first, then the timed runs one at a time
-    let references: Vec<Measures> = SET
-        .par_iter()
-        .map(|c| Ok(simulate(&c.config(reference), false)?.0.measures))
-        .collect::<anyhow::Result<_>>()?;
-    let mut cases = Vec::with_capacity(SET.len());
-    for (c, r) in SET.iter().zip(&references) {
+    let refs = references(&cases, args.reference_dt)?;
+    let mut results = Vec::with_capacity(cases.len());
+    for (c, r) in cases.iter().zip(&refs) {
         let (wall, _, m) = timed(&c.config(integrator), args.repeats.unwrap_or(5))?;
-        let both = |f: fn(&Measures) -> Option<f64>| f(&m).zip(f(r)).map(|(x, y)| rel_error(x, y));
-        let (scheme, reference) = (Figures::from(&m), Figures::from(r));
-        cases.push(CaseResult {
-            case: *c,
-            velocity_rel_error: rel_error(m.mean_velocity, r.mean_velocity),
-            power_rel_error: rel_error(m.mean_power, r.mean_power),
-            steady_power_rel_error: both(|m| m.steady_power),
-            cost_of_transport_rel_error: both(|m| m.cost_of_transport),
-            body_verdicts_equal: scheme.body_contact_samples == reference.body_contact_samples,
-            scheme,
-            reference,
-            wall_time_s: wall,
-            real_time_factor: m.duration_s / wall,
-        });
+        let half = || {
+            let half = Integrator::Rk4 {
+                dt_s: args.reference_dt / 2.0,
+            };
+            Ok(simulate(&c.config(half), false)?.0.measures)
+        };
+        results.push(case_result(c, (&m, wall), r, half)?);
     }
-    let max = |f: fn(&CaseResult) -> f64| cases.iter().map(f).fold(0.0, f64::max);
+    let max = |f: fn(&CaseResult) -> f64| results.iter().map(f).fold(0.0, f64::max);
     let report = SetReport {
         integrator,
-        reference,
+        reference: Integrator::Rk4 {
+            dt_s: args.reference_dt,
+        },
         max_velocity_rel_error: max(|c| c.velocity_rel_error),
         max_power_rel_error: max(|c| {
             c.power_rel_error
                 .max(c.steady_power_rel_error.unwrap_or(0.0))
         }),
         max_cost_of_transport_rel_error: max(|c| c.cost_of_transport_rel_error.unwrap_or(0.0)),
-        body_verdicts_equal: cases.iter().all(|c| c.body_verdicts_equal),
-        cases,
+        body_verdicts_equal: results.iter().all(|c| c.body_verdicts_equal),
+        cases: results,
     };
     if args.json {
         return Ok(serde_json::to_string_pretty(&report)? + "\n");
@@ -507,22 +652,23 @@ fn set_table(report: &SetReport) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "{:<22} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>9} {:>8}",
+        "{:<24} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>11} {:>8}",
         "case", "phi_l/phi_t", "v m/s", "dv %", "dP %", "dPss %", "dCoT %", "body", "x real"
     )?;
     for c in &report.cases {
         let pct = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.2}", 100.0 * x));
-        let body = match (
-            c.body_verdicts_equal,
-            c.reference.body_contact_samples.len(),
-        ) {
+        let n = c.reference.body_contact_samples.len();
+        let body = match (c.body_verdicts_equal, n) {
             (true, 0) => "none ok".to_string(),
+            (true, _) if c.reference_unconverged() => {
+                format!("{}/{n} noise", c.scheme.body_contact_samples.len())
+            }
             (true, n) => format!("{n} ok"),
             (false, n) => format!("{}/{n} DIFF", c.scheme.body_contact_samples.len()),
         };
         writeln!(
             out,
-            "{:<22} {:>5.2}/{:<5.2} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>9} {:>8.0}",
+            "{:<24} {:>5.2}/{:<5.3} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>11} {:>8.0}",
             c.case.name,
             c.case.phi_l,
             c.case.phi_t,
@@ -537,12 +683,12 @@ fn set_table(report: &SetReport) -> anyhow::Result<String> {
     }
     writeln!(
         out,
-        "largest errors: velocity {:.3}% (target < 0.5%), power {:.3}% (target < 2%), cost of transport {:.3}% (target < 2%); body-contact samples {}",
+        "largest errors: velocity {:.3}% (target < 0.5%), power {:.3}% (target < 2%), cost of transport {:.3}% (target < 2%); body-contact verdicts {} (\"noise\": both touch, in samples that the reference at half its step moves too)",
         100.0 * report.max_velocity_rel_error,
         100.0 * report.max_power_rel_error,
         100.0 * report.max_cost_of_transport_rel_error,
         if report.body_verdicts_equal {
-            "identical"
+            "agree"
         } else {
             "DIFFER"
         }

@@ -11,6 +11,7 @@ use anyhow::Context;
 use clap::Args;
 use enac::{LEARNER_KINDS, LearnerConfig};
 use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus};
+use gaittask::share::ShareReached;
 use serde::{Deserialize, Serialize};
 
 use crate::commands::experiment::{execute, set_up};
@@ -23,8 +24,8 @@ pub struct CompareArgs {
     /// the configuration's settings of its kind (`[learner]` or a `[[learners]]` entry), or
     /// with its defaults (docs/learning.md).
     pub config: PathBuf,
-    /// The learners, comma-separated: enac, vpg, fd, pgpe, cmaes, ars.
-    #[arg(long, default_value = "enac,vpg,fd,pgpe,cmaes,ars")]
+    /// The learners, comma-separated: enac, vpg, fd, pgpe, cmaes, ars, bayes.
+    #[arg(long, default_value = "enac,vpg,fd,pgpe,cmaes,ars,bayes")]
     pub learners: String,
     /// Independent runs per learner [experiment.runs].
     #[arg(long)]
@@ -95,61 +96,6 @@ pub struct LearnerOutcome {
     pub by_episodes: Curve,
     /// The curve against simulated hours.
     pub by_hours: Curve,
-}
-
-/// When the valid runs first reached a share of the landscape's optimum.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ShareReached {
-    /// The share.
-    pub share: f64,
-    /// The median over all valid runs of the learner episodes until it, a run that never
-    /// reached it counting as later than any; none where half the runs or more never did.
-    pub median: Option<f64>,
-    /// The mean over the runs that reached it.
-    pub mean: Option<f64>,
-    /// How many reached it.
-    pub runs: usize,
-}
-
-impl ShareReached {
-    /// The episodes to `share` of `best` of runs given as `(episodes, return)` points.
-    fn of(share: f64, best: f64, runs: &[Vec<(f64, f64)>]) -> Self {
-        let mut firsts: Vec<f64> = runs
-            .iter()
-            .map(|p| {
-                p.iter()
-                    .find(|q| q.1 >= share * best)
-                    .map_or(f64::INFINITY, |q| q.0)
-            })
-            .collect();
-        firsts.sort_by(f64::total_cmp);
-        let reached: Vec<f64> = firsts.iter().copied().filter(|e| e.is_finite()).collect();
-        let n = firsts.len();
-        let median = (n > 0)
-            .then(|| {
-                if n % 2 == 1 {
-                    firsts[n / 2]
-                } else {
-                    0.5 * (firsts[n / 2 - 1] + firsts[n / 2])
-                }
-            })
-            .filter(|m| m.is_finite());
-        Self {
-            share,
-            median,
-            mean: (!reached.is_empty()).then(|| reached.iter().sum::<f64>() / reached.len() as f64),
-            runs: reached.len(),
-        }
-    }
-
-    /// As tables show it: `72 (8/10)`, the median and the runs that reached the share;
-    /// `never (2/10)` where half the runs or more did not.
-    pub fn text(&self, valid: usize) -> String {
-        match self.median {
-            Some(m) => format!("{m:.0} ({}/{valid})", self.runs),
-            None => format!("never ({}/{valid})", self.runs),
-        }
-    }
 }
 
 impl LearnerOutcome {
@@ -293,7 +239,7 @@ fn outcome(
         / n.max(1.0);
     LearnerOutcome {
         kind: config.learner.kind().into(),
-        learner: config.learner,
+        learner: config.learner.clone(),
         runs: s.runs,
         valid: s.valid,
         discarded: s.discarded,
@@ -433,17 +379,6 @@ mod tests {
         let e = parse_learners("enac,sgd").unwrap_err().to_string();
         assert!(e.contains("\"sgd\"") && e.contains("pgpe"), "{e}");
         assert!(parse_learners("ars,ars").is_err());
-    }
-
-    #[test]
-    fn the_median_counts_runs_that_never_reach_the_share() {
-        let run = |e: f64| vec![(0.0, 0.0), (e, 1.0)];
-        let never = vec![(0.0, 0.0), (10.0, 0.5)];
-        let s = ShareReached::of(0.9, 1.0, &[run(10.0), run(30.0), never.clone()]);
-        assert_eq!((s.median, s.mean, s.runs), (Some(30.0), Some(20.0), 2));
-        let s = ShareReached::of(0.9, 1.0, &[run(10.0), never.clone(), never]);
-        assert_eq!((s.median, s.runs), (None, 1));
-        assert_eq!(s.text(3), "never (1/3)");
     }
 
     #[test]

@@ -43,7 +43,7 @@ pub struct ExperimentArgs {
     #[arg(long)]
     pub resume: bool,
     /// Run another learner of the configuration: its `[[learners]]` entry of this kind (or
-    /// the kind's defaults), into runs/<name>-<kind>; one of enac, vpg, fd, pgpe, cmaes, ars.
+    /// the kind's defaults), into runs/<name>-<kind>; one of enac, vpg, fd, pgpe, cmaes, ars, bayes.
     /// A resume names it again.
     #[arg(long)]
     pub learner: Option<String>,
@@ -542,6 +542,7 @@ pub(crate) fn summary_text(
             100.0 * f
         )?;
     }
+    share_lines(&mut out, s)?;
     if let (Some(a), Some(b)) = (s.initial_cost_of_transport, s.final_cost_of_transport) {
         writeln!(
             out,
@@ -578,14 +579,32 @@ pub(crate) fn summary_text(
         )?;
     }
     if s.reference_checked > 0 {
+        let integrator = s
+            .reference_integrator
+            .map_or_else(|| "the reference".into(), integrator_name);
         writeln!(
             out,
-            "RK4 check          {} of {} final policies hold at RK4 10 us (return within {:.0}%, same body contact); largest return error {:.3}%",
+            "reference check    {} of {} final policies hold with {integrator} from the nominal start (return within {:.0}%, no body contact; largest return error {:.3}%)",
             s.reference_agreeing,
             s.reference_checked,
             100.0 * REFERENCE_RETURN_TOLERANCE,
             100.0 * s.max_reference_return_error.unwrap_or(0.0)
         )?;
+        if s.reference_starts > 0 {
+            writeln!(
+                out,
+                "                   {} of {} hold from it and from each of {} random starts ({} of the {} starts judged with {integrator}, the others by the experiment's integrator, the body {:.1} mm or more clear); least body clearance {}, return spread over the starts up to {:.2}%",
+                s.reference_robust,
+                s.reference_checked,
+                s.reference_starts,
+                s.reference_judged_starts,
+                s.reference_starts * s.reference_checked,
+                1e3 * config.experiment.reference_band_m,
+                s.min_reference_clearance_m
+                    .map_or("n/a".into(), |c| format!("{:.1} mm", 1e3 * c)),
+                100.0 * s.max_reference_return_spread.unwrap_or(0.0)
+            )?;
+        }
     }
     writeln!(
         out,
@@ -593,4 +612,48 @@ pub(crate) fn summary_text(
         folder.path().join(Layout::REPORT).display()
     )?;
     Ok(out)
+}
+
+/// The median and worst run's share of the optimum, and the episodes to 90/95/99% of it.
+fn share_lines(out: &mut String, s: &gaittask::experiment::Summary) -> std::fmt::Result {
+    if let (Some(m), Some(w), Some(run)) = (
+        s.median_fraction_of_optimum,
+        s.worst_fraction_of_optimum,
+        s.worst_run,
+    ) {
+        writeln!(
+            out,
+            "median, worst run  {:.1}%, {:.1}% (run {run}) of the optimum",
+            100.0 * m,
+            100.0 * w
+        )?;
+    }
+    if !s.episodes_to_share.is_empty() {
+        let shares: Vec<String> = s
+            .episodes_to_share
+            .iter()
+            .map(|r| format!("{:.0}%: {}", 100.0 * r.share, r.text(s.valid)))
+            .collect();
+        writeln!(
+            out,
+            "episodes to share  {} (median episodes, runs reaching it)",
+            shares.join(", ")
+        )?;
+    }
+    Ok(())
+}
+
+/// An integrator as the summary names it: "RK4 at 10 us", "the adaptive scheme at 1.5e-5".
+fn integrator_name(i: hexsim::Integrator) -> String {
+    match i {
+        hexsim::Integrator::Rk4 { dt_s } => {
+            format!("RK4 at {:.3} us", 1e6 * dt_s).replace(".000 us", " us")
+        }
+        hexsim::Integrator::LinearlyImplicit { dt_s } => {
+            format!("the linearly-implicit step of {:.3} ms", 1e3 * dt_s)
+        }
+        hexsim::Integrator::Adaptive { tolerance, .. } => {
+            format!("the adaptive scheme at tolerance {tolerance:e}")
+        }
+    }
 }

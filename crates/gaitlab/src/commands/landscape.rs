@@ -34,6 +34,11 @@ pub struct LandscapeArgs {
     /// Also write the heatmaps as PNG.
     #[arg(long)]
     pub png: bool,
+    /// Refine the best feasible point on a finer grid around it (21 × 21 points, a grid step
+    /// either side): where the optimum lies on the cliff's edge, the coarse grid's best
+    /// misses it by more than the learners do.
+    #[arg(long)]
+    pub refine: bool,
 }
 
 /// Runs `gaitlab landscape`.
@@ -46,7 +51,12 @@ pub fn run(args: &LandscapeArgs) -> anyhow::Result<String> {
         PathBuf::from("runs").join(format!("{}-landscape", config.experiment.name))
     });
     RunFolder::ensure_new(&dir)?;
-    let progress = ProgressBar::new((phi_l.n * phi_t.n) as u64);
+    let refined = if args.refine {
+        gaittask::landscape::REFINEMENT_POINTS.pow(2)
+    } else {
+        0
+    };
+    let progress = ProgressBar::new((phi_l.n * phi_t.n + refined) as u64);
     progress.set_style(
         ProgressStyle::with_template(
             "{elapsed_precise} [{bar:30}] {pos}/{len} policies, ETA {eta}",
@@ -54,7 +64,9 @@ pub fn run(args: &LandscapeArgs) -> anyhow::Result<String> {
         .expect("valid template")
         .progress_chars("=> "),
     );
-    let landscape = compute(&config, phi_l, phi_t, args.jobs, &|| progress.inc(1))?;
+    let landscape = compute(&config, (phi_l, phi_t), (args.jobs, args.refine), &|| {
+        progress.inc(1)
+    })?;
     progress.finish_and_clear();
     let folder = RunFolder::create_new(&dir)?;
     let mut saved = config.clone();

@@ -9,3 +9,4 @@ pub mod maxplus;
 pub mod pareto;
 pub mod report;
 pub mod simulate;
+pub mod verdicts;

@@ -974,7 +974,7 @@ fn summary_rows(results: &Results, config: &ExperimentConfig) -> anyhow::Result<
     let count = |n: usize| Some(n as f64);
     let (first, last) = (mean.first().copied(), mean.last().copied());
     use Shown::{Count, Number, Percent, Share};
-    let lines: [(&str, Option<f64>, &str, Shown); 15] = [
+    let lines: [(&str, Option<f64>, &str, Shown); 17] = [
         ("runs in all", count(s.runs), "runs", Count),
         ("valid runs", count(s.valid), "valid_runs", Count),
         (
@@ -1050,6 +1050,18 @@ fn summary_rows(results: &Results, config: &ExperimentConfig) -> anyhow::Result<
             Share,
         ),
         (
+            "the median run's share of it",
+            s.median_fraction_of_optimum,
+            "median_fraction_of_optimum",
+            Share,
+        ),
+        (
+            "the worst run's share of it",
+            s.worst_fraction_of_optimum,
+            "worst_fraction_of_optimum",
+            Share,
+        ),
+        (
             "episodes until the thesis's final mean return",
             s.episodes_to_thesis_final,
             "episodes_to_thesis_final",
@@ -1061,6 +1073,12 @@ fn summary_rows(results: &Results, config: &ExperimentConfig) -> anyhow::Result<
             "final policies holding at RK4 10 µs",
             count(s.reference_agreeing),
             "reference_agreeing",
+            Count,
+        ),
+        (
+            "... and from every random start",
+            count(s.reference_robust),
+            "reference_robust",
             Count,
         ),
         (

@@ -1,0 +1,228 @@
+//! `gaitlab bench --verdicts`: the robust verdict (thesis Section 5-1's start distribution)
+//! on every case of the benchmark set, by the RK4 reference and by the adaptive scheme: from
+//! the nominal start and from seeded random starts, does the body touch the ground, and how
+//! far apart are the two's velocities? An experiment's reference check judges learned gaits
+//! by the same verdict (docs/simulator.md, "Verdicts from random starts").
+
+use std::fmt::Write as _;
+
+use hexsim::{Integrator, Measures};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use gaittask::simulate;
+
+use super::bench::{BenchArgs, Case, all_cases, integrator};
+
+/// One episode's verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Start {
+    /// The random start's seed; none: the nominal start.
+    pub seed: Option<u64>,
+    pub mean_velocity: f64,
+    pub body_touched: bool,
+    pub min_body_clearance_m: f64,
+}
+
+impl From<(Option<u64>, &Measures)> for Start {
+    fn from((seed, m): (Option<u64>, &Measures)) -> Self {
+        Self {
+            seed,
+            mean_velocity: m.mean_velocity,
+            body_touched: m.body_touched,
+            min_body_clearance_m: m.min_body_clearance,
+        }
+    }
+}
+
+/// One case judged by both integrators.
+#[derive(Debug, Serialize)]
+pub struct CaseVerdicts {
+    pub case: Case,
+    pub reference: Vec<Start>,
+    pub scheme: Vec<Start>,
+    /// The starts (nominal first) where the two disagree on the body's touch.
+    pub disagreeing_starts: usize,
+    /// The robust verdicts (no touch from any start) agree.
+    pub robust_verdicts_equal: bool,
+    /// The largest |v − v_ref| / v_ref over the starts where neither touches.
+    pub max_velocity_rel_error: f64,
+    /// The largest |clearance − clearance_ref| over the starts where neither touches (m).
+    pub max_clearance_difference_m: f64,
+}
+
+/// What `gaitlab bench --verdicts --json` prints.
+#[derive(Debug, Serialize)]
+pub struct VerdictReport {
+    pub integrator: Integrator,
+    pub reference: Integrator,
+    pub starts: u64,
+    pub cases: Vec<CaseVerdicts>,
+    /// Cases whose robust verdicts agree.
+    pub agreeing_cases: usize,
+    /// Starts, over all cases, where the two disagree on the body's touch.
+    pub disagreeing_starts: usize,
+    /// The largest |clearance − clearance_ref| of a start where neither touches (m).
+    pub max_clearance_difference_m: f64,
+    /// The band of `experiment.reference_band_m` that this report judges (m), and the
+    /// starts on which the scheme keeps the body that clear: the experiment's reference
+    /// check leaves them to the scheme, so none may touch with the reference.
+    pub band_m: f64,
+    pub starts_clear_of_band: usize,
+    /// Of those, the starts on which the body touches with the reference.
+    pub band_misses: usize,
+    /// The least clearance with the reference over the starts clear of the band (m).
+    pub least_reference_clearance_in_band_m: Option<f64>,
+}
+
+/// The case from the nominal start (`None`) or the random start `seed`, with `integrator`.
+fn episode(case: &Case, integrator: Integrator, seed: Option<u64>) -> anyhow::Result<Start> {
+    let mut config = case.config(integrator);
+    config.scenario.episode.seed = seed;
+    Ok(Start::from((seed, &simulate(&config, false)?.0.measures)))
+}
+
+/// Both integrators' episodes of one case, compared.
+fn judge(case: &Case, scheme: Vec<Start>, reference: Vec<Start>) -> CaseVerdicts {
+    let touched = |v: &[Start]| v.iter().any(|s| s.body_touched);
+    let clear = || {
+        scheme
+            .iter()
+            .zip(&reference)
+            .filter(|(a, b)| !a.body_touched && !b.body_touched)
+    };
+    let fold =
+        |f: &dyn Fn(&Start, &Start) -> f64| clear().map(|(a, b)| f(a, b)).fold(0.0, f64::max);
+    CaseVerdicts {
+        case: case.clone(),
+        disagreeing_starts: scheme
+            .iter()
+            .zip(&reference)
+            .filter(|(a, b)| a.body_touched != b.body_touched)
+            .count(),
+        robust_verdicts_equal: touched(&scheme) == touched(&reference),
+        max_velocity_rel_error: fold(&|a, b| {
+            ((a.mean_velocity - b.mean_velocity) / b.mean_velocity).abs()
+        }),
+        max_clearance_difference_m: fold(&|a, b| {
+            (a.min_body_clearance_m - b.min_body_clearance_m).abs()
+        }),
+        scheme,
+        reference,
+    }
+}
+
+/// Runs `gaitlab bench --verdicts`.
+pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
+    anyhow::ensure!(
+        args.starts <= 100,
+        "--starts {}: expected 0..=100 random starts",
+        args.starts
+    );
+    let scheme = integrator(args);
+    scheme.validate()?;
+    let reference = Integrator::Rk4 {
+        dt_s: args.reference_dt,
+    };
+    reference.validate()?;
+    let cases = all_cases()?;
+    let seeds: Vec<Option<u64>> = std::iter::once(None)
+        .chain((0..args.starts).map(Some))
+        .collect();
+    let jobs: Vec<(usize, Option<u64>)> = (0..cases.len())
+        .flat_map(|c| seeds.iter().map(move |&s| (c, s)))
+        .collect();
+    let both: Vec<(Start, Start)> = jobs
+        .par_iter()
+        .map(|&(c, seed)| {
+            Ok((
+                episode(&cases[c], scheme, seed)?,
+                episode(&cases[c], reference, seed)?,
+            ))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let per_case = seeds.len();
+    let cases: Vec<CaseVerdicts> = cases
+        .iter()
+        .zip(both.chunks(per_case))
+        .map(|(case, chunk)| {
+            let (s, r) = chunk.iter().copied().unzip();
+            judge(case, s, r)
+        })
+        .collect();
+    let band = gaittask::experiment::DEFAULT_REFERENCE_BAND_M;
+    let pairs = || cases.iter().flat_map(|c| c.scheme.iter().zip(&c.reference));
+    let in_band = || pairs().filter(|(s, _)| s.min_body_clearance_m >= band);
+    let report = VerdictReport {
+        integrator: scheme,
+        reference,
+        starts: args.starts,
+        max_clearance_difference_m: cases
+            .iter()
+            .map(|c| c.max_clearance_difference_m)
+            .fold(0.0, f64::max),
+        band_m: band,
+        starts_clear_of_band: in_band().count(),
+        band_misses: in_band().filter(|(_, r)| r.body_touched).count(),
+        least_reference_clearance_in_band_m: in_band()
+            .map(|(_, r)| r.min_body_clearance_m)
+            .min_by(f64::total_cmp),
+        agreeing_cases: cases.iter().filter(|c| c.robust_verdicts_equal).count(),
+        disagreeing_starts: cases.iter().map(|c| c.disagreeing_starts).sum(),
+        cases,
+    };
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&report)? + "\n");
+    }
+    table(&report)
+}
+
+fn table(report: &VerdictReport) -> anyhow::Result<String> {
+    let mut out = String::new();
+    writeln!(
+        out,
+        "robust verdicts: {:?} against {:?}, the nominal start and {} random starts per case, 16 s each",
+        report.integrator, report.reference, report.starts
+    )?;
+    writeln!(
+        out,
+        "{:<24} {:>12} {:>9} {:>9} {:>7} {:>9} {:>9}",
+        "case", "phi_l/phi_t", "touch", "ref", "agree", "dv max %", "dclr mm"
+    )?;
+    let n = report.starts + 1;
+    for c in &report.cases {
+        let touches = |v: &[Start]| v.iter().filter(|s| s.body_touched).count();
+        writeln!(
+            out,
+            "{:<24} {:>5.2}/{:<6.3} {:>6}/{n} {:>6}/{n} {:>7} {:>9.3} {:>9.2}",
+            c.case.name,
+            c.case.phi_l,
+            c.case.phi_t,
+            touches(&c.scheme),
+            touches(&c.reference),
+            if c.robust_verdicts_equal { "yes" } else { "NO" },
+            100.0 * c.max_velocity_rel_error,
+            1e3 * c.max_clearance_difference_m
+        )?;
+    }
+    writeln!(
+        out,
+        "robust verdicts agree on {} of {} cases; the body-touch verdicts of single starts differ in {} of {}",
+        report.agreeing_cases,
+        report.cases.len(),
+        report.disagreeing_starts,
+        report.cases.len() as u64 * n
+    )?;
+    writeln!(
+        out,
+        "clearances differ by up to {:.2} mm where neither touches; of the {} starts on which the scheme keeps the body {:.0} mm clear (experiment.reference_band_m), the body touches with the reference on {} (its least clearance there {})",
+        1e3 * report.max_clearance_difference_m,
+        report.starts_clear_of_band,
+        1e3 * report.band_m,
+        report.band_misses,
+        report
+            .least_reference_clearance_in_band_m
+            .map_or("n/a".into(), |c| format!("{:.2} mm", 1e3 * c))
+    )?;
+    Ok(out)
+}
