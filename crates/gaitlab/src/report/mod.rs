@@ -36,13 +36,15 @@ struct Series {
     color: Option<RGBColor>,
 }
 
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
     RGBColor(127, 127, 127),
+    RGBColor(227, 119, 194),
+    RGBColor(140, 86, 75),
 ];
 
 fn range(points: impl Iterator<Item = f64>) -> (f64, f64) {
