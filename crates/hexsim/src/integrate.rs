@@ -41,8 +41,9 @@
 //! starts at the right time with its anchor `x_0` at the touchdown point (Eq. 2-36). While a
 //! tip in contact moves fast the step is cut into three sub-steps.
 //!
-//! **Contacts.** A contact begins when the tip reaches the ground and ends when the tip is
-//! [`LIFT_OFF_GAP_M`] above it (both schemes and RK4).
+//! **Contacts.** The thesis's law (Eq. 2-36..2-38) in every scheme, RK4 included: a contact
+//! begins when the tip reaches the ground and ends when it is above it, or
+//! [`crate::Contact::release_gap_m`] above it where a configuration sets that deviation.
 
 use std::sync::Arc;
 
