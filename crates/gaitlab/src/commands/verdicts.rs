@@ -2,7 +2,7 @@
 //! on every case of the benchmark set, by the RK4 reference and by the adaptive scheme: from
 //! the nominal start and from seeded random starts, does the body touch the ground, and how
 //! far apart are the two's velocities? An experiment's reference check judges learned gaits
-//! by the same verdict (docs/simulator.md, "Verdicts from random starts").
+//! by the same verdict (docs/learning.md, "The reference check", has the measured band).
 
 use std::fmt::Write as _;
 
