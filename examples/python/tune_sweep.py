@@ -1,6 +1,7 @@
 """The thesis's outer loop (Section 4-1), never run there: Ray Tune over the gait's timing
-and the tracker's gains, each trial a whole experiment of the inner learner (CMA-ES over
-the angles, configs/exp1-flat.toml). Needs pip install "ray[tune]".
+and the tracker's gains, each trial a whole experiment of the inner learner (the
+configuration's: Bayesian optimisation over the angles, configs/exp1-flat.toml). Needs
+pip install "ray[tune]".
 
     python examples/python/tune_sweep.py [--samples 8] [--runs 2] [--updates 5] [--out runs/tune-exp1]
 """
