@@ -55,9 +55,9 @@ pub struct ExperimentSection {
     pub reference_starts: usize,
     /// The body clearance (m) from which the experiment's own integrator decides a random
     /// start's verdict without the reference: more than the two ever differ over the
-    /// benchmark set's verdicts (`gaitlab bench --verdicts`: 4.3 mm without friction, 7.3 mm
-    /// with μ = 0.6). 0 leaves every random start to the experiment's integrator; infinite
-    /// (`inf`) sends every one to the reference. Range [0, ∞].
+    /// benchmark set's verdicts (`gaitlab bench --verdicts`: 7.4 mm without friction, 7.3 mm
+    /// with μ = 0.6). 0 sends only the starts the experiment's integrator puts on the ground
+    /// to the reference; infinite (`inf`) sends every one. Range [0, ∞].
     pub reference_band_m: f64,
     /// The integrator that judges the final policies (RK4 at 10 µs by default: the
     /// reference of docs/simulator.md, on the configuration's own robot model).
@@ -861,6 +861,8 @@ pub fn reference_check(
     let integrator = config.experiment.reference_integrator;
     let mut reference = task.clone();
     reference.scenario.integrator = integrator;
+    // the reference is the thesis's model: a configured release gap (a deviation) stays out
+    reference.scenario.robot.contact.release_gap_m = 0.0;
     let rel = |a: f64, b: f64| ((a - b) / b).abs();
     let ours = evaluate(&task, world, policy)?;
     let e = evaluate(&reference, world, policy).context("reference check")?;
