@@ -116,45 +116,113 @@ fn environments(
 }
 
 /// A step's outcome as the Python side takes it: observation, reward, terminated,
-/// truncated, and the info (reward terms, velocity, power, body contact) as JSON.
+/// truncated, and the info (reward terms, velocity, power, body contact, the return so far)
+/// as JSON.
 type StepOut = (Vec<f64>, f64, bool, bool, String);
 
-/// One environment and the samples left in its episode (0: reset first).
+/// One environment and where its episode stands.
 struct Slot {
     env: HexapodEnv,
+    /// Samples left in the episode (0: reset first).
     remaining: usize,
+    /// The last observation (what a forbidden action, which runs nothing, observes).
+    observation: Vec<f64>,
+    /// The sum of the episode's rewards so far and their count.
+    reward_sum: f64,
+    rewards: usize,
 }
 
 impl Slot {
+    fn new(env: HexapodEnv) -> Self {
+        Self {
+            env,
+            remaining: 0,
+            observation: Vec::new(),
+            reward_sum: 0.0,
+            rewards: 0,
+        }
+    }
+
     fn reset(&mut self, seed: u64) -> Result<Vec<f64>, TaskError> {
         let obs = self.env.reset(seed)?;
         self.remaining = self.env.samples();
-        Ok(obs.as_slice().to_vec())
+        self.observation = obs.as_slice().to_vec();
+        (self.reward_sum, self.rewards) = (0.0, 0);
+        Ok(self.observation.clone())
     }
 
+    /// One sample under `action`. The experiments' rule on φ_t ≥ φ_l (they discard such a
+    /// run): the action runs nothing, earns the reward's body-contact penalty and ends the
+    /// episode (terminated), so that no agent is paid for the forbidden region.
     fn step(&mut self, action: [f64; 2]) -> PyResult<StepOut> {
         if self.remaining == 0 {
             return Err(PyRuntimeError::new_err(
                 "step() outside an episode: call reset() first (the episode is over, or never began)",
             ));
         }
-        let t = self
-            .env
-            .step(&DVector::from_row_slice(&action))
-            .map_err(task_error)?;
-        self.remaining -= 1;
+        let [phi_l, phi_t] = action;
+        let (info, terminated, truncated) = if phi_t >= phi_l {
+            self.remaining = 0;
+            (self.forbidden(), true, false)
+        } else {
+            let t = self
+                .env
+                .step(&DVector::from_row_slice(&action))
+                .map_err(task_error)?;
+            self.remaining -= 1;
+            self.observation = t.observation.as_slice().to_vec();
+            (t.info, t.terminated, t.truncated)
+        };
+        self.reward_sum += info.reward;
+        self.rewards += 1;
+        let reward = info.reward;
+        let info = self.info_json(&info)?;
         Ok((
-            t.observation.as_slice().to_vec(),
-            t.reward,
-            t.terminated,
-            t.truncated,
-            info_json(&t.info)?,
+            self.observation.clone(),
+            reward,
+            terminated,
+            truncated,
+            info,
         ))
     }
-}
 
-fn info_json(info: &StepInfo) -> PyResult<String> {
-    serde_json::to_string(info).map_err(|e| PyValueError::new_err(e.to_string()))
+    /// The robot now, drawn as in the reports: RGB bytes, `height` rows of `width` pixels.
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let env = &self.env;
+        let sim = env.simulator();
+        let frame = py
+            .detach(|| crate::render::frame(sim.model(), sim.terrain(), env.state(), width, height))
+            .map_err(PyValueError::new_err)?;
+        Ok(PyBytes::new(py, &frame))
+    }
+
+    /// The info of a forbidden action: nothing ran, so no velocity, power or contact.
+    fn forbidden(&self) -> StepInfo {
+        StepInfo {
+            t_s: self.env.state().t,
+            reward: self.env.settings().reward.penalty(),
+            velocity_term: 0.0,
+            power_term: 0.0,
+            mean_velocity: 0.0,
+            mean_power: 0.0,
+            body_touched: false,
+            constraint_violated: true,
+        }
+    }
+
+    /// The step's info with `episode_return`, the thesis's return of the episode so far:
+    /// the mean of its sample rewards (the average return, Eq. 3-6; what the experiments report).
+    fn info_json(&self, info: &StepInfo) -> PyResult<String> {
+        let mut value =
+            serde_json::to_value(info).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        value["episode_return"] = (self.reward_sum / self.rewards as f64).into();
+        Ok(value.to_string())
+    }
 }
 
 /// A failed step: a non-finite action is the caller's (`ValueError`), the rest the
@@ -183,7 +251,7 @@ impl Task {
         let (mut envs, config_toml) = environments(config, overrides_json, 1)?;
         let env = envs.pop().expect("one environment");
         Ok(Self {
-            slot: Slot { env, remaining: 0 },
+            slot: Slot::new(env),
             config_toml,
         })
     }
@@ -217,12 +285,7 @@ impl Task {
         width: u32,
         height: u32,
     ) -> PyResult<Bound<'py, PyBytes>> {
-        let env = &self.slot.env;
-        let sim = env.simulator();
-        let frame = py
-            .detach(|| crate::render::frame(sim.model(), sim.terrain(), env.state(), width, height))
-            .map_err(PyValueError::new_err)?;
-        Ok(PyBytes::new(py, &frame))
+        self.slot.render(py, width, height)
     }
 }
 
@@ -231,6 +294,7 @@ impl Task {
 pub struct VectorTask {
     slots: Vec<Slot>,
     pool: rayon::ThreadPool,
+    config_toml: String,
 }
 
 #[pymethods]
@@ -257,20 +321,40 @@ impl VectorTask {
                 "threads = {t}: expected 1..=256"
             )));
         }
-        let (envs, _) = environments(config, overrides_json, num_envs)?;
+        let (envs, config_toml) = environments(config, overrides_json, num_envs)?;
         let mut pool = rayon::ThreadPoolBuilder::new();
         if let Some(t) = threads {
             pool = pool.num_threads(t);
         }
         Ok(Self {
-            slots: envs
-                .into_iter()
-                .map(|env| Slot { env, remaining: 0 })
-                .collect(),
+            slots: envs.into_iter().map(Slot::new).collect(),
             pool: pool
                 .build()
                 .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+            config_toml,
         })
+    }
+
+    /// The resolved configuration, TOML text.
+    fn config_toml(&self) -> &str {
+        &self.config_toml
+    }
+
+    /// Copy `index` now, drawn as `Task.render` draws it.
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        index: usize,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let slot = self.slots.get(index).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "index {index}: expected a copy in 0..{}",
+                self.slots.len()
+            ))
+        })?;
+        slot.render(py, width, height)
     }
 
     /// Per copy, a seed to reset it with, or `None` to step it with its action; the

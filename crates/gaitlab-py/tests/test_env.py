@@ -23,7 +23,11 @@ def rollout(env, seed, actions):
     return out
 
 
-@pytest.mark.parametrize("env_id", ["gaitlab/Zebro-v0", "gaitlab/ZebroRough-v0"])
+IDS = ["gaitlab/Zebro-v0", "gaitlab/ZebroRough-v0",
+       "gaitlab/ZebroNormalized-v0", "gaitlab/ZebroRoughNormalized-v0"]
+
+
+@pytest.mark.parametrize("env_id", IDS)
 def test_the_registered_envs_pass_the_checker(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     with warnings.catch_warnings():
@@ -57,6 +61,73 @@ def test_the_info_carries_the_reward_terms_velocity_power_and_contact():
     assert info["body_touched"] is False and info["constraint_violated"] is False
     _, _, _, _, info = env.step([0.2, 0.3])
     assert info["constraint_violated"] is True
+
+
+@pytest.mark.parametrize("env_id", ["gaitlab/Zebro-v0", "gaitlab/ZebroRough-v0"])
+def test_a_constant_forbidden_action_earns_no_more_than_the_penalty(env_id):
+    env = gym.make(env_id)
+    penalty = env.unwrapped.config["reward"]["penalty"]
+    env.reset(seed=0)
+    total, steps, done = 0.0, 0, False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step([-1.0, 1.0])
+        total, steps, done = total + reward, steps + 1, terminated or truncated
+    assert terminated and not truncated and steps == 1, "a forbidden action ends the episode"
+    assert total <= penalty and info["episode_return"] <= penalty
+    assert info["constraint_violated"] and info["mean_velocity"] == 0.0
+
+
+def test_a_forbidden_action_late_in_an_episode_ends_it_with_the_penalty_in_the_return():
+    env = gaitlab.ZebroEnv()
+    env.reset(seed=2)
+    rewards = [env.step([0.4, -0.4])[1] for _ in range(3)]
+    _, reward, terminated, _, info = env.step([0.3, 0.3])  # phi_t = phi_l is forbidden too
+    assert terminated and reward == -1.0
+    assert info["episode_return"] == pytest.approx(np.mean(rewards + [reward]))
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step([0.4, -0.4])
+
+
+def test_the_episode_return_is_the_mean_of_the_rewards_the_experiments_report():
+    env = gaitlab.ZebroEnv(**SHORT)
+    env.reset(seed=4)
+    rewards, done = [], False
+    while not done:
+        _, reward, _, done, info = env.step([0.4, -0.4])
+        rewards.append(reward)
+        assert info["episode_return"] == pytest.approx(np.mean(rewards), rel=1e-12)
+    assert 0.0 < info["episode_return"] < 1.0, "the velocity reward's scale"
+
+
+def test_normalized_actions_map_onto_the_useful_region_and_run_the_same_episode():
+    raw, norm = gaitlab.ZebroEnv(**SHORT), gaitlab.ZebroEnv(normalized=True, **SHORT)
+    assert np.array_equal(norm.useful_region, [[0.0, 2.0], [-1.5, 0.8]])
+    assert norm.action_space.low.tolist() == [-1.0, -1.0] and norm.action_space.high.tolist() == [1.0, 1.0]
+    raw.reset(seed=5), norm.reset(seed=5)
+    a = np.array([-0.6, -0.25])  # phi_l = 0.4, phi_t = -1.5 + 0.375 * 2.3
+    mapped = [0.4, -1.5 + 0.375 * 2.3]
+    x, y = raw.step(mapped), norm.step(a)
+    assert np.array_equal(x[0], y[0]) and x[1] == y[1]
+    vec = gaitlab.ZebroVectorEnv(2, normalized=True, **SHORT)
+    vec.reset(seed=5)
+    obs, rewards, *_ = vec.step(np.tile(a, (2, 1)))
+    assert np.array_equal(obs[0], y[0]) and rewards[0] == y[1]
+
+
+def test_the_vector_env_ends_a_forbidden_episode_and_resets_it_next_step():
+    vec = gaitlab.ZebroVectorEnv(2, **SHORT)
+    vec.reset(seed=9)
+    _, rewards, terminated, truncated, _ = vec.step(np.array([[0.4, -0.4], [-1.0, 1.0]]))
+    assert terminated.tolist() == [False, True] and rewards[1] == -1.0
+    _, rewards, terminated, _, infos = vec.step(np.array([[0.4, -0.4], [0.4, -0.4]]))
+    assert rewards[1] == 0.0 and not terminated[1], "the next step reset copy 1"
+
+
+def test_the_package_namespace_is_clean_and_versioned():
+    assert gaitlab.__version__ == "0.1.0"
+    public = {n for n in dir(gaitlab) if not n.startswith("_")}
+    assert not public & {"np", "os", "json", "io", "gym", "tomllib", "Path"}
+    assert set(gaitlab.__all__) <= set(dir(gaitlab))
 
 
 def test_the_vector_env_equals_single_envs_through_resets():
@@ -118,6 +189,15 @@ def test_frames_show_the_robot_and_record_video(tmp_path):
             done = truncated
         video.close()
     assert list(tmp_path.glob("*.mp4")), "RecordVideo wrote a video"
+
+
+def test_the_vector_env_renders_its_first_copy():
+    vec = gaitlab.ZebroVectorEnv(2, render_mode="rgb_array", width=320, height=160, **SHORT)
+    single = gaitlab.ZebroEnv(render_mode="rgb_array", width=320, height=160, **SHORT)
+    vec.reset(seed=7), single.reset(seed=7)
+    vec.step(np.tile([0.4, -0.4], (2, 1))), single.step([0.4, -0.4])
+    assert np.array_equal(vec.render(), single.render())
+    assert gaitlab.ZebroVectorEnv(1, **SHORT).render() is None
 
 
 def test_bad_configuration_and_actions_are_clear_errors():

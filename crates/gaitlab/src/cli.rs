@@ -1,7 +1,7 @@
 //! Command-line definitions (clap) and dispatch. Each subcommand returns the text it prints,
 //! so that it can be tested without a process.
 
-use clap::{Parser, Subcommand};
+use clap::{ArgAction, CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::commands::{
     bench, compare, experiment, gait, landscape, maxplus, pareto, report, simulate,
@@ -21,32 +21,88 @@ pub struct Cli {
 pub enum Command {
     /// Schedule a gait with the Switching Max-Plus-linear model (thesis Section 2-2-2):
     /// ground time, cycle time, gait matrix, steady state and the next cycles of events.
+    #[command(
+        after_help = "Example:\n  gaitlab gait --gait tetrapod --flight-time 0.6 --double-stance 0.2"
+    )]
     Gait(gait::GaitArgs),
     /// Max-plus matrix operations on JSON matrices (rows of numbers, `null` for ε).
+    #[command(after_help = "Example:\n  gaitlab maxplus eigen '[[3, 7], [2, 4]]'")]
     Maxplus(maxplus::MaxplusArgs),
     /// Simulate one episode of the hexapod with a constant policy (thesis Sections 4-3, 5-1)
     /// and print its measures; `--out DIR` also writes the trajectory and the configuration.
+    #[command(after_help = "Example:\n  gaitlab simulate --phi-l 0.5 --phi-t -0.3 --out runs/walk")]
     Simulate(simulate::SimulateArgs),
     /// Benchmark the simulator on the thesis's walk: real-time factor, steps, and accuracy
     /// against an RK4 reference at a 10 us step.
+    #[command(after_help = "Example:\n  gaitlab bench --repeats 5")]
     Bench(bench::BenchArgs),
-    /// Run a learning experiment of the thesis (Chapter 5): independent eNAC runs in
-    /// parallel, results, tables and checkpoints in a run folder; `--resume` continues.
+    /// Run a learning experiment of the thesis (Chapter 5): independent runs of the
+    /// configuration's learner in parallel (the main job: Bayesian optimisation), results,
+    /// tables, checkpoints and report.html in a run folder; `--resume` continues.
+    #[command(
+        after_help = "Example:\n  gaitlab experiment configs/exp1-flat.toml --runs 4 --updates 20"
+    )]
     Experiment(experiment::ExperimentArgs),
     /// Run the same experiment with several learners (the same runs, seeds and episode
     /// budget): a table of their final returns, episodes to 50% and 90% of the landscape's
     /// optimum, failed runs and wall time, and their learning curves, in report.html.
+    #[command(
+        after_help = "Example:\n  gaitlab compare configs/exp1-flat.toml --learners bayes,cmaes --runs 3"
+    )]
     Compare(compare::CompareArgs),
     /// The velocity-power trade-off: one policy learned per weight alpha of the weighted
     /// reward, the front (velocity against steady power and cost of transport) over the
     /// landscape's constant policies, in report.html.
+    #[command(
+        after_help = "Example:\n  gaitlab pareto configs/exp1-weighted.toml --alphas 0,0.5,1 --runs 2"
+    )]
     Pareto(pareto::ParetoArgs),
     /// Redraw the figures and report.html of a run folder from its saved results.
+    #[command(after_help = "Example:\n  gaitlab report runs/exp1-flat --png")]
     Report(report::ReportArgs),
     /// Evaluate every constant policy (phi_l, phi_t) of a grid on an experiment's task:
     /// return, velocity, power, cost of transport, body contact; heatmaps and the best
     /// feasible point.
+    #[command(
+        after_help = "Example:\n  gaitlab landscape configs/exp1-flat.toml --phi-l 0:2:21 --phi-t -1.5:0.8:24"
+    )]
     Landscape(landscape::LandscapeArgs),
+}
+
+/// The command line's definition: every argument that takes a value accepts a negative
+/// number after a space (`--duration -1` reaches the range check, as `--duration=-1` does).
+pub fn command() -> clap::Command {
+    Cli::command().mut_subcommands(|sub| {
+        let names: Vec<String> = sub
+            .get_arguments()
+            .filter(|a| matches!(a.get_action(), ArgAction::Set | ArgAction::Append))
+            .map(|a| a.get_id().to_string())
+            .collect();
+        names.iter().fold(sub, |sub, name| {
+            sub.mut_arg(name, |a| a.allow_negative_numbers(true))
+        })
+    })
+}
+
+/// Parses `words` (the program's name first) as the command line does.
+pub fn try_parse_from<I, T>(words: I) -> Result<Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    Cli::from_arg_matches(&command().try_get_matches_from(words)?)
+}
+
+/// Each subcommand's example, as its help shows it after "Example:".
+pub fn examples() -> Vec<(String, String)> {
+    command()
+        .get_subcommands()
+        .filter_map(|sub| {
+            let help = sub.get_after_help()?.to_string();
+            let example = help.strip_prefix("Example:\n")?.trim().to_string();
+            Some((sub.get_name().to_string(), example))
+        })
+        .collect()
 }
 
 /// Runs a parsed command line and returns what it prints.

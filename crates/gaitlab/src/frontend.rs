@@ -8,7 +8,6 @@ use std::fs::File;
 use std::path::Path;
 
 use anyhow::Context;
-use clap::Parser;
 use gaittask::config::{SimulateConfig, TerrainConfig};
 use gaittask::episode::{EpisodeRecord, EpisodeSummary};
 use gaittask::experiment::{ExperimentConfig, RunRecord, run_one};
@@ -23,7 +22,7 @@ pub use crate::output::code_version;
 
 /// Parses `gaitlab WORDS…`; a bad command line is an error with clap's message.
 fn parse(words: &[String]) -> anyhow::Result<Command> {
-    Cli::try_parse_from(std::iter::once("gaitlab").chain(words.iter().map(String::as_str)))
+    crate::cli::try_parse_from(std::iter::once("gaitlab").chain(words.iter().map(String::as_str)))
         .map(|cli| cli.command)
         .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim_end()))
 }
@@ -150,6 +149,7 @@ impl Prepared {
             parsed.push(record);
         }
         let results = write_results(&self.config, &self.folder, parsed, wall_s, jobs)?;
+        crate::report::write_report(self.folder.path(), false)?;
         summary_text(&self.config, &self.folder, &results, wall_s)
     }
 }
@@ -173,7 +173,7 @@ pub fn run_portable(portable: &str, r: usize) -> anyhow::Result<String> {
         std::fs::write(&file, csv)?;
         config.scenario.terrain = TerrainConfig::Profile { file };
     }
-    let record = run_one(&config, r, None, |_| ());
+    let record = run_one(&config, r, None, |_| {});
     if terrain_csv.is_some() {
         std::fs::remove_dir_all(&dir)?;
     }

@@ -2,10 +2,11 @@
 
 use std::process::ExitCode;
 
-use clap::Parser;
-
 fn main() -> ExitCode {
-    let cli = gaitlab::cli::Cli::parse();
+    let cli = match gaitlab::cli::try_parse_from(std::env::args_os()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     match gaitlab::cli::run(cli) {
         Ok(output) => {
             print!("{output}");

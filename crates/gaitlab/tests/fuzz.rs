@@ -5,14 +5,13 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::Parser;
-use gaitlab::cli::{Cli, run};
+use gaitlab::cli::{run, try_parse_from};
 use gaittask::experiment::ExperimentConfig;
 use proptest::prelude::*;
 
 /// Runs a command line in the process; Ok or Err, never a panic.
 fn command(args: &[&str]) {
-    if let Ok(cli) = Cli::try_parse_from(std::iter::once("gaitlab").chain(args.iter().copied())) {
+    if let Ok(cli) = try_parse_from(std::iter::once("gaitlab").chain(args.iter().copied())) {
         let _ = run(cli);
     }
 }

@@ -68,6 +68,18 @@ fn the_gait_and_maxplus_commands_refuse_what_they_cannot_compute() {
 }
 
 #[test]
+fn a_negative_number_after_a_space_is_a_value_that_reaches_the_range_check() {
+    refused(
+        &["simulate", "--duration", "-1"],
+        &["episode.duration_s = -1", "(0, 3600]"],
+    );
+    refused(
+        &["experiment", "configs/exp1-flat.toml", "--runs", "-1"],
+        &["-1"],
+    );
+}
+
+#[test]
 fn a_configuration_out_of_range_names_its_field() {
     let dir = temp_dir("inputs");
     std::fs::create_dir_all(&dir).unwrap();
@@ -91,6 +103,16 @@ fn a_configuration_out_of_range_names_its_field() {
             "simulate",
             "[episode]\nduration_s = 1e9\n",
             &["episode.duration_s"],
+        ),
+        (
+            "simulate",
+            "[robot.legs]\nhinge_offsets_m = [0.1, 0.2, 0.3, 0.4]\n",
+            &["robot.legs.hinge_offsets_m", "invalid length 4", "length 6"],
+        ),
+        (
+            "experiment",
+            "[[learners]]\nkind = \"enac\"\nstep = { kind = \"trust_region\", delta_radd = 0.1 }\n",
+            &["learners[0].step.delta_radd: unknown field"],
         ),
         (
             "experiment",

@@ -597,54 +597,79 @@ impl ConfigSource {
                 check(given, known, &format!("{section}."))?;
             }
         }
-        T::deserialize(self.table.clone()).map_err(|e| {
-            let message = e.to_string();
-            // serde names an unknown field but not its section: the section is found here
-            let section = message
-                .split_once("unknown field `")
-                .and_then(|(_, rest)| rest.split_once('`'))
-                .and_then(|(field, _)| key_path(&self.table, field));
-            match section {
-                Some(path) => anyhow::anyhow!("in {origin}: {path}: {}", message.trim_end()),
-                None => anyhow::anyhow!("in {origin}: {}", message.trim_end()),
+        serde_path_to_error::deserialize(self.table.clone()).map_err(|e| {
+            let message = e.inner().to_string();
+            // (toml's own "in `section`" line: the path below says more)
+            let message = message
+                .split("\nin `")
+                .next()
+                .unwrap_or_default()
+                .trim_end();
+            match error_path(&self.table, &e.path().to_string(), message) {
+                Some(path) => anyhow::anyhow!("in {origin}: {path}: {message}"),
+                None => anyhow::anyhow!("in {origin}: {message}"),
             }
         })
     }
 }
 
-/// The dotted path of the one key named `key` in `table` or its tables (arrays of tables
-/// indexed, `learners[1].step`), `None` if there is not exactly one.
-fn key_path(table: &toml::Table, key: &str) -> Option<String> {
-    fn search(value: &toml::Value, path: String, key: &str, found: &mut Vec<String>) {
+/// The dotted path of the value a deserialisation error `message` is about: where serde
+/// tracked it (`serde_path_to_error`), else, where a flattened section or a tagged table lost
+/// the track, the one key the message names (an unknown field) or the one array of the
+/// length it names; `None` where neither finds exactly one.
+fn error_path(table: &toml::Table, tracked: &str, message: &str) -> Option<String> {
+    let between = |start: &str, end: &str| {
+        let (_, rest) = message.split_once(start)?;
+        rest.split_once(end).map(|(inside, _)| inside.to_string())
+    };
+    let found = if let Some(field) = between("unknown field `", "`") {
+        unique_path(table, &|k, _| k == field)
+    } else if let Some(n) = between("invalid length ", ",").and_then(|n| n.parse::<usize>().ok()) {
+        unique_path(table, &|_, v| v.as_array().is_some_and(|a| a.len() == n))
+    } else {
+        None
+    };
+    let tracked = (!matches!(tracked, "" | ".")).then(|| tracked.to_string());
+    match (found, tracked) {
+        // the search's path is the longer where the tracked one stops at a tagged table
+        (Some(f), Some(t)) if f.starts_with(&t) => Some(f),
+        (_, Some(t)) => Some(t),
+        (f, None) => f,
+    }
+}
+
+/// The dotted path (arrays of tables indexed, `learners[1].step`) of the one entry of
+/// `table` or its tables for which `pick(key, value)` holds; `None` unless exactly one.
+fn unique_path(table: &toml::Table, pick: &dyn Fn(&str, &toml::Value) -> bool) -> Option<String> {
+    fn search(
+        value: &toml::Value,
+        path: &str,
+        pick: &dyn Fn(&str, &toml::Value) -> bool,
+        found: &mut Vec<String>,
+    ) {
         match value {
             toml::Value::Table(t) => {
                 for (k, v) in t {
-                    let p = if path.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{path}.{k}")
+                    let p = match path {
+                        "" => k.clone(),
+                        _ => format!("{path}.{k}"),
                     };
-                    if k == key {
+                    if pick(k, v) {
                         found.push(p.clone());
                     }
-                    search(v, p, key, found);
+                    search(v, &p, pick, found);
                 }
             }
             toml::Value::Array(a) => {
                 for (i, v) in a.iter().enumerate() {
-                    search(v, format!("{path}[{i}]"), key, found);
+                    search(v, &format!("{path}[{i}]"), pick, found);
                 }
             }
             _ => {}
         }
     }
     let mut found = Vec::new();
-    for (k, v) in table {
-        if k == key {
-            found.push(k.clone());
-        }
-        search(v, k.clone(), key, &mut found);
-    }
+    search(&toml::Value::Table(table.clone()), "", pick, &mut found);
     (found.len() == 1).then(|| found.remove(0))
 }
 

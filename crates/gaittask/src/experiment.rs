@@ -314,17 +314,30 @@ impl ExperimentConfig {
     /// `max_episodes` per update, and the deterministic evaluations: one per update, the
     /// safeguard's trials, the initial one) and the simulated time they take (s).
     pub fn work(&self) -> (f64, f64) {
+        let (learner_episodes, trials) = self.learner_work();
+        let updates = self.experiment.updates as f64;
+        let runs = self.experiment.runs as f64;
+        let episodes = runs * (1.0 + learner_episodes + updates * (1 + trials) as f64);
+        (episodes, episodes * self.scenario.episode.duration_s)
+    }
+
+    /// The learner's episodes a run takes at most (its updates, or the episode budget and the
+    /// update that crosses it), and the trial episodes of its safeguard per update.
+    fn learner_work(&self) -> (f64, usize) {
         // (the features are checked before: validate)
         let weights = 2 * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
         let (learner, trials) = self.learner.episodes_per_update(weights);
         let updates = self.experiment.updates as f64;
-        let learner_episodes = match self.experiment.episode_budget {
+        let episodes = match self.experiment.episode_budget {
             Some(budget) => (updates * learner as f64).min((budget + learner) as f64),
             None => updates * learner as f64,
         };
-        let runs = self.experiment.runs as f64;
-        let episodes = runs * (1.0 + learner_episodes + updates * (1 + trials) as f64);
-        (episodes, episodes * self.scenario.episode.duration_s)
+        (episodes, trials)
+    }
+
+    /// The learner's episodes a run takes at most (what a progress bar counts).
+    pub fn learner_episodes_per_run(&self) -> usize {
+        self.learner_work().0 as usize
     }
 
     /// The settings of learner `kind` (one of [`enac::LEARNER_KINDS`]): `[learner]`'s if it
@@ -711,17 +724,29 @@ impl<R: UpdateStats + Clone, F: FnMut(&RunRecord<R>)> Observer<crate::task::Step
     }
 }
 
-/// Runs (or, given its checkpoint, continues) run `r`; `on_checkpoint` is called after every
-/// update with the record so far.
+/// What a run reports as it goes.
+pub enum RunEvent<'a, R = LearnerRecord> {
+    /// An update finished, or the run ended: the record so far, to checkpoint.
+    Checkpoint(&'a RunRecord<R>),
+    /// The learning ended and the reference check begins: this many reference episodes
+    /// (the nominal start and the random starts).
+    ReferenceCheck {
+        /// Episodes the check simulates with the reference integrator at most.
+        episodes: usize,
+    },
+}
+
+/// Runs (or, given its checkpoint, continues) run `r`; `on_event` hears of every update
+/// (with the record so far) and of the reference check's start.
 pub fn run_one(
     config: &ExperimentConfig,
     r: usize,
     checkpoint: Option<RunRecord>,
-    on_checkpoint: impl FnMut(&RunRecord),
+    on_event: impl FnMut(RunEvent<'_>),
 ) -> anyhow::Result<RunRecord> {
     let learner =
         AnyLearner::new(config.learner.clone()).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
-    run_with(&learner, config, r, checkpoint, on_checkpoint)
+    run_with(&learner, config, r, checkpoint, on_event)
 }
 
 /// [`run_one`] with `learner`.
@@ -730,7 +755,7 @@ fn run_with<L: Learner>(
     config: &ExperimentConfig,
     r: usize,
     checkpoint: Option<RunRecord<L::Record>>,
-    on_checkpoint: impl FnMut(&RunRecord<L::Record>),
+    mut on_event: impl FnMut(RunEvent<'_, L::Record>),
 ) -> anyhow::Result<RunRecord<L::Record>> {
     let world = config.scenario.world()?;
     let mut policy = config.initial_policy()?;
@@ -790,7 +815,7 @@ fn run_with<L: Learner>(
     let mut observer = RunObserver {
         evaluator: &evaluator,
         record,
-        on_checkpoint,
+        on_checkpoint: |rec: &RunRecord<L::Record>| on_event(RunEvent::Checkpoint(rec)),
         error: None,
     };
     let outcome = executor.run(
@@ -823,9 +848,12 @@ fn run_with<L: Learner>(
         },
     };
     if config.experiment.reference_check && record.status == RunStatus::Valid {
+        on_event(RunEvent::ReferenceCheck {
+            episodes: 1 + config.experiment.reference_starts,
+        });
         record.reference_check = Some(reference_check(config, &world, &policy, seed)?);
     }
-    (observer.on_checkpoint)(&record);
+    on_event(RunEvent::Checkpoint(&record));
     Ok(record)
 }
 

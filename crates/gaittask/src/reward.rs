@@ -134,16 +134,26 @@ impl RewardTerms {
 }
 
 impl RewardConfig {
+    /// The reward of a sample interval in which the body touched the ground.
+    pub fn penalty(&self) -> f64 {
+        match *self {
+            Self::WeightedAverage { penalty, .. }
+            | Self::SpecificResistance { penalty }
+            | Self::SpeedWeightedSpecificResistance { penalty }
+            | Self::CostOfTransport { penalty, .. } => penalty,
+        }
+    }
+
     /// Checks the ranges: α in [0, 1], ẋ_min < ẋ_max, 0 ≤ P_min < P_max, finite penalties.
     pub fn validate(&self) -> anyhow::Result<()> {
-        let penalty = match *self {
+        match *self {
             Self::WeightedAverage {
                 alpha,
                 x_dot_min,
                 x_dot_max,
                 p_min,
                 p_max,
-                penalty,
+                ..
             } => {
                 anyhow::ensure!(
                     (0.0..=1.0).contains(&alpha),
@@ -163,14 +173,12 @@ impl RewardConfig {
                     p_min.is_finite() && p_max.is_finite() && 0.0 <= p_min && p_min < p_max,
                     "reward.p_min = {p_min:?}, p_max = {p_max:?}: expected powers (W) with 0 <= p_min < p_max"
                 );
-                penalty
             }
-            Self::SpecificResistance { penalty }
-            | Self::SpeedWeightedSpecificResistance { penalty } => penalty,
+            Self::SpecificResistance { .. } | Self::SpeedWeightedSpecificResistance { .. } => {}
             Self::CostOfTransport {
                 velocity_floor_m_s,
                 shortfall_penalty,
-                penalty,
+                ..
             } => {
                 anyhow::ensure!(
                     velocity_floor_m_s > 0.0 && velocity_floor_m_s <= 10.0,
@@ -180,9 +188,9 @@ impl RewardConfig {
                     (0.0..=1000.0).contains(&shortfall_penalty),
                     "reward.shortfall_penalty = {shortfall_penalty:?}: expected [0, 1000]"
                 );
-                penalty
             }
-        };
+        }
+        let penalty = self.penalty();
         anyhow::ensure!(
             penalty.is_finite(),
             "reward.penalty = {penalty:?}: expected a finite reward"
@@ -194,42 +202,40 @@ impl RewardConfig {
     /// `ground_time_s` (s; the default ẋ_max is half a metre per ground time, Eq. 4-13).
     pub fn evaluate(&self, interval: &Interval, ground_time_s: f64) -> RewardTerms {
         let (mut velocity_term, mut power_term) = (0.0, 0.0);
-        let (value, penalty) = match *self {
+        let value = match *self {
             Self::WeightedAverage {
                 alpha,
                 x_dot_min,
                 x_dot_max,
                 p_min,
                 p_max,
-                penalty,
+                ..
             } => {
                 let x_dot_max = x_dot_max.unwrap_or(0.5 / ground_time_s);
                 velocity_term = (interval.mean_velocity() - x_dot_min) / (x_dot_max - x_dot_min);
                 power_term = (p_max - interval.mean_power()) / (p_max - p_min);
-                (alpha * velocity_term + (1.0 - alpha) * power_term, penalty)
+                alpha * velocity_term + (1.0 - alpha) * power_term
             }
-            Self::SpecificResistance { penalty } => (
-                -(interval.specific_resistance_s / interval.duration_s),
-                penalty,
-            ),
-            Self::SpeedWeightedSpecificResistance { penalty } => (
-                -(interval.speed_weighted_specific_resistance_s / interval.duration_s),
-                penalty,
-            ),
+            Self::SpecificResistance { .. } => {
+                -(interval.specific_resistance_s / interval.duration_s)
+            }
+            Self::SpeedWeightedSpecificResistance { .. } => {
+                -(interval.speed_weighted_specific_resistance_s / interval.duration_s)
+            }
             Self::CostOfTransport {
                 velocity_floor_m_s: floor,
                 shortfall_penalty,
-                penalty,
+                ..
             } => {
                 let distance = interval.distance_m.max(floor * interval.duration_s);
                 let cost = interval.energy_j / (interval.weight_n * distance);
                 let shortfall = (floor - interval.mean_velocity()).max(0.0) / floor;
-                (-cost - shortfall_penalty * shortfall, penalty)
+                -cost - shortfall_penalty * shortfall
             }
         };
         RewardTerms {
             reward: if interval.body_touched {
-                penalty
+                self.penalty()
             } else {
                 value
             },

@@ -220,6 +220,11 @@ impl HexapodEnv {
         &self.sim
     }
 
+    /// The task's settings.
+    pub fn settings(&self) -> &TaskSettings {
+        &self.settings
+    }
+
     /// Number of samples (actions) per episode.
     pub fn samples(&self) -> usize {
         self.samples

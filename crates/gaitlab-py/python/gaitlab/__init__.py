@@ -9,25 +9,28 @@ docs/python.md has the whole guide."""
 
 from __future__ import annotations
 
-import io
-import json
-import os
-import tomllib
-from pathlib import Path
+import json as _json
+import os as _os
+import tomllib as _tomllib
+from importlib import metadata as _metadata
+from pathlib import Path as _Path
 from typing import Any, Optional
 
-import gymnasium as gym
-import numpy as np
+import gymnasium as _gym
+import numpy as _np
 
 from gaitlab import _config, _gaitlab, maxplus
 from gaitlab._gaitlab import CODE_VERSION, SimulationError
 from gaitlab.env import ZebroEnv, ZebroVectorEnv
+
+__version__ = _metadata.version("gaitlab")
 
 __all__ = [
     "CODE_VERSION",
     "SimulationError",
     "ZebroEnv",
     "ZebroVectorEnv",
+    "__version__",
     "gait",
     "load_results",
     "maxplus",
@@ -35,16 +38,18 @@ __all__ = [
     "simulate",
 ]
 
-for _name in ("Zebro-v0", "ZebroRough-v0"):
-    gym.register(
-        id=f"gaitlab/{_name}",
-        entry_point="gaitlab.env:ZebroEnv",
-        vector_entry_point="gaitlab.env:ZebroVectorEnv",
-        kwargs={"config": _name},
-    )
+# the registered ids: each task in radians and with actions normalised onto its useful box
+for _name in ("Zebro", "ZebroRough"):
+    for _suffix, _normalized in (("", False), ("Normalized", True)):
+        _gym.register(
+            id=f"gaitlab/{_name}{_suffix}-v0",
+            entry_point="gaitlab.env:ZebroEnv",
+            vector_entry_point="gaitlab.env:ZebroVectorEnv",
+            kwargs={"config": f"{_name}-v0", "normalized": _normalized},
+        )
 
 
-def _columns(csv: str) -> dict[str, np.ndarray]:
+def _columns(csv: str) -> dict[str, _np.ndarray]:
     """A CSV table (a header row of names) as a column per name."""
     header, _, body = csv.partition("\n")
     names = header.strip().split(",")
@@ -53,9 +58,9 @@ def _columns(csv: str) -> dict[str, np.ndarray]:
 
     def array(values):
         try:
-            return np.array(values, dtype=np.float64)
+            return _np.array(values, dtype=_np.float64)
         except ValueError:
-            return np.array(values, dtype=str)
+            return _np.array(values, dtype=str)
 
     return {n: array(c) for n, c in zip(names, columns)}
 
@@ -68,7 +73,7 @@ def simulate(config: _config.ConfigArg = None, *, trajectory: bool = True, **ove
     summary, record = _gaitlab.simulate(
         _config.path(config), _config.overrides_json(overrides), trajectory
     )
-    out = json.loads(summary)
+    out = _json.loads(summary)
     if record is not None:
         out["trajectory"], out["events"] = _columns(record[0]), _columns(record[1])
     return out
@@ -87,7 +92,7 @@ def gait(
     of touchdowns and lift-offs."""
     words = ["gait", "--gait", str(gait), "--legs", str(legs), "--flight-time", repr(float(flight_time))]
     words += ["--double-stance", repr(float(double_stance)), "--cycles", str(cycles), "--json"]
-    return json.loads(_gaitlab.run_command(words))
+    return _json.loads(_gaitlab.run_command(words))
 
 
 def experiment_words(
@@ -97,7 +102,7 @@ def experiment_words(
     updates: Optional[int] = None,
     jobs: Optional[int] = None,
     seed: Optional[int] = None,
-    out: Optional[os.PathLike | str] = None,
+    out: Optional[_os.PathLike | str] = None,
     learner: Optional[str] = None,
     resume: bool = False,
 ) -> list[str]:
@@ -110,7 +115,7 @@ def experiment_words(
         if value is not None:
             words += [flag, str(value)]
     if out is not None:
-        words += ["--out", os.fspath(out)]
+        words += ["--out", _os.fspath(out)]
     if resume:
         words.append("--resume")
     return words
@@ -123,7 +128,7 @@ def run_experiment(
     updates: Optional[int] = None,
     jobs: Optional[int] = None,
     seed: Optional[int] = None,
-    out: Optional[os.PathLike | str] = None,
+    out: Optional[_os.PathLike | str] = None,
     learner: Optional[str] = None,
     resume: bool = False,
     quiet: bool = False,
@@ -141,17 +146,17 @@ def run_experiment(
     return load_results(folder)
 
 
-def load_results(folder: os.PathLike | str) -> dict:
+def load_results(folder: _os.PathLike | str) -> dict:
     """What a run folder of ``gaitlab experiment`` holds: ``results`` (results.json),
     ``config`` (config.toml), ``meta`` (meta.json), ``returns`` and ``summary`` (the CSV
     tables, columns as NumPy arrays) and ``folder``."""
-    folder = Path(folder)
+    folder = _Path(folder)
     results_file = folder / "results.json"
     if not results_file.exists():
         raise FileNotFoundError(f"{results_file}: not a finished experiment's folder")
-    out: dict = {"folder": folder, "results": json.loads(results_file.read_text())}
-    out["config"] = tomllib.loads((folder / "config.toml").read_text())
-    out["meta"] = json.loads((folder / "meta.json").read_text())
+    out: dict = {"folder": folder, "results": _json.loads(results_file.read_text())}
+    out["config"] = _tomllib.loads((folder / "config.toml").read_text())
+    out["meta"] = _json.loads((folder / "meta.json").read_text())
     for name in ("returns", "summary"):
         table = folder / f"{name}.csv"
         if table.exists():

@@ -310,7 +310,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<String> {
         eprintln!("learner {}:", c.learner.kind());
         let sub = RunFolder::create_new(&dir.join(c.learner.kind()))?;
         set_up(c, &sub, true)?;
-        let (results, wall) = execute(c, &sub, args.jobs)?;
+        let (results, wall) = execute(c, &sub, args.jobs, false)?;
         learners.push(outcome(c, &results, best, budget, wall));
     }
     let comparison = Comparison {

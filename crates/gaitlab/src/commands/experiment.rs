@@ -12,7 +12,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use gaittask::config::{ConfigSource, TerrainConfig};
 use gaittask::experiment::{
-    ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunRecord, RunStatus, Targets,
+    ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunEvent, RunRecord, RunStatus, Targets,
     chosen_runs, record_episode, run_one, summarize,
 };
 use gaittask::landscape::Landscape;
@@ -51,6 +51,9 @@ pub struct ExperimentArgs {
     /// their names (runs/<name>-monotone-impact). A resume names them again.
     #[command(flatten)]
     pub control: ControlArgs,
+    /// Also write every figure of the report as PNG (200 dpi), beside the SVG.
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// Run `r`'s checkpoint, if it has one; a checkpoint of another run or seed is an error.
@@ -269,32 +272,43 @@ pub fn run_experiment(
                     progress.inc(c.updates.iter().map(step).sum());
                 }
                 let mut written: anyhow::Result<()> = Ok(());
-                let record = run_one(config, r, checkpoint, |rec| {
-                    let json = serde_json::to_string(rec).expect("serializable");
-                    if let Err(e) = folder.write(&Layout::checkpoint(r), json.as_bytes()) {
-                        written = Err(e);
-                    }
-                    if let Some(u) = rec.updates.last()
-                        && matches!(rec.status, RunStatus::InProgress)
-                    {
-                        let mut n = episodes.lock().expect("not poisoned");
-                        *n += u.episodes;
-                        progress.inc(step(u));
-                        progress.set_message(format!(
-                            "{} episodes, run {r} update {}: mean return {:.4}",
-                            *n,
-                            u.update + 1,
-                            u.mean_return
-                        ));
-                    } else if progress.is_hidden() {
-                        // not a terminal (a log, CI): a line per finished run instead of the bar
-                        eprintln!(
-                            "run {r} finished ({}): {} updates, {} episodes, deterministic return {:.4}",
-                            status_name(&rec.status),
-                            rec.updates.len(),
-                            rec.episodes(),
-                            rec.updates.last().map_or(f64::NAN, |u| u.deterministic_return)
+                let record = run_one(config, r, checkpoint, |event| match event {
+                    RunEvent::ReferenceCheck { episodes } => {
+                        let text = format!(
+                            "run {r}: reference check, {episodes} episodes with the reference integrator"
                         );
+                        match progress.is_hidden() {
+                            true => eprintln!("{text}"),
+                            false => progress.set_message(text),
+                        }
+                    }
+                    RunEvent::Checkpoint(rec) => {
+                        let json = serde_json::to_string(rec).expect("serializable");
+                        if let Err(e) = folder.write(&Layout::checkpoint(r), json.as_bytes()) {
+                            written = Err(e);
+                        }
+                        if let Some(u) = rec.updates.last()
+                            && matches!(rec.status, RunStatus::InProgress)
+                        {
+                            let mut n = episodes.lock().expect("not poisoned");
+                            *n += u.episodes;
+                            progress.inc(step(u));
+                            progress.set_message(format!(
+                                "{} episodes, run {r} update {}: mean return {:.4}",
+                                *n,
+                                u.update + 1,
+                                u.mean_return
+                            ));
+                        } else if progress.is_hidden() {
+                            // not a terminal (a log, CI): a line per finished run instead of the bar
+                            eprintln!(
+                                "run {r} finished ({}): {} updates, {} episodes, deterministic return {:.4}",
+                                status_name(&rec.status),
+                                rec.updates.len(),
+                                rec.episodes(),
+                                rec.updates.last().map_or(f64::NAN, |u| u.deterministic_return)
+                            );
+                        }
                     }
                 })?;
                 written?;
@@ -322,23 +336,25 @@ pub(crate) fn run_with(
         );
     }
     let (config, folder, _lock) = prepare(args, overrides)?;
-    let (results, wall) = execute(&config, &folder, args.jobs)?;
+    let (results, wall) = execute(&config, &folder, args.jobs, args.png)?;
     let text = summary_text(&config, &folder, &results, wall)?;
     Ok((text, folder.path().to_path_buf()))
 }
 
 /// Runs the experiment `config` in the folder set up for it (or continues it from its
 /// checkpoints), with a progress bar; writes results, tables, meta.json, the chosen runs'
-/// episodes and the report. Returns the results and the wall time (s).
+/// episodes and then the report (PNG figures too with `png`). Returns the results and the
+/// wall time (s).
 pub(crate) fn execute(
     config: &ExperimentConfig,
     folder: &RunFolder,
     jobs: Option<usize>,
+    png: bool,
 ) -> anyhow::Result<(Results, f64)> {
-    // with an episode budget the bar counts episodes: the updates a budget allows depend on
-    // the learner
+    // with an episode budget the bar counts the learner's episodes (the updates a budget
+    // allows depend on the learner): as many as the updates allow, the budget at most
     let (per_run, unit) = match config.experiment.episode_budget {
-        Some(b) => (b, "episodes"),
+        Some(_) => (config.learner_episodes_per_run(), "learner episodes"),
         None => (config.experiment.updates, "updates"),
     };
     let progress = ProgressBar::new((config.experiment.runs * per_run) as u64);
@@ -351,11 +367,15 @@ pub(crate) fn execute(
     );
     let (episodes, simulated_s) = config.work();
     eprintln!(
-        "experiment {}: {} runs x {} updates, at most {episodes:.0} episodes ({:.1} simulated hours)",
+        "experiment {}: {} runs x {} updates, at most {episodes:.0} episodes with the evaluations ({:.1} simulated hours){}",
         config.experiment.name,
         config.experiment.runs,
         config.experiment.updates,
-        simulated_s / 3600.0
+        simulated_s / 3600.0,
+        match config.experiment.reference_check {
+            true => ", then each run's reference check",
+            false => "",
+        }
     );
     let started = Instant::now();
     let records = run_experiment(config, folder, jobs, &progress)?;
@@ -363,12 +383,14 @@ pub(crate) fn execute(
     let wall = started.elapsed().as_secs_f64();
     let jobs = jobs.unwrap_or_else(rayon::current_num_threads);
     let results = write_results(config, folder, records, wall, jobs)?;
+    eprintln!("experiment {}: writing the report", config.experiment.name);
+    crate::report::write_report(folder.path(), png)?;
     Ok((results, wall))
 }
 
 /// Writes what an experiment's finished runs `records` (in run order) leave in its folder:
-/// results, tables, meta.json (`wall` s on `jobs` workers), the chosen runs' episodes and the
-/// report.
+/// results, tables, meta.json (`wall` s on `jobs` workers) and the chosen runs' episodes: all
+/// that the report is drawn from (the caller writes it).
 pub(crate) fn write_results(
     config: &ExperimentConfig,
     folder: &RunFolder,
@@ -460,7 +482,6 @@ pub(crate) fn write_results(
             folder.write(&Layout::episode(r, when, "samples"), samples.as_bytes())?;
         }
     }
-    crate::report::write_report(folder.path(), false)?;
     Ok(results)
 }
 

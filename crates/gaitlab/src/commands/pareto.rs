@@ -174,7 +174,7 @@ pub fn run(args: &ParetoArgs) -> anyhow::Result<String> {
         eprintln!("alpha {alpha}:");
         let sub = RunFolder::create_new(&dir.join(format!("alpha-{alpha}")))?;
         set_up(c, &sub, true)?;
-        let (results, w) = execute(c, &sub, args.jobs)?;
+        let (results, w) = execute(c, &sub, args.jobs, false)?;
         wall += w;
         start = start.or_else(|| results.runs.first().and_then(|r| gait_point(&r.initial)));
         let points: Vec<GaitPoint> = results

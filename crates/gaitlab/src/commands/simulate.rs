@@ -65,28 +65,33 @@ pub struct SimulateArgs {
     /// Configuration file (TOML); defaults are the thesis's values.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Lift-off angle phi_l (rad) [policy.phi_l].
+    /// Lift-off angle phi_l (rad), -pi..pi; default 0.4 [policy.phi_l].
     #[arg(long, allow_negative_numbers = true)]
     pub phi_l: Option<f64>,
-    /// Touchdown angle phi_t (rad) [policy.phi_t].
+    /// Touchdown angle phi_t (rad), -pi..pi, below phi_l; default -0.4 [policy.phi_t].
     #[arg(long, allow_negative_numbers = true)]
     pub phi_t: Option<f64>,
-    /// Gait name or leg sets [gait.gait].
+    /// Gait name (tripod, tetrapod, wave) or leg sets, e.g. "0,3,4;1,2,5"; default tripod
+    /// [gait.gait].
     #[arg(long)]
     pub gait: Option<String>,
-    /// Flight time tau_f (s) [gait.flight_time_s].
+    /// Flight time tau_f (s), (0, 1e4]; default 0.6 [gait.flight_time_s].
     #[arg(long)]
     pub flight_time: Option<f64>,
-    /// Double stance time tau_Delta (s) [gait.double_stance_s].
+    /// Double stance time tau_Delta (s), [-1e4, 1e4] with a positive ground time; default 0.2
+    /// [gait.double_stance_s].
     #[arg(long, allow_negative_numbers = true)]
     pub double_stance: Option<f64>,
-    /// `flat`, or a CSV file of x,z ground points (m) [terrain].
+    /// flat, or a CSV file of x,z ground points (m); default flat. The staircase and the
+    /// seeded rough ground are set in a configuration file's [terrain] (kind = "steps",
+    /// "rough"; docs/simulator.md, "Terrain") [terrain].
     #[arg(long)]
     pub terrain: Option<String>,
-    /// Simulated time (s) [episode.duration_s].
+    /// Simulated time (s), (0, 3600]; default 16 [episode.duration_s].
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Seed: randomises the start velocities as in Section 5-1 [episode.seed].
+    /// Seed: randomises the start velocities as in Section 5-1; default none, the nominal
+    /// start (Table 5-3) [episode.seed].
     #[arg(long)]
     pub seed: Option<u64>,
     #[command(flatten)]
