@@ -110,8 +110,8 @@ pub(crate) fn mirrored_pair<E: Environment, R>(
     Ok(r)
 }
 
-/// Mean and (sample) standard deviation.
-pub(crate) fn mean_std(v: &[f64]) -> (f64, f64) {
+/// Mean and (sample) standard deviation (of one value: the value and 0; of none: NaN).
+pub fn mean_std(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
     let m = v.iter().sum::<f64>() / n;
     let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);

@@ -49,6 +49,7 @@ pub use enac::{
 };
 pub use env::{Environment, Transition};
 pub use executor::{Executor, ReturnCriterion, Termination};
+pub use explore::mean_std;
 pub use fd::{FdConfig, FiniteDifference};
 pub use features::{FeatureConfig, FeatureMap, MAX_FEATURE_ORDER};
 pub use learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};

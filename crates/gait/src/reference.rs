@@ -353,6 +353,23 @@ pub enum ReferenceKind {
 }
 
 impl ReferenceKind {
+    /// Every kind, in the order the docs list them.
+    pub const ALL: [Self; 3] = [Self::Linear, Self::Latched, Self::Monotone];
+
+    /// The kind's name, as `[reference] kind` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::Latched => "latched",
+            Self::Monotone => "monotone",
+        }
+    }
+
+    /// The kind named `name` (as `[reference] kind` spells it).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
     /// The generator of this kind between `angles`, for `n_legs` legs.
     pub fn generator(self, angles: EventAngles, n_legs: usize) -> AnyReference {
         match self {

@@ -50,7 +50,7 @@ pub fn builtin_file(name: &str) -> std::io::Result<Option<PathBuf>> {
     let Some((_, file, _)) = BUILTINS.iter().find(|(n, _, _)| *n == name) else {
         return Ok(None);
     };
-    let version: String = gaitlab::frontend::code_version()
+    let version: String = runs::code_version()
         .chars()
         .filter_map(|c| match c {
             ' ' => None,

@@ -1,9 +1,10 @@
 //! gaitlab from Python (the extension module `gaitlab._gaitlab`; the package's Python half
 //! is python/gaitlab, docs/python.md): the learning task of thesis Section 4-1 as stepping
 //! objects, one ([`env::Task`]) or many in parallel ([`env::VectorTask`]), frames of the
-//! robot, one episode of the simulator, and the command line's commands and experiments
-//! (`gaitlab::frontend`). Rust runs without the GIL; the objects own their data (the model
-//! and terrain shared by `Arc`).
+//! robot, one episode of the simulator, gait schedules, max-plus algebra and the
+//! experiments: typed functions over the `runs` crate (the command line's own services) and
+//! the `report` crate. Rust runs without the GIL; the objects own their data (the model and
+//! terrain shared by `Arc`).
 
 use std::path::PathBuf;
 
@@ -68,7 +69,7 @@ fn simulate(
     let config = gaittask::config::SimulateConfig::from_source(&source(path, overrides_json)?)
         .map_err(to_py_err)?;
     py.detach(|| {
-        let (summary, record) = gaitlab::frontend::simulate(&config, trajectory)?;
+        let (summary, record) = runs::simulate::simulate(&config, trajectory)?;
         Ok((
             serde_json::to_string(&summary)?,
             record.map(|r| (r.trajectory, r.events)),
@@ -77,42 +78,150 @@ fn simulate(
     .map_err(to_py_err)
 }
 
-/// Runs `gaitlab WORDS…` and returns what it prints.
+/// The schedule of `gaitlab gait --json` for these settings, as JSON text.
 #[pyfunction]
-fn run_command(py: Python<'_>, words: Vec<String>) -> PyResult<String> {
-    py.detach(|| gaitlab::frontend::run_command(&words))
-        .map_err(to_py_err)
+fn gait_schedule(
+    gait: String,
+    legs: usize,
+    flight_time: f64,
+    double_stance: f64,
+    cycles: usize,
+) -> PyResult<String> {
+    let request = runs::schedule::GaitRequest {
+        gait,
+        legs,
+        flight_time,
+        double_stance,
+        cycles,
+    };
+    let (_, report) = runs::schedule::report(&request).map_err(to_py_err)?;
+    serde_json::to_string(&report).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// Runs `gaitlab experiment WORDS…` with `overrides_json` over the configuration; what it
-/// prints, and the run folder.
+/// A max-plus operation (`star`, `eigen`, `mul`) on JSON matrices; its result as JSON text.
 #[pyfunction]
+fn maxplus_op(op: &str, matrices: Vec<String>) -> PyResult<String> {
+    use runs::algebra::{eigen, mul, parse_matrix, star};
+    let parsed = matrices
+        .iter()
+        .zip(["A", "B"])
+        .map(|(text, name)| parse_matrix(name, text))
+        .collect::<anyhow::Result<Vec<_>>>()
+        .map_err(to_py_err)?;
+    let value = match (op, parsed.as_slice()) {
+        ("star", [a]) => star(a),
+        ("eigen", [a]) => eigen(a),
+        ("mul", [a, b]) => mul(a, b),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "maxplus {op:?} of {} matrices: expected star or eigen of one, mul of two",
+                parsed.len()
+            )));
+        }
+    };
+    Ok(value.map_err(to_py_err)?.to_string())
+}
+
+/// The experiment request of Python's keywords.
+#[allow(clippy::too_many_arguments)] // the keywords of `run_experiment`, each optional
+fn request(
+    config: PathBuf,
+    overrides_json: &str,
+    runs: Option<usize>,
+    updates: Option<usize>,
+    jobs: Option<usize>,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    learner: Option<String>,
+    resume: bool,
+) -> PyResult<runs::experiment::ExperimentRequest> {
+    Ok(runs::experiment::ExperimentRequest {
+        config,
+        overrides: overrides(overrides_json)?,
+        runs,
+        updates,
+        jobs,
+        seed,
+        out,
+        resume,
+        learner,
+        control: runs::Control::default(),
+    })
+}
+
+/// Runs (or resumes) an experiment as `gaitlab experiment` does, its report included; what
+/// the command prints, and the run folder.
+#[pyfunction]
+#[pyo3(signature = (config, overrides_json, runs=None, updates=None, jobs=None, seed=None, out=None, learner=None, resume=false))]
+#[allow(clippy::too_many_arguments)] // the keywords of `run_experiment`, each optional
 fn experiment(
     py: Python<'_>,
-    words: Vec<String>,
+    config: PathBuf,
     overrides_json: &str,
+    runs: Option<usize>,
+    updates: Option<usize>,
+    jobs: Option<usize>,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    learner: Option<String>,
+    resume: bool,
 ) -> PyResult<(String, PathBuf)> {
-    let overrides = overrides(overrides_json)?;
-    py.detach(|| gaitlab::frontend::experiment(&words, overrides))
-        .map_err(to_py_err)
+    let request = request(
+        config,
+        overrides_json,
+        runs,
+        updates,
+        jobs,
+        seed,
+        out,
+        learner,
+        resume,
+    )?;
+    py.detach(|| {
+        let written = runs::experiment::run(&request)?;
+        report::write_reports(&written, false)?;
+        Ok((written.text, written.folder))
+    })
+    .map_err(to_py_err)
 }
 
 /// A new experiment's folder, set up for runs done elsewhere (the Ray runner): its portable
 /// configuration goes to the workers, their records come back to `finish`.
 #[pyclass]
 struct PreparedExperiment {
-    inner: Option<gaitlab::frontend::Prepared>,
+    inner: Option<runs::portable::Prepared>,
     path: PathBuf,
 }
 
 #[pymethods]
 impl PreparedExperiment {
-    /// Sets up the folder of `gaitlab experiment WORDS…` with `overrides_json`.
+    /// Sets up the folder of a new experiment as `experiment` would.
     #[new]
-    fn new(py: Python<'_>, words: Vec<String>, overrides_json: &str) -> PyResult<Self> {
-        let overrides = overrides(overrides_json)?;
+    #[pyo3(signature = (config, overrides_json, runs=None, updates=None, seed=None, out=None, learner=None))]
+    #[allow(clippy::too_many_arguments)] // the keywords of `ray.run_experiment`, each optional
+    fn new(
+        py: Python<'_>,
+        config: PathBuf,
+        overrides_json: &str,
+        runs: Option<usize>,
+        updates: Option<usize>,
+        seed: Option<u64>,
+        out: Option<PathBuf>,
+        learner: Option<String>,
+    ) -> PyResult<Self> {
+        let request = request(
+            config,
+            overrides_json,
+            runs,
+            updates,
+            None,
+            seed,
+            out,
+            learner,
+            false,
+        )?;
         let inner = py
-            .detach(|| gaitlab::frontend::prepare_experiment(&words, overrides))
+            .detach(|| runs::portable::prepare_experiment(&request))
             .map_err(to_py_err)?;
         Ok(Self {
             path: inner.path().to_path_buf(),
@@ -135,8 +244,8 @@ impl PreparedExperiment {
         self.prepared()?.portable().map_err(to_py_err)
     }
 
-    /// Writes the runs' records (JSON, in run order) and everything after them; returns what
-    /// `gaitlab experiment` prints. The folder's lock is released.
+    /// Writes the runs' records (JSON, in run order) and everything after them, the report
+    /// included; returns what `gaitlab experiment` prints. The folder's lock is released.
     fn finish(
         &mut self,
         py: Python<'_>,
@@ -148,13 +257,18 @@ impl PreparedExperiment {
             .inner
             .take()
             .ok_or_else(|| PyRuntimeError::new_err("the experiment is already finished"))?;
-        py.detach(|| inner.finish(&records, wall_s, jobs))
-            .map_err(to_py_err)
+        py.detach(|| {
+            let path = inner.path().to_path_buf();
+            let text = inner.finish(&records, wall_s, jobs)?;
+            report::write_report(&path, false)?;
+            Ok(text)
+        })
+        .map_err(to_py_err)
     }
 }
 
 impl PreparedExperiment {
-    fn prepared(&self) -> PyResult<&gaitlab::frontend::Prepared> {
+    fn prepared(&self) -> PyResult<&runs::portable::Prepared> {
         self.inner
             .as_ref()
             .ok_or_else(|| PyRuntimeError::new_err("the experiment is already finished"))
@@ -164,7 +278,7 @@ impl PreparedExperiment {
 /// Runs run `r` of a portable experiment configuration; its record as JSON text.
 #[pyfunction]
 fn run_portable(py: Python<'_>, portable: &str, r: usize) -> PyResult<String> {
-    py.detach(|| gaitlab::frontend::run_portable(portable, r))
+    py.detach(|| runs::portable::run_portable(portable, r))
         .map_err(to_py_err)
 }
 
@@ -180,7 +294,8 @@ fn builtin_config(name: &str) -> PyResult<Option<PathBuf>> {
 fn _gaitlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(run_command, m)?)?;
+    m.add_function(wrap_pyfunction!(gait_schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(maxplus_op, m)?)?;
     m.add_function(wrap_pyfunction!(experiment, m)?)?;
     m.add_function(wrap_pyfunction!(run_portable, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_config, m)?)?;
@@ -189,6 +304,6 @@ fn _gaitlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::VectorTask>()?;
     m.add("STATE_NAMES", gaittask::task::STATE_NAMES.to_vec())?;
     m.add("STATE_UNITS", gaittask::task::STATE_UNITS.to_vec())?;
-    m.add("CODE_VERSION", gaitlab::frontend::code_version())?;
+    m.add("CODE_VERSION", runs::code_version())?;
     Ok(())
 }

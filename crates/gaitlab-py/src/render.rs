@@ -1,5 +1,5 @@
 //! Frames of the robot for `render_mode="rgb_array"`: the drawing of the reports' robot
-//! player (crates/gaitlab/src/report/player.js) — the ground, the legs (left 1, 3, 5 dark and
+//! player (crates/report/src/player.js) — the ground, the legs (left 1, 3, 5 dark and
 //! thick, right 2, 4, 6 light), a red dot on each tip on the ground, the body box — as RGB
 //! pixels, the camera following the body.
 

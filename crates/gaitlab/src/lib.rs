@@ -1,9 +1,7 @@
-//! gaitlab: the command line of the gait-learning project (Knobel 2011): its commands, the
-//! run folders they write and the reports drawn from them. The task itself — scenario,
-//! controller, episodes, rewards, experiments — is the `gaittask` library.
+//! gaitlab: the command line of the gait-learning project (Knobel 2011): clap arguments
+//! turned into the typed requests of the `runs` crate, whose folders the `report` crate
+//! draws, and the text printed. The task itself — scenario, controller, episodes, rewards,
+//! experiments — is the `gaittask` library (docs/architecture.md).
 
 pub mod cli;
 mod commands;
-pub mod frontend;
-mod output;
-mod report;

@@ -211,7 +211,11 @@ fn bad_learner_and_weight_lists_are_clear_errors() {
     for (args, expected) in [
         (
             vec!["compare", c, "--learners", "enac,sgd"],
-            "\"sgd\" is not a learner",
+            "invalid value 'sgd' for '--learners <LEARNERS>'",
+        ),
+        (
+            vec!["compare", c, "--learners", "ars,ars"],
+            "--learners: ars is named twice",
         ),
         (
             vec!["compare", c, "--budget", "0"],
@@ -219,11 +223,11 @@ fn bad_learner_and_weight_lists_are_clear_errors() {
         ),
         (
             vec!["pareto", c, "--alphas", "0.5,1.5"],
-            "\"1.5\" is not a weight",
+            "--alphas: 1.5 is not a weight",
         ),
         (
             vec!["experiment", c, "--learner", "sgd"],
-            "--learner \"sgd\": expected one of enac",
+            "invalid value 'sgd' for '--learner <LEARNER>'",
         ),
     ] {
         let out = gaitlab(&args);

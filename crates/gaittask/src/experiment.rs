@@ -1072,13 +1072,6 @@ pub const REFERENCE_RETURN_TOLERANCE: f64 = 0.01;
 /// The shares of the landscape's best whose first passing the summary counts.
 pub const SHARES: [f64; 3] = [0.9, 0.95, 0.99];
 
-fn mean_std(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (m, var.sqrt())
-}
-
 /// The summary of finished runs.
 pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
     let valid: Vec<&RunRecord> = records
@@ -1096,10 +1089,10 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
     };
     let (mut mean_return, mut std_return, mut mean_det) = (Vec::new(), Vec::new(), Vec::new());
     for u in 0..updates {
-        let (m, s) = mean_std(&column(u, &|x| x.mean_return));
+        let (m, s) = enac::mean_std(&column(u, &|x| x.mean_return));
         mean_return.push(m);
         std_return.push(s);
-        mean_det.push(mean_std(&column(u, &|x| x.deterministic_return)).0);
+        mean_det.push(enac::mean_std(&column(u, &|x| x.deterministic_return)).0);
     }
     let improvement = |first: f64, last: f64| (last - first) / first.abs();
     let mean_improvement = match (mean_return.first(), mean_return.last()) {

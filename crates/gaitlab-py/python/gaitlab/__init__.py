@@ -90,35 +90,16 @@ def gait(
     """The Switching Max-Plus-linear schedule of a gait, ``gaitlab gait --json``: ground and
     cycle time, the gait matrix (``None`` for epsilon), its eigenvector and the next cycles
     of touchdowns and lift-offs."""
-    words = ["gait", "--gait", str(gait), "--legs", str(legs), "--flight-time", repr(float(flight_time))]
-    words += ["--double-stance", repr(float(double_stance)), "--cycles", str(cycles), "--json"]
-    return _json.loads(_gaitlab.run_command(words))
+    return _json.loads(
+        _gaitlab.gait_schedule(str(gait), int(legs), float(flight_time), float(double_stance), int(cycles))
+    )
 
 
-def experiment_words(
-    config: _config.ConfigArg,
-    *,
-    runs: Optional[int] = None,
-    updates: Optional[int] = None,
-    jobs: Optional[int] = None,
-    seed: Optional[int] = None,
-    out: Optional[_os.PathLike | str] = None,
-    learner: Optional[str] = None,
-    resume: bool = False,
-) -> list[str]:
-    """The words of ``gaitlab experiment`` for these arguments."""
+def _request(config: _config.ConfigArg, out: Optional[_os.PathLike | str]) -> tuple[str, Optional[str]]:
+    """The configuration's path and the folder's, as the Rust side takes them."""
     if config is None:
         raise ValueError("config: expected the path of an experiment's TOML configuration or a registered name")
-    words = [_config.path(config)]
-    for flag, value in (("--runs", runs), ("--updates", updates), ("--jobs", jobs),
-                        ("--seed", seed), ("--learner", learner)):
-        if value is not None:
-            words += [flag, str(value)]
-    if out is not None:
-        words += ["--out", _os.fspath(out)]
-    if resume:
-        words.append("--resume")
-    return words
+    return _config.path(config), None if out is None else _os.fspath(out)
 
 
 def run_experiment(
@@ -136,11 +117,13 @@ def run_experiment(
 ) -> dict:
     """``gaitlab experiment CONFIG`` with its flags as keywords and keyword overrides over
     the configuration: the same run folder (default ``runs/<name>``), the same results for
-    the same seed. Prints the command's summary (unless ``quiet``); returns
-    ``load_results`` of the folder."""
-    words = experiment_words(config, runs=runs, updates=updates, jobs=jobs, seed=seed,
-                             out=out, learner=learner, resume=resume)
-    text, folder = _gaitlab.experiment(words, _config.overrides_json(overrides))
+    the same seed. ``config``: a TOML path or a registered name (``"Zebro-v0"``). Prints the
+    command's summary (unless ``quiet``); returns ``load_results`` of the folder."""
+    path, folder = _request(config, out)
+    text, folder = _gaitlab.experiment(
+        path, _config.overrides_json(overrides), runs=runs, updates=updates, jobs=jobs,
+        seed=seed, out=folder, learner=learner, resume=resume,
+    )
     if not quiet:
         print(text, end="")
     return load_results(folder)

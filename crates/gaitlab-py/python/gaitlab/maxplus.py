@@ -30,13 +30,13 @@ def _vector(values) -> np.ndarray:
 def star(a: Any) -> np.ndarray:
     """Kleene star A* = E (+) A (+) A^2 (+) ... (Eq. 2-46); ``ValueError`` if A has a
     positive cycle."""
-    return _array(json.loads(_gaitlab.run_command(["maxplus", "star", _text(a)]))["star"])
+    return _array(json.loads(_gaitlab.maxplus_op("star", [_text(a)]))["star"])
 
 
 def eigen(a: Any) -> dict:
     """Eigenvalue per node, an eigenvector (Eq. 2-48) and the cycle time, by Howard's
     policy iteration."""
-    e = json.loads(_gaitlab.run_command(["maxplus", "eigen", _text(a)]))
+    e = json.loads(_gaitlab.maxplus_op("eigen", [_text(a)]))
     return {
         "eigenvalue": _vector(e["eigenvalue"]),
         "eigenvector": _vector(e["eigenvector"]),
@@ -46,4 +46,4 @@ def eigen(a: Any) -> dict:
 
 def mul(a: Any, b: Any) -> np.ndarray:
     """The max-plus product A (x) B (Eq. 2-41)."""
-    return _array(json.loads(_gaitlab.run_command(["maxplus", "mul", _text(a), _text(b)]))["product"])
+    return _array(json.loads(_gaitlab.maxplus_op("mul", [_text(a), _text(b)]))["product"])

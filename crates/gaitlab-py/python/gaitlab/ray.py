@@ -25,7 +25,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping, Optional
 
-from gaitlab import _config, _gaitlab, experiment_words, load_results
+from gaitlab import _config, _gaitlab, _request, load_results
 
 __all__ = ["run_experiment", "tune_gait"]
 
@@ -67,8 +67,9 @@ def run_experiment(
     of the folder."""
     import ray
 
-    words = experiment_words(config, runs=runs, updates=updates, seed=seed, out=out, learner=learner)
-    prepared = _gaitlab.PreparedExperiment(words, _config.overrides_json(overrides))
+    path, folder = _request(config, out)
+    prepared = _gaitlab.PreparedExperiment(path, _config.overrides_json(overrides), runs=runs,
+                                           updates=updates, seed=seed, out=folder, learner=learner)
     started = _init(address, num_cpus)
     try:
         n = prepared.runs()
@@ -105,9 +106,10 @@ def gait_trial(params: Mapping[str, Any], base: Mapping[str, Any], config: str, 
 
     context = tune.get_context()
     folder = Path(trials) / context.get_trial_name()
-    words = experiment_words(config, runs=runs, updates=updates, seed=seed, out=folder, jobs=1)
     overrides = _config.merge(_config.nested(base), _config.nested(params))
-    _gaitlab.experiment(words, _config.overrides_json(overrides))
+    path, out = _request(config, folder)
+    _gaitlab.experiment(path, _config.overrides_json(overrides), runs=runs, updates=updates,
+                        seed=seed, out=out, jobs=1)
     summary = json.loads((folder / "results.json").read_text())["summary"]
     score = summary.get(SCORE)
     tune.report({"score": float("nan") if score is None else score, "valid_runs": summary["valid"],

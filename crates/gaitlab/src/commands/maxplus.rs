@@ -1,11 +1,12 @@
-//! `gaitlab maxplus`: max-plus matrix operations on JSON input (Section 2-2-1).
+//! `gaitlab maxplus`: max-plus matrix operations on JSON input (Section 2-2-1,
+//! runs::algebra).
 
 use std::io::Read;
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
-use maxplus::{Matrix, MaxPlus};
-use serde_json::json;
+use maxplus::Matrix;
+use runs::algebra::{eigen, mul, parse_matrix, star};
 
 /// Arguments of `gaitlab maxplus`.
 #[derive(Debug, Args)]
@@ -55,39 +56,18 @@ fn read_matrix(name: &str, arg: Option<&str>, stdin_used: &mut bool) -> anyhow::
     parse_matrix(name, &text)
 }
 
-/// Parses a JSON matrix: rows of numbers, `null` for ε.
-pub fn parse_matrix(name: &str, text: &str) -> anyhow::Result<Matrix> {
-    let rows: Vec<Vec<Option<f64>>> = serde_json::from_str(text).with_context(|| {
-        format!("matrix {name}: expected a JSON array of rows of numbers or null (null = epsilon)")
-    })?;
-    Matrix::from_option_rows(&rows).with_context(|| format!("matrix {name}"))
-}
-
-fn options(values: &[MaxPlus]) -> Vec<Option<f64>> {
-    values.iter().map(|v| v.to_option()).collect()
-}
-
 /// Runs `gaitlab maxplus`.
 pub fn run(args: &MaxplusArgs) -> anyhow::Result<String> {
     let mut stdin_used = false;
     let value = match &args.op {
-        MaxplusOp::Star { matrix } => {
-            let a = read_matrix("A", matrix.as_deref(), &mut stdin_used)?;
-            json!({ "star": a.star()?.to_option_rows() })
-        }
+        MaxplusOp::Star { matrix } => star(&read_matrix("A", matrix.as_deref(), &mut stdin_used)?)?,
         MaxplusOp::Eigen { matrix } => {
-            let a = read_matrix("A", matrix.as_deref(), &mut stdin_used)?;
-            let e = a.eigen()?;
-            json!({
-                "eigenvalue": options(&e.eigenvalues),
-                "eigenvector": options(&e.eigenvector.0),
-                "cycle_time": e.cycle_time(),
-            })
+            eigen(&read_matrix("A", matrix.as_deref(), &mut stdin_used)?)?
         }
         MaxplusOp::Mul { a, b } => {
             let a = read_matrix("A", Some(a), &mut stdin_used)?;
             let b = read_matrix("B", Some(b), &mut stdin_used)?;
-            json!({ "product": a.otimes(&b)?.to_option_rows() })
+            mul(&a, &b)?
         }
     };
     Ok(serde_json::to_string(&value)? + "\n")

@@ -7,7 +7,8 @@ use clap::Args;
 /// Arguments of `gaitlab report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// A folder written by `gaitlab experiment` or `gaitlab simulate --out`.
+    /// A folder written by `gaitlab experiment`, `compare`, `pareto`, `landscape` or
+    /// `simulate --out`.
     pub dir: PathBuf,
     /// Also write every figure as PNG (fonts embedded, no system fonts needed).
     #[arg(long)]
@@ -16,7 +17,7 @@ pub struct ReportArgs {
 
 /// Runs `gaitlab report`.
 pub fn run(args: &ReportArgs) -> anyhow::Result<String> {
-    crate::report::write_report(&args.dir, args.png)?;
+    report::write_report(&args.dir, args.png)?;
     Ok(format!(
         "report written to {}\n",
         args.dir.join("report.html").display()

@@ -1,15 +1,12 @@
-//! `gaitlab simulate`: one episode with a constant policy (Sections 4-3, 5-1).
+//! `gaitlab simulate`: one episode with a constant policy (Sections 4-3, 5-1;
+//! runs::simulate), then its report.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
 use gait::ReferenceKind;
-use gaittask::config::{Scenario, SimulateConfig, TerrainConfig};
-use gaittask::simulate;
-use serde::Deserialize;
-
-use crate::output::{Layout, Meta, RunFolder, code_version};
+use gaittask::config::{SimulateConfig, TerrainConfig};
+use runs::Control;
 
 /// The controller's options of the thesis's future work, as flags over a configuration
 /// (`simulate` and `experiment` share them).
@@ -27,36 +24,23 @@ pub struct ControlArgs {
 }
 
 impl ControlArgs {
-    /// Sets the flags' fields of `scenario`.
-    pub fn apply(&self, scenario: &mut Scenario) {
-        if let Some(kind) = self.reference {
-            scenario.reference.kind = kind;
+    /// The options the flags set.
+    pub fn control(&self) -> Control {
+        Control {
+            reference: self.reference,
+            impact: self.impact,
+            feedback: self.feedback,
         }
-        scenario.impact.enabled |= self.impact;
-        scenario.gait.feedback |= self.feedback;
-    }
-
-    /// What the flags change, for a run's name: `-monotone`, `-impact`, `-feedback`.
-    pub fn suffix(&self) -> String {
-        let mut s = String::new();
-        if let Some(kind) = self.reference {
-            s.push_str(&format!("-{kind:?}").to_lowercase());
-        }
-        for (on, name) in [(self.impact, "-impact"), (self.feedback, "-feedback")] {
-            if on {
-                s.push_str(name);
-            }
-        }
-        s
     }
 }
 
 /// A reference generator's name, as `[reference] kind` spells it.
 fn parse_reference_kind(name: &str) -> Result<ReferenceKind, String> {
-    ReferenceKind::deserialize(
-        serde::de::value::StrDeserializer::<serde::de::value::Error>::new(name),
-    )
-    .map_err(|_| format!("{name:?}: expected linear, latched or monotone"))
+    ReferenceKind::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = ReferenceKind::ALL.iter().map(|k| k.name()).collect();
+        let (last, rest) = names.split_last().expect("kinds");
+        format!("{name:?}: expected {} or {last}", rest.join(", "))
+    })
 }
 
 /// Arguments of `gaitlab simulate`; flags override the configuration file's fields.
@@ -141,126 +125,21 @@ impl SimulateArgs {
         if self.seed.is_some() {
             c.scenario.episode.seed = self.seed;
         }
-        self.control.apply(&mut c.scenario);
+        self.control.control().apply(&mut c.scenario);
         c.validate()?;
         Ok(c)
     }
 }
 
-/// The most rows `--out` writes to `trajectory.csv`, and the size of one (bytes).
-const MAX_TRAJECTORY_ROWS: f64 = 2e6;
-const TRAJECTORY_ROW_BYTES: f64 = 650.0;
-
-/// An error when the episode's trajectory would be too large to record.
-pub(crate) fn check_trajectory_size(config: &SimulateConfig) -> anyhow::Result<()> {
-    let e = &config.scenario.episode;
-    let rows = e.duration_s / e.record_interval_s;
-    anyhow::ensure!(
-        rows <= MAX_TRAJECTORY_ROWS,
-        "the trajectory would have {rows:.0} rows (episode.duration_s / episode.record_interval_s), about {:.0} MB: at most {MAX_TRAJECTORY_ROWS:e} rows; raise episode.record_interval_s or shorten the episode",
-        rows * TRAJECTORY_ROW_BYTES / 1e6
-    );
-    Ok(())
-}
-
 /// Runs `gaitlab simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
     let config = args.resolve()?;
-    // the folder is checked before the episode runs, and written only after it succeeded
+    let summary = runs::simulate::run(&config, args.out.as_deref())?;
     if let Some(dir) = &args.out {
-        RunFolder::ensure_new(dir)?;
-        check_trajectory_size(&config)?;
-    }
-    let (summary, record) = simulate(&config, args.out.is_some())?;
-    if let Some(dir) = &args.out {
-        let folder = RunFolder::create_new(dir)?;
-        let record = record.expect("recorded");
-        folder.write(Layout::TRAJECTORY, record.trajectory.as_bytes())?;
-        folder.write(Layout::EVENTS, record.events.as_bytes())?;
-        let mut saved = config.clone();
-        folder.keep_terrain(&mut saved.scenario.terrain)?;
-        folder.write_toml(Layout::CONFIG, &saved)?;
-        folder.write_json(Layout::SUMMARY_JSON, &summary)?;
-        folder.write_json(
-            Layout::META,
-            &Meta {
-                command: "simulate",
-                seed: config.scenario.episode.seed,
-                code_version: code_version(),
-                wall_time_s: None,
-                jobs: None,
-            },
-        )?;
-        crate::report::write_report(dir, false)?;
+        report::write_report(dir, false)?;
     }
     if args.json {
         return Ok(serde_json::to_string_pretty(&summary)? + "\n");
     }
-    let m = &summary.measures;
-    let opt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.3}"));
-    let mut out = String::new();
-    writeln!(
-        out,
-        "episode            {:.1} s, {} steps ({} sub-steps)",
-        m.duration_s, m.steps, m.substeps
-    )?;
-    writeln!(
-        out,
-        "mean velocity      {:.4} m/s   (thesis: 0.11 m/s on flat ground, 0.12 m/s in Exp. 2)",
-        m.mean_velocity
-    )?;
-    match m.steady_power {
-        Some(steady) => writeln!(
-            out,
-            "mean power         {:.1} W over the episode, {steady:.1} W after the first cycle{}",
-            m.mean_power,
-            if m.mean_power > 1.5 * steady {
-                " (the start transient dominates the first: docs/simulator.md; episode.start = \"on_reference\" has none)"
-            } else {
-                ""
-            }
-        )?,
-        None => writeln!(out, "mean power         {:.1} W", m.mean_power)?,
-    }
-    writeln!(
-        out,
-        "cost of transport  {}   (after the first cycle)",
-        opt(m.cost_of_transport)
-    )?;
-    writeln!(
-        out,
-        "specific resist.   {}   (thesis's time average, first cycle skipped; thesis: 3.63)",
-        opt(m.specific_resistance)
-    )?;
-    writeln!(
-        out,
-        "peak power         {:.1} W after the first cycle; a motor's within 50 ms of its touchdown {:.1} W",
-        m.peak_power, summary.touchdown_peak_power_w
-    )?;
-    writeln!(
-        out,
-        "tracking error     max {:.3} rad after the first cycle ({:.3} rad with the start), rms {:.3} rad",
-        m.settled_max_tracking_error, m.max_tracking_error, m.rms_tracking_error
-    )?;
-    writeln!(
-        out,
-        "voltage            max commanded {:.1} V, {:.1}% of leg-time at the limit",
-        m.max_commanded_voltage,
-        100.0 * m.saturated_fraction
-    )?;
-    writeln!(
-        out,
-        "body touched       {} ({} times, least clearance {:.4} m)",
-        m.body_touched, m.body_contacts, m.min_body_clearance
-    )?;
-    writeln!(
-        out,
-        "wall time          {:.2} ms ({:.0}x real time)",
-        1e3 * summary.wall_time_s,
-        summary.real_time_factor
-    )?;
-    if let Some(dir) = &args.out {
-        writeln!(out, "written to         {}", dir.display())?;
-    }
-    Ok(out)
+    runs::simulate::summary_text(&summary, args.out.as_deref())
 }

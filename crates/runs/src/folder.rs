@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use gaittask::config::TerrainConfig;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The code version: the crate version and the git commit it was built from.
 pub fn code_version() -> String {
@@ -45,8 +45,10 @@ impl Layout {
     pub const COMPARE: &'static str = "compare.json";
     /// A velocity–power front (`gaitlab pareto`).
     pub const PARETO: &'static str = "pareto.json";
-    /// The landscape an experiment is compared with, copied.
+    /// The landscape an experiment is compared with, copied (and `gaitlab landscape`'s).
     pub const LANDSCAPE: &'static str = "landscape.json";
+    /// `gaitlab landscape`: a row per policy of the grid.
+    pub const LANDSCAPE_CSV: &'static str = "landscape.csv";
     /// The folder of the runs' checkpoints.
     pub const CHECKPOINTS: &'static str = "runs";
     /// The folder of the recorded episodes of the runs shown.
@@ -64,11 +66,37 @@ impl Layout {
         format!("{}/{}.json", Self::CHECKPOINTS, Self::run(r))
     }
 
-    /// A recorded episode of run `r`: `when` is `before` or `after` the optimisation, `what`
-    /// `trajectory` or `samples`.
-    pub fn episode(r: usize, when: &str, what: &str) -> String {
+    /// A recorded episode of run `r`, before or after its learning: its trajectory or its
+    /// samples.
+    pub fn episode(r: usize, when: When, what: Recorded) -> String {
+        let when = match when {
+            When::Before => "before",
+            When::After => "after",
+        };
+        let what = match what {
+            Recorded::Trajectory => "trajectory",
+            Recorded::Samples => "samples",
+        };
         format!("{}/{}-{when}-{what}.csv", Self::EPISODES, Self::run(r))
     }
+}
+
+/// Which of a run's policies a recorded episode ran: the initial or the learned one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum When {
+    /// The configuration's initial policy.
+    Before,
+    /// The run's final policy.
+    After,
+}
+
+/// What of a recorded episode a file holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Recorded {
+    /// The trajectory, a row every `episode.record_interval_s`.
+    Trajectory,
+    /// The samples: the states, actions and rewards of the sample intervals.
+    Samples,
 }
 
 /// A folder that results are written into.
@@ -77,11 +105,31 @@ pub struct RunFolder {
     dir: PathBuf,
 }
 
+/// The kind of result a run folder holds: the command that wrote it, recorded in
+/// `meta.json` (`"command"`), by which its report is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunKind {
+    /// One episode (`gaitlab simulate --out`).
+    Simulate,
+    /// A learning experiment (`gaitlab experiment`).
+    Experiment,
+    /// Learners side by side (`gaitlab compare`).
+    Compare,
+    /// A velocity–power front (`gaitlab pareto`).
+    Pareto,
+    /// The constant policies of a grid (`gaitlab landscape`).
+    Landscape,
+}
+
 /// What `meta.json` records about a run.
-#[derive(Debug, Serialize)]
-pub struct Meta<'a> {
-    pub command: &'a str,
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Meta {
+    /// The kind of run (the command that wrote the folder).
+    pub command: RunKind,
+    /// The seed of the run's random draws, where it has one.
     pub seed: Option<u64>,
+    /// The code version that wrote the folder ([`code_version`]).
     pub code_version: String,
     /// Wall-clock time of the whole command (s), where it is long.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -215,6 +263,20 @@ impl RunFolder {
         Ok(())
     }
 
+    /// The kind of run the folder holds, from its `meta.json`.
+    pub fn kind(&self) -> anyhow::Result<RunKind> {
+        let path = self.dir.join(Layout::META);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "{}: reading it (a run folder written by gaitlab has one)",
+                path.display()
+            )
+        })?;
+        let meta: Meta = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not gaitlab's meta.json", path.display()))?;
+        Ok(meta.command)
+    }
+
     /// Writes a value as TOML.
     pub fn write_toml(&self, name: &str, value: &impl Serialize) -> anyhow::Result<PathBuf> {
         self.write(name, toml::to_string_pretty(value)?.as_bytes())
@@ -230,7 +292,7 @@ mod tests {
         assert_eq!(Layout::run(7), "run-007");
         assert_eq!(Layout::checkpoint(12), "runs/run-012.json");
         assert_eq!(
-            Layout::episode(3, "after", "samples"),
+            Layout::episode(3, When::After, Recorded::Samples),
             "episodes/run-003-after-samples.csv"
         );
     }

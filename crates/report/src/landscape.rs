@@ -5,9 +5,9 @@
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
-use super::{COLORS, register_font};
-use crate::output::RunFolder;
+use super::{COLORS, figures_html, html_escape, page, register_font};
 use gaittask::landscape::{Landscape, Point};
+use runs::{Layout, RunFolder};
 
 /// A path of constants `(φ_l, φ_t)`, update by update, under a label.
 pub struct Path {
@@ -178,6 +178,35 @@ pub fn save(
         std::fs::rename(&tmp, folder.path().join(format!("{}.png", m.file)))?;
     }
     Ok(name)
+}
+
+/// The report of a `gaitlab landscape` folder: a heatmap of each of [`MEASURES`] and
+/// report.html with them.
+pub fn landscape_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
+    let land = Landscape::load(&folder.path().join(Layout::LANDSCAPE))?;
+    let mut figures = Vec::new();
+    for m in &MEASURES {
+        figures.push((save(folder, &land, m, &[], png)?, caption(m)));
+    }
+    let shown: Vec<(&str, &str)> = figures
+        .iter()
+        .map(|(name, caption)| (name.as_str(), caption.as_str()))
+        .collect();
+    let best = land.best.as_ref().map_or(
+        "no feasible policy: every one touched the ground or failed".to_string(),
+        |b| {
+            format!(
+                "best feasible policy: φ_l {:.3}, φ_t {:.3} rad, return {:.4}",
+                b.phi_l,
+                b.phi_t,
+                b.average_return.unwrap_or(f64::NAN)
+            )
+        },
+    );
+    let body = format!("<p>{}</p>\n{}", html_escape(&best), figures_html(&shown));
+    let title = format!("Landscape of {} constant policies", land.points.len());
+    folder.write(Layout::REPORT, page(&title, &body).as_bytes())?;
+    Ok(())
 }
 
 /// The caption of a landscape figure.

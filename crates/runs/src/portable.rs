@@ -1,71 +1,18 @@
-//! gaitlab's commands for front ends other than the command line (the Python package,
-//! crates/gaitlab-py): a command line given as words, an experiment with overrides of its
-//! configuration, and an experiment split into its independent runs, so that a cluster
-//! runner can run each elsewhere and the folder still ends as `gaitlab experiment` leaves
-//! it. Every piece is the command line's own code (docs/python.md).
+//! An experiment split into its independent runs, so that a cluster runner (the Python
+//! package's Ray runner, crates/gaitlab-py/python/gaitlab/ray.py) can run each elsewhere and
+//! the folder still ends as `gaitlab experiment` leaves it: the same preparation, the same
+//! run, the same results (docs/python.md).
 
 use std::fs::File;
 use std::path::Path;
 
 use anyhow::Context;
-use gaittask::config::{SimulateConfig, TerrainConfig};
-use gaittask::episode::{EpisodeRecord, EpisodeSummary};
+use gaittask::config::TerrainConfig;
 use gaittask::experiment::{ExperimentConfig, RunRecord, run_one};
 use serde::{Deserialize, Serialize};
 
-use crate::cli::{Cli, Command};
-use crate::commands::experiment::{ExperimentArgs, prepare, run_with, summary_text, write_results};
-use crate::commands::simulate::check_trajectory_size;
-use crate::output::{Layout, RunFolder};
-
-pub use crate::output::code_version;
-
-/// Parses `gaitlab WORDS…`; a bad command line is an error with clap's message.
-fn parse(words: &[String]) -> anyhow::Result<Command> {
-    crate::cli::try_parse_from(std::iter::once("gaitlab").chain(words.iter().map(String::as_str)))
-        .map(|cli| cli.command)
-        .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim_end()))
-}
-
-/// Runs `gaitlab WORDS…` and returns what it prints.
-pub fn run_command(words: &[String]) -> anyhow::Result<String> {
-    crate::cli::run(Cli {
-        command: parse(words)?,
-    })
-}
-
-/// Runs `gaitlab experiment WORDS…` (`[CONFIG, --runs, N, …]`) with `overrides` (TOML
-/// tables over the configuration file's); what it prints, and the run folder.
-pub fn experiment(
-    words: &[String],
-    overrides: toml::Table,
-) -> anyhow::Result<(String, std::path::PathBuf)> {
-    run_with(&experiment_args(words)?, overrides)
-}
-
-/// The arguments of `gaitlab experiment WORDS…`.
-fn experiment_args(words: &[String]) -> anyhow::Result<ExperimentArgs> {
-    let words: Vec<String> = std::iter::once("experiment".to_string())
-        .chain(words.iter().cloned())
-        .collect();
-    match parse(&words)? {
-        Command::Experiment(args) => Ok(args),
-        _ => unreachable!("the words start with `experiment`"),
-    }
-}
-
-/// One episode of `config` as `gaitlab simulate` runs it (validated; with `trajectory`,
-/// recorded within the command's size limit).
-pub fn simulate(
-    config: &SimulateConfig,
-    trajectory: bool,
-) -> anyhow::Result<(EpisodeSummary, Option<EpisodeRecord>)> {
-    config.validate()?;
-    if trajectory {
-        check_trajectory_size(config)?;
-    }
-    gaittask::simulate(config, trajectory)
-}
+use crate::experiment::{ExperimentRequest, prepare, summary_text, write_results};
+use crate::folder::{Layout, RunFolder};
 
 /// An experiment's folder set up as `gaitlab experiment` sets it up (its lock held until
 /// [`Prepared::finish`]), waiting for the records of its runs.
@@ -83,15 +30,14 @@ struct Portable {
     terrain_csv: Option<String>,
 }
 
-/// Sets up a new experiment from `experiment` command words (`[CONFIG, --runs, N, …]`)
-/// with `overrides`; `--resume` is refused (each run is given whole to a worker).
-pub fn prepare_experiment(words: &[String], overrides: toml::Table) -> anyhow::Result<Prepared> {
-    let args = experiment_args(words)?;
+/// Sets up the new experiment of `request`; a resume is refused (each run is given whole to
+/// a worker).
+pub fn prepare_experiment(request: &ExperimentRequest) -> anyhow::Result<Prepared> {
     anyhow::ensure!(
-        !args.resume,
+        !request.resume,
         "--resume: the distributed runner starts new experiments only; resume with `gaitlab experiment --resume`"
     );
-    let (config, folder, lock) = prepare(&args, overrides)?;
+    let (config, folder, lock) = prepare(request)?;
     Ok(Prepared {
         config,
         folder,
@@ -126,7 +72,8 @@ impl Prepared {
     }
 
     /// Writes each run's record (JSON, in run order) as its checkpoint, then everything
-    /// `gaitlab experiment` writes after its runs; returns what it prints.
+    /// `gaitlab experiment` writes after its runs but the report (the caller's); returns
+    /// what it prints. The folder's lock is released.
     pub fn finish(self, records: &[String], wall_s: f64, jobs: usize) -> anyhow::Result<String> {
         anyhow::ensure!(
             records.len() == self.runs(),
@@ -149,7 +96,6 @@ impl Prepared {
             parsed.push(record);
         }
         let results = write_results(&self.config, &self.folder, parsed, wall_s, jobs)?;
-        crate::report::write_report(self.folder.path(), false)?;
         summary_text(&self.config, &self.folder, &results, wall_s)
     }
 }

@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 use plotters::style::RGBColor;
 
 use super::{COLORS, Cloud, Figure, draw_figures, html_escape, page};
-use crate::commands::pareto::{GaitPoint, Pareto};
-use crate::output::{Layout, RunFolder};
+use runs::pareto::{GaitPoint, Pareto};
+use runs::{Layout, RunFolder};
 
 /// The front with `x` of each gait point on the horizontal axis.
 fn front_figure(

@@ -5,14 +5,14 @@
 use std::fmt::Write as _;
 
 use super::{COLORS, Figure, Series, draw_figures, html_escape, page};
-use crate::commands::compare::{Comparison, Curve};
-use crate::output::{Layout, RunFolder};
+use runs::compare::{Comparison, Curve};
+use runs::{Layout, RunFolder};
 
 /// The figure of every learner's `curve` (chosen by `pick`) against `x_label`.
 fn curves_figure(
     c: &Comparison,
     (file, caption, x_label): (&str, &str, &str),
-    pick: fn(&crate::commands::compare::LearnerOutcome) -> &Curve,
+    pick: fn(&runs::compare::LearnerOutcome) -> &Curve,
 ) -> Figure {
     let mut f = Figure::new(file, caption);
     f.title = format!(

@@ -1,0 +1,422 @@
+//! The report of an experiment (`gaitlab experiment`): mean and spread of the returns per
+//! update (thesis Figure 5-3), every run's returns (Figure 5-4), the landscape with the runs'
+//! paths, and the summary next to the thesis's figures.
+
+use super::*;
+
+/// A run's colour by its final mean return against the mean ± standard deviation over runs.
+pub(crate) fn outcome_color(run: &RunRecord, mean: Option<f64>, std: Option<f64>) -> RGBColor {
+    let last = run.updates.last().map(|u| u.mean_return);
+    match (last, mean, std) {
+        (Some(x), Some(m), Some(s)) if x > m + s => RGBColor(44, 160, 44),
+        (Some(x), Some(m), Some(s)) if x < m - s => RGBColor(214, 39, 40),
+        _ => BLACK,
+    }
+}
+
+/// How a figure of the summary table is written.
+#[derive(Clone, Copy)]
+pub(crate) enum Shown {
+    /// A whole number (runs, episodes).
+    Count,
+    /// A value to four decimals (returns, velocities).
+    Number,
+    /// A change, as a signed percentage (improvements).
+    Percent,
+    /// A share, as a percentage.
+    Share,
+}
+
+impl Shown {
+    pub(crate) fn format(self, value: Option<f64>) -> String {
+        match (self, value) {
+            (_, None) => "-".into(),
+            (Self::Count, Some(x)) => format!("{x:.0}"),
+            (Self::Number, Some(x)) => format!("{x:.4}"),
+            (Self::Percent, Some(x)) => format!("{:+.1}%", 100.0 * x),
+            (Self::Share, Some(x)) => format!("{:.1}%", 100.0 * x),
+        }
+    }
+}
+
+/// Draws the report of a `gaitlab experiment` folder.
+/// The figures of an experiment: its returns (Figures 5-3, 5-4) and the best runs'
+/// parameters (Figure 5-8), with the list of the features' names.
+pub(crate) fn experiment_figures(
+    results: &Results,
+    config: &ExperimentConfig,
+) -> anyhow::Result<(Vec<Figure>, String)> {
+    let s = &results.summary;
+    let (mean, std) = (&s.mean_return, &s.std_return);
+    let valid = || {
+        results
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Valid))
+    };
+    let mut figures = Vec::new();
+    let bars: Vec<(f64, f64, f64, f64)> = mean
+        .iter()
+        .zip(std)
+        .enumerate()
+        .map(|(u, (m, d))| ((u + 1) as f64, m - d, *m, m + d))
+        .collect();
+    let svg = Figure {
+        title: "Mean and standard deviation of the returns (valid runs)".into(),
+        x_label: "parameter update".into(),
+        y_label: "average return".into(),
+        series: vec![Series {
+            color: None,
+            name: "mean".into(),
+            points: bars.iter().map(|b| (b.0, b.2)).collect(),
+        }],
+        bars: bars.clone(),
+        legend: true,
+        ..Figure::new(
+            "returns",
+            "Mean and standard deviation of the return after each update over the valid runs (thesis Figure 5-3)",
+        )
+    };
+    figures.push(svg);
+    let series: Vec<Series> = valid()
+        .map(|r| Series {
+            // Figure 5-4's colours: the final return above μ + σ green, below μ − σ red.
+            color: Some(outcome_color(r, mean.last().copied(), std.last().copied())),
+            name: format!("run {}", r.run),
+            points: r
+                .updates
+                .iter()
+                .map(|u| ((u.update + 1) as f64, u.mean_return))
+                .collect(),
+        })
+        .collect();
+    let caption = "Mean episode return of every valid run after each update; green: final return above the mean plus one standard deviation, red: below the mean minus one, black: within (thesis Figure 5-4)";
+    figures.push(Figure {
+        title: "Returns of every valid run".into(),
+        x_label: "parameter update".into(),
+        y_label: "average return".into(),
+        series,
+        legend: false,
+        ..Figure::new("runs", caption)
+    });
+    let mut names = String::new();
+    if let Some(best) = s
+        .best_run
+        .and_then(|b| results.runs.iter().find(|r| r.run == b))
+        && let Some(last) = best.updates.last()
+    {
+        let w = &last.weights;
+        let half = w.len() / 2;
+        let points = |from: usize| (0..half).map(|k| ((k + 1) as f64, w[from + k])).collect();
+        let caption = "Policy weights of the best run by feature (thesis Figure 5-8b); the numbers are listed below";
+        figures.push(Figure {
+            title: "Policy parameters of the best run after the last update".into(),
+            x_label: "feature number".into(),
+            y_label: "weight".into(),
+            series: vec![
+                Series {
+                    color: None,
+                    name: "phi_l".into(),
+                    points: points(0),
+                },
+                Series {
+                    color: None,
+                    name: "phi_t".into(),
+                    points: points(half),
+                },
+            ],
+            legend: true,
+            ..Figure::new("parameters", caption)
+        });
+        // Figure 5-8a: every run whose final return is above the mean plus one standard deviation
+        let top: Vec<Series> = valid()
+            .filter(|r| {
+                outcome_color(r, mean.last().copied(), std.last().copied()) == RGBColor(44, 160, 44)
+            })
+            .filter_map(|r| {
+                let w = &r.updates.last()?.weights;
+                Some(Series {
+                    color: None,
+                    name: format!("run {}", r.run),
+                    points: w
+                        .iter()
+                        .enumerate()
+                        .map(|(k, v)| ((k + 1) as f64, *v))
+                        .collect(),
+                })
+            })
+            .collect();
+        if !top.is_empty() {
+            let caption = "Final policy weights of every run whose final return is above the mean plus one standard deviation (thesis Figure 5-8a)";
+            figures.push(Figure {
+                title: "Policy parameters of the runs above the mean plus one standard deviation"
+                    .into(),
+                x_label: "parameter number (phi_l's features, then phi_t's)".into(),
+                y_label: "weight".into(),
+                series: top,
+                legend: true,
+                ..Figure::new("parameters-top", caption)
+            });
+        }
+        let feature_names =
+            enac::FeatureMap::new(config.policy.features, &STATE_FEATURES.0, &STATE_FEATURES.1);
+        for (k, n) in feature_names.names().iter().enumerate() {
+            write!(names, "{}: {}; ", k + 1, html_escape(n))?;
+        }
+    }
+    Ok((figures, names))
+}
+
+/// The landscape of constant policies with the valid runs' paths over it, if the folder
+/// has one (else nothing).
+pub(crate) fn landscape_html(
+    folder: &RunFolder,
+    results: &Results,
+    config: &ExperimentConfig,
+    png: bool,
+) -> anyhow::Result<String> {
+    let dir = folder.path();
+    let mut landscape_figure: Option<(String, String)> = None;
+    let valid = || {
+        results
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Valid))
+    };
+    if dir.join(Layout::LANDSCAPE).exists() {
+        let land = gaittask::landscape::Landscape::load(&dir.join(Layout::LANDSCAPE))?;
+        let paths: Vec<landscape::Path> = valid()
+            .map(|r| {
+                let mut points = vec![(config.policy.initial.phi_l, config.policy.initial.phi_t)];
+                // the constant feature of each action comes first in its weights
+                points.extend(r.updates.iter().map(|u| {
+                    let w = &u.weights;
+                    (w[0], w[w.len() / 2])
+                }));
+                landscape::Path {
+                    label: format!("run {}", r.run),
+                    points,
+                }
+            })
+            .collect();
+        let shown = &paths[..paths.len().min(6)];
+        let name = landscape::save(folder, &land, &landscape::MEASURES[0], shown, png)?;
+        let caption = format!(
+            "{} ({} of the {} valid runs drawn)",
+            landscape::caption(&landscape::MEASURES[0]),
+            shown.len(),
+            paths.len()
+        );
+        landscape_figure = Some((name, caption));
+    }
+    Ok(landscape_figure.map_or(String::new(), |(name, caption)| {
+        figures_html(&[(name.as_str(), caption.as_str())])
+    }))
+}
+
+/// The rows of the summary table: gaitlab's figures, the thesis's, their difference.
+pub(crate) fn summary_rows(results: &Results, config: &ExperimentConfig) -> anyhow::Result<String> {
+    let s = &results.summary;
+    let mean = &s.mean_return;
+    let mut rows = String::new();
+    let count = |n: usize| Some(n as f64);
+    let (first, last) = (mean.first().copied(), mean.last().copied());
+    use Shown::{Count, Number, Percent, Share};
+    let lines: [(&str, Option<f64>, &str, Shown); 17] = [
+        ("runs in all", count(s.runs), "runs", Count),
+        ("valid runs", count(s.valid), "valid_runs", Count),
+        (
+            "runs discarded (φ_t ≥ φ_l)",
+            count(s.discarded),
+            "discarded_runs",
+            Count,
+        ),
+        (
+            "runs failed (the simulation)",
+            count(s.failed),
+            "failed_runs",
+            Count,
+        ),
+        (
+            "initial return (deterministic)",
+            s.initial_return,
+            "initial_return",
+            Number,
+        ),
+        (
+            "initial velocity (m/s)",
+            s.initial_velocity,
+            "initial_velocity",
+            Number,
+        ),
+        (
+            "initial specific resistance",
+            s.initial_specific_resistance,
+            "initial_specific_resistance",
+            Number,
+        ),
+        (
+            "mean return after update 1",
+            first,
+            "first_mean_return",
+            Number,
+        ),
+        (
+            "mean return after the last update",
+            last,
+            "final_mean_return",
+            Number,
+        ),
+        (
+            "mean improvement",
+            s.mean_improvement,
+            "mean_improvement",
+            Percent,
+        ),
+        (
+            "best run's improvement",
+            s.best_improvement,
+            "best_improvement",
+            Percent,
+        ),
+        (
+            "episodes per run",
+            Some(s.episodes_per_run),
+            "episodes_per_run",
+            Count,
+        ),
+        (
+            "deterministic return after the last update",
+            s.final_deterministic_return,
+            "final_deterministic_return",
+            Number,
+        ),
+        (
+            "share of the landscape's best feasible return",
+            s.fraction_of_optimum,
+            "fraction_of_optimum",
+            Share,
+        ),
+        (
+            "the median run's share of it",
+            s.median_fraction_of_optimum,
+            "median_fraction_of_optimum",
+            Share,
+        ),
+        (
+            "the worst run's share of it",
+            s.worst_fraction_of_optimum,
+            "worst_fraction_of_optimum",
+            Share,
+        ),
+        (
+            "episodes until the thesis's final mean return",
+            s.episodes_to_thesis_final,
+            "episodes_to_thesis_final",
+            Count,
+        ),
+    ];
+    for (label, value, key, shown) in lines.into_iter().chain([
+        (
+            "final policies holding at RK4 10 µs",
+            count(s.reference_agreeing),
+            "reference_agreeing",
+            Count,
+        ),
+        (
+            "... and from every random start",
+            count(s.reference_robust),
+            "reference_robust",
+            Count,
+        ),
+        (
+            "steps the safeguard rejected",
+            count(s.rejected_steps),
+            "rejected_steps",
+            Count,
+        ),
+    ]) {
+        let thesis = config.thesis.get(key).copied();
+        let diff = match (value, thesis) {
+            (Some(a), Some(b)) if b != 0.0 => format!("{:+.1}%", 100.0 * (a - b) / b.abs()),
+            _ => "-".into(),
+        };
+        writeln!(
+            rows,
+            "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{diff}</td></tr>",
+            shown.format(value),
+            shown.format(thesis)
+        )?;
+    }
+    Ok(rows)
+}
+
+/// Draws the report of a `gaitlab experiment` folder.
+pub(crate) fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
+    let dir = folder.path();
+    let config = ExperimentConfig::load(&dir.join(Layout::CONFIG))?;
+    let path = dir.join(Layout::RESULTS);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let results: Results =
+        serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+    let (figures, names) = experiment_figures(&results, &config)?;
+    let landscape_html = landscape_html(folder, &results, &config, png)?;
+    let rows = summary_rows(&results, &config)?;
+    let before_after = before_after_html(folder, &config, &results, png)?;
+    let rejected = rejected_steps_html(&results.runs)?;
+    let body = format!(
+        "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{landscape_html}{figs}<p>Features: {names}</p>\n{rejected}{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
+        name = html_escape(&config.experiment.name),
+        runs = config.experiment.runs,
+        updates = config.experiment.updates,
+        figs = draw_figures(folder, &figures, png)?,
+        cfg = html_escape(&toml::to_string_pretty(&config)?),
+    );
+    folder.write(
+        Layout::REPORT,
+        page(&format!("gaitlab: {}", config.experiment.name), &body).as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// The steps the safeguard rejected, a row per update that had any (empty without any).
+pub(crate) fn rejected_steps_html(runs: &[RunRecord]) -> anyhow::Result<String> {
+    let mut rows = String::new();
+    for r in runs {
+        for (u, l) in r.learner.iter().enumerate() {
+            for x in l.rejected() {
+                writeln!(
+                    rows,
+                    "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td></tr>",
+                    r.run,
+                    u + 1,
+                    x.step_size,
+                    html_escape(&x.reason)
+                )?;
+            }
+        }
+    }
+    if rows.is_empty() {
+        return Ok(String::new());
+    }
+    Ok(format!(
+        "<h2>Steps the safeguard rejected</h2><p>Each was halved and tried again (the update is undone after the last halving); the step size multiplies the learner's gradient.</p><table><tr><th>run</th><th>update</th><th>step size</th><th>why</th></tr>{rows}</table>\n"
+    ))
+}
+
+/// Why run `r` is shown before and after (Section 5-2-2's choice).
+pub(crate) fn why_chosen(results: &Results, r: usize) -> String {
+    let best = results.summary.best_run == Some(r);
+    let closest = gaittask::experiment::chosen_runs(&results.runs, &results.summary)
+        .first()
+        .is_some_and(|&c| c == r);
+    match (closest, best) {
+        (true, true) => "The run closest to the mean over runs, and the best run.".into(),
+        (true, false) => {
+            "The valid run whose final mean return is closest to the mean over the runs.".into()
+        }
+        (false, true) => "The best run: the largest improvement of its mean return.".into(),
+        (false, false) => "A run recorded before and after.".into(),
+    }
+}

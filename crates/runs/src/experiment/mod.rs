@@ -1,0 +1,122 @@
+//! Experiments (thesis Chapter 5): an [`ExperimentRequest`] (what `gaitlab experiment`'s
+//! flags and Python's `run_experiment` keywords say) resolved into a folder ([`prepare`]),
+//! its runs in parallel from their checkpoints ([`execute`]), what they leave in the folder
+//! ([`write_results`]) and the summary next to the thesis's figures ([`summary_text`]).
+
+mod pool;
+mod prepare;
+mod results;
+mod summary;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use gaittask::experiment::{ExperimentConfig, Results, RunStatus};
+use indicatif::{ProgressBar, ProgressStyle};
+
+pub use pool::run_pool;
+pub use prepare::{prepare, set_up};
+pub use results::write_results;
+pub use summary::summary_text;
+
+use crate::Written;
+use crate::control::Control;
+use crate::folder::RunFolder;
+
+/// What to run: a new experiment or the resume of one; every field but `config` optional
+/// over the configuration's.
+#[derive(Debug, Clone, Default)]
+pub struct ExperimentRequest {
+    /// The experiment's configuration (TOML).
+    pub config: PathBuf,
+    /// Tables merged over the file's (Python's keyword overrides).
+    pub overrides: toml::Table,
+    /// Independent runs [experiment.runs].
+    pub runs: Option<usize>,
+    /// Parameter updates per run [experiment.updates]; a resume with more extends the runs.
+    pub updates: Option<usize>,
+    /// Worker threads, 1..=256 (default: all cores); results do not depend on it.
+    pub jobs: Option<usize>,
+    /// Experiment seed [experiment.seed].
+    pub seed: Option<u64>,
+    /// Run folder (default: runs/<experiment.name>).
+    pub out: Option<PathBuf>,
+    /// Continue the interrupted experiment in `out` (its saved configuration is used).
+    pub resume: bool,
+    /// Another learner of the configuration, by kind ([`enac::LEARNER_KINDS`]).
+    pub learner: Option<String>,
+    /// The controller's options over the configuration's.
+    pub control: Control,
+}
+
+/// Runs (or resumes) the experiment of `request` into its folder: everything but the report,
+/// which the caller draws from the folder. The text is the summary next to the thesis's
+/// figures.
+pub fn run(request: &ExperimentRequest) -> anyhow::Result<Written> {
+    if let Some(j) = request.jobs {
+        anyhow::ensure!(
+            (1..=256).contains(&j),
+            "--jobs {j}: expected 1..=256 threads"
+        );
+    }
+    let (config, folder, _lock) = prepare(request)?;
+    let (results, wall) = execute(&config, &folder, request.jobs)?;
+    Ok(Written {
+        text: summary_text(&config, &folder, &results, wall)?,
+        folder: folder.path().to_path_buf(),
+        parts: Vec::new(),
+    })
+}
+
+/// Runs the experiment `config` in the folder set up for it (or continues it from its
+/// checkpoints), with a progress bar; writes results, tables, meta.json and the chosen runs'
+/// episodes. Returns the results and the wall time (s).
+pub fn execute(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    jobs: Option<usize>,
+) -> anyhow::Result<(Results, f64)> {
+    // with an episode budget the bar counts the learner's episodes (the updates a budget
+    // allows depend on the learner): as many as the updates allow, the budget at most
+    let (per_run, unit) = match config.experiment.episode_budget {
+        Some(_) => (config.learner_episodes_per_run(), "learner episodes"),
+        None => (config.experiment.updates, "updates"),
+    };
+    let progress = ProgressBar::new((config.experiment.runs * per_run) as u64);
+    progress.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {unit}, ETA {{eta}} | {{msg}}"
+        ))
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    let (episodes, simulated_s) = config.work();
+    eprintln!(
+        "experiment {}: {} runs x {} updates, at most {episodes:.0} episodes with the evaluations ({:.1} simulated hours){}",
+        config.experiment.name,
+        config.experiment.runs,
+        config.experiment.updates,
+        simulated_s / 3600.0,
+        match config.experiment.reference_check {
+            true => ", then each run's reference check",
+            false => "",
+        }
+    );
+    let started = Instant::now();
+    let records = run_pool(config, folder, jobs, &progress)?;
+    progress.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let jobs = jobs.unwrap_or_else(rayon::current_num_threads);
+    let results = write_results(config, folder, records, wall, jobs)?;
+    Ok((results, wall))
+}
+
+/// The name of a run's status in tables and logs.
+fn status_name(status: &RunStatus) -> &'static str {
+    match status {
+        RunStatus::Valid => "valid",
+        RunStatus::Discarded { .. } => "discarded",
+        RunStatus::Failed { .. } => "failed",
+        RunStatus::InProgress => "in_progress",
+    }
+}

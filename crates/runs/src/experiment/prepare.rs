@@ -1,0 +1,194 @@
+//! A new or resumed experiment's folder: the configuration resolved from the request, the
+//! checks a resume makes (the saved configuration, the seed, the runs, each checkpoint) and
+//! the folder made to stand alone.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use gaittask::config::{ConfigSource, TerrainConfig};
+use gaittask::experiment::{ExperimentConfig, RunRecord};
+use gaittask::landscape::Landscape;
+
+use super::ExperimentRequest;
+use crate::folder::{Layout, RunFolder};
+
+/// Run `r`'s checkpoint, if it has one; a checkpoint of another run or seed is an error.
+pub(crate) fn load_checkpoint(
+    config: &ExperimentConfig,
+    dir: &Path,
+    r: usize,
+) -> anyhow::Result<Option<RunRecord>> {
+    let path = dir.join(Layout::checkpoint(r));
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let record: RunRecord =
+        serde_json::from_str(&text).with_context(|| format!("checkpoint {}", path.display()))?;
+    let seed = config.run_seed(r);
+    anyhow::ensure!(
+        record.run == r && record.seed == seed,
+        "checkpoint {} is of run {} with seed {}, expected run {r} with seed {seed}: it was edited or copied from elsewhere",
+        path.display(),
+        record.run,
+        record.seed
+    );
+    Ok(Some(record))
+}
+
+/// The sections of `given` that differ from `saved` (the configuration a resumed folder
+/// holds), the runs, seed and number of updates apart (flags set those, and are checked on
+/// their own); the folder's copies of the ground and the landscape count as the files they
+/// were copied from when their contents are equal. A file that cannot be read is an error,
+/// never "no difference".
+fn differing_sections(
+    given: &ExperimentConfig,
+    saved: &ExperimentConfig,
+) -> anyhow::Result<Vec<String>> {
+    let table = |c: &ExperimentConfig| -> anyhow::Result<toml::Table> {
+        let mut c = c.clone();
+        (c.experiment.runs, c.experiment.seed, c.experiment.updates) = (0, 0, 0);
+        if let TerrainConfig::Profile { file } = &mut c.scenario.terrain {
+            let text = std::fs::read_to_string(&*file)
+                .with_context(|| format!("terrain.file: reading {}", file.display()))?;
+            *file = PathBuf::from(text);
+        }
+        if let Some(l) = &c.experiment.landscape {
+            let text = serde_json::to_string(&Landscape::load(l)?)?;
+            c.experiment.landscape = Some(PathBuf::from(text));
+        }
+        toml::Table::try_from(c).context("the configuration as a table")
+    };
+    let (a, b) = (table(given)?, table(saved)?);
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    Ok(keys
+        .into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .cloned()
+        .collect())
+}
+
+/// The resolved configuration of a new or resumed experiment (the file's, with `overrides`
+/// merged in), its folder, and the folder's lock (held while the experiment runs).
+pub fn prepare(args: &ExperimentRequest) -> anyhow::Result<(ExperimentConfig, RunFolder, File)> {
+    let mut config = ExperimentConfig::from_source(
+        &ConfigSource::file(&args.config)?.with_overrides(args.overrides.clone()),
+    )?;
+    if let Some(kind) = &args.learner {
+        config = config.with_learner(kind).with_context(|| {
+            format!(
+                "--learner {kind:?}: expected one of {}",
+                enac::LEARNER_KINDS.join(", ")
+            )
+        })?;
+    }
+    args.control.apply(&mut config.scenario);
+    config.experiment.name.push_str(&args.control.suffix());
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(&config.experiment.name));
+    let saved = dir.join(Layout::CONFIG);
+    let (folder, lock) = if args.resume {
+        if !saved.exists() {
+            bail!(
+                "--resume: {} has no config.toml; nothing to resume",
+                dir.display()
+            );
+        }
+        let folder = RunFolder::open(&dir, Layout::CONFIG)?;
+        let lock = folder.lock()?;
+        let previous = ExperimentConfig::load(&saved)?;
+        if let Some(seed) = args.seed
+            && seed != previous.experiment.seed
+        {
+            bail!(
+                "--seed {seed} differs from the resumed experiment's seed {}",
+                previous.experiment.seed
+            );
+        }
+        if let Some(runs) = args.runs
+            && runs != previous.experiment.runs
+        {
+            bail!(
+                "--runs {runs} differs from the resumed experiment's {} runs",
+                previous.experiment.runs
+            );
+        }
+        let differ = differing_sections(&config, &previous)
+            .context("--resume: comparing the configuration with the folder's")?;
+        if !differ.is_empty() {
+            bail!(
+                "--resume: {} differs from the experiment in {} (in [{}]); resume with its own configuration, {}, or start a new --out",
+                args.config.display(),
+                dir.display(),
+                differ.join("], ["),
+                saved.display()
+            );
+        }
+        if let Some(v) = args.updates
+            && v < previous.experiment.updates
+        {
+            bail!(
+                "--updates {v} is fewer than the {} the experiment in {} runs to: a resume can only extend it",
+                previous.experiment.updates,
+                dir.display()
+            );
+        }
+        config = previous;
+        (folder, lock)
+    } else {
+        if saved.exists() {
+            bail!(
+                "{} already holds an experiment: use --resume to continue it, or another --out",
+                dir.display()
+            );
+        }
+        if let Some(v) = args.runs {
+            config.experiment.runs = v;
+        }
+        if let Some(v) = args.seed {
+            config.experiment.seed = v;
+        }
+        if let Some(v) = args.updates {
+            config.experiment.updates = v;
+        }
+        config.validate()?;
+        let folder = RunFolder::create_new(&dir)?;
+        let lock = folder.lock()?;
+        (folder, lock)
+    };
+    if let Some(v) = args.updates {
+        config.experiment.updates = v;
+    }
+    config.validate()?;
+    set_up(&config, &folder, !args.resume)?;
+    Ok((config, folder, lock))
+}
+
+/// Makes `folder` stand alone for `config`: the checkpoints' folder, the ground profile and
+/// (with `copy_landscape`) the landscape copied into it, and its config.toml naming the
+/// copies.
+pub fn set_up(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    copy_landscape: bool,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(folder.path().join(Layout::CHECKPOINTS))?;
+    let mut saved = config.clone();
+    folder.keep_terrain(&mut saved.scenario.terrain)?;
+    if let Some(path) = &config.experiment.landscape
+        && copy_landscape
+    {
+        folder.write_json_compact(Layout::LANDSCAPE, &Landscape::load(path)?)?;
+    }
+    if config.experiment.landscape.is_some() {
+        saved.experiment.landscape = Some(PathBuf::from(Layout::LANDSCAPE));
+    }
+    folder.write_toml(Layout::CONFIG, &saved)?;
+    Ok(())
+}
