@@ -22,5 +22,6 @@ pub mod landscape;
 pub mod reward;
 pub mod share;
 pub mod task;
+pub mod thesis;
 
 pub use episode::{EpisodeSummary, simulate};

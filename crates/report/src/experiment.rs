@@ -14,31 +14,6 @@ pub(crate) fn outcome_color(run: &RunRecord, mean: Option<f64>, std: Option<f64>
     }
 }
 
-/// How a figure of the summary table is written.
-#[derive(Clone, Copy)]
-pub(crate) enum Shown {
-    /// A whole number (runs, episodes).
-    Count,
-    /// A value to four decimals (returns, velocities).
-    Number,
-    /// A change, as a signed percentage (improvements).
-    Percent,
-    /// A share, as a percentage.
-    Share,
-}
-
-impl Shown {
-    pub(crate) fn format(self, value: Option<f64>) -> String {
-        match (self, value) {
-            (_, None) => "-".into(),
-            (Self::Count, Some(x)) => format!("{x:.0}"),
-            (Self::Number, Some(x)) => format!("{x:.4}"),
-            (Self::Percent, Some(x)) => format!("{:+.1}%", 100.0 * x),
-            (Self::Share, Some(x)) => format!("{:.1}%", 100.0 * x),
-        }
-    }
-}
-
 /// Draws the report of a `gaitlab experiment` folder.
 /// The figures of an experiment: its returns (Figures 5-3, 5-4) and the best runs'
 /// parameters (Figure 5-8), with the list of the features' names.
@@ -214,138 +189,18 @@ pub(crate) fn landscape_html(
     }))
 }
 
-/// The rows of the summary table: gaitlab's figures, the thesis's, their difference.
-pub(crate) fn summary_rows(results: &Results, config: &ExperimentConfig) -> anyhow::Result<String> {
-    let s = &results.summary;
-    let mean = &s.mean_return;
+/// The rows of the summary table: gaitlab's figures, the thesis's, their difference
+/// ([`gaittask::thesis::rows`], the table the printed summary follows too).
+pub(crate) fn summary_rows(results: &Results) -> anyhow::Result<String> {
     let mut rows = String::new();
-    let count = |n: usize| Some(n as f64);
-    let (first, last) = (mean.first().copied(), mean.last().copied());
-    use Shown::{Count, Number, Percent, Share};
-    let lines: [(&str, Option<f64>, &str, Shown); 17] = [
-        ("runs in all", count(s.runs), "runs", Count),
-        ("valid runs", count(s.valid), "valid_runs", Count),
-        (
-            "runs discarded (φ_t ≥ φ_l)",
-            count(s.discarded),
-            "discarded_runs",
-            Count,
-        ),
-        (
-            "runs failed (the simulation)",
-            count(s.failed),
-            "failed_runs",
-            Count,
-        ),
-        (
-            "initial return (deterministic)",
-            s.initial_return,
-            "initial_return",
-            Number,
-        ),
-        (
-            "initial velocity (m/s)",
-            s.initial_velocity,
-            "initial_velocity",
-            Number,
-        ),
-        (
-            "initial specific resistance",
-            s.initial_specific_resistance,
-            "initial_specific_resistance",
-            Number,
-        ),
-        (
-            "mean return after update 1",
-            first,
-            "first_mean_return",
-            Number,
-        ),
-        (
-            "mean return after the last update",
-            last,
-            "final_mean_return",
-            Number,
-        ),
-        (
-            "mean improvement",
-            s.mean_improvement,
-            "mean_improvement",
-            Percent,
-        ),
-        (
-            "best run's improvement",
-            s.best_improvement,
-            "best_improvement",
-            Percent,
-        ),
-        (
-            "episodes per run",
-            Some(s.episodes_per_run),
-            "episodes_per_run",
-            Count,
-        ),
-        (
-            "deterministic return after the last update",
-            s.final_deterministic_return,
-            "final_deterministic_return",
-            Number,
-        ),
-        (
-            "share of the landscape's best feasible return",
-            s.fraction_of_optimum,
-            "fraction_of_optimum",
-            Share,
-        ),
-        (
-            "the median run's share of it",
-            s.median_fraction_of_optimum,
-            "median_fraction_of_optimum",
-            Share,
-        ),
-        (
-            "the worst run's share of it",
-            s.worst_fraction_of_optimum,
-            "worst_fraction_of_optimum",
-            Share,
-        ),
-        (
-            "episodes until the thesis's final mean return",
-            s.episodes_to_thesis_final,
-            "episodes_to_thesis_final",
-            Count,
-        ),
-    ];
-    for (label, value, key, shown) in lines.into_iter().chain([
-        (
-            "final policies holding at RK4 10 µs",
-            count(s.reference_agreeing),
-            "reference_agreeing",
-            Count,
-        ),
-        (
-            "... and from every random start",
-            count(s.reference_robust),
-            "reference_robust",
-            Count,
-        ),
-        (
-            "steps the safeguard rejected",
-            count(s.rejected_steps),
-            "rejected_steps",
-            Count,
-        ),
-    ]) {
-        let thesis = config.thesis.get(key).copied();
-        let diff = match (value, thesis) {
-            (Some(a), Some(b)) if b != 0.0 => format!("{:+.1}%", 100.0 * (a - b) / b.abs()),
-            _ => "-".into(),
-        };
+    for row in gaittask::thesis::rows(&results.summary, &results.thesis) {
         writeln!(
             rows,
-            "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{diff}</td></tr>",
-            shown.format(value),
-            shown.format(thesis)
+            "<tr><th>{}</th><td>{}</td><td>{}</td><td>{}</td></tr>",
+            row.label,
+            row.shown.format(row.ours),
+            row.shown.format(row.thesis),
+            row.difference()
         )?;
     }
     Ok(rows)
@@ -362,11 +217,15 @@ pub(crate) fn experiment_report(folder: &RunFolder, png: bool) -> anyhow::Result
         serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
     let (figures, names) = experiment_figures(&results, &config)?;
     let landscape_html = landscape_html(folder, &results, &config, png)?;
-    let rows = summary_rows(&results, &config)?;
+    let rows = summary_rows(&results)?;
+    let warning = gaittask::thesis::scale_warning(&results.summary, &results.thesis)
+        .map_or(String::new(), |w| {
+            format!("<p><b>Note:</b> {}.</p>", html_escape(&w))
+        });
     let before_after = before_after_html(folder, &config, &results, png)?;
     let rejected = rejected_steps_html(&results.runs)?;
     let body = format!(
-        "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2><table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{landscape_html}{figs}<p>Features: {names}</p>\n{rejected}{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
+        "{ERRORS_HTML}<p>Experiment <b>{name}</b>: {runs} runs of {updates} updates. Drawn from the files beside this page: <a href=\"results.json\">results.json</a>, <a href=\"returns.csv\">returns.csv</a>, <a href=\"summary.csv\">summary.csv</a>, <a href=\"config.toml\">config.toml</a>, <a href=\"meta.json\">meta.json</a>.</p>\n<h2>Summary next to the thesis</h2>{warning}<table><tr><th></th><th>gaitlab</th><th>thesis</th><th>difference</th></tr>{rows}</table>\n<h2>Figures</h2>\n{landscape_html}{figs}<p>Features: {names}</p>\n{rejected}{before_after}<h2>Settings</h2><pre>{cfg}</pre>",
         name = html_escape(&config.experiment.name),
         runs = config.experiment.runs,
         updates = config.experiment.updates,

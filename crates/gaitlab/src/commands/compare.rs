@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use crate::commands::shared::FolderArgs;
+
 /// Arguments of `gaitlab compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
@@ -26,15 +28,8 @@ pub struct CompareArgs {
     /// [experiment.episode_budget; default 200].
     #[arg(long)]
     pub budget: Option<usize>,
-    /// Worker threads (default: all cores); results do not depend on it.
-    #[arg(long)]
-    pub jobs: Option<usize>,
-    /// Folder (default: runs/<experiment.name>-compare).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Also write the figures as PNG.
-    #[arg(long)]
-    pub png: bool,
+    #[command(flatten)]
+    pub folder: FolderArgs,
 }
 
 /// Runs `gaitlab compare`.
@@ -44,9 +39,9 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<String> {
         learners: args.learners.clone(),
         runs: args.runs,
         budget: args.budget,
-        jobs: args.jobs,
-        out: args.out.clone(),
+        jobs: args.folder.jobs,
+        out: args.folder.out.clone(),
     })?;
-    report::write_reports(&written, args.png)?;
+    report::write_reports(&written, args.folder.png)?;
     Ok(written.text)
 }

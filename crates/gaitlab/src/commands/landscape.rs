@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 
 use clap::Args;
+
+use crate::commands::shared::FolderArgs;
 use gaittask::landscape::Axis;
 
 /// Arguments of `gaitlab landscape`.
@@ -17,16 +19,8 @@ pub struct LandscapeArgs {
     /// Grid of the touchdown angle, START:END:N (rad; START, END within ±2 pi).
     #[arg(long, default_value = "-1.5:0.8:47", allow_hyphen_values = true, value_parser = axis("--phi-t"))]
     pub phi_t: Axis,
-    /// Worker threads (default: all cores); results do not depend on it.
-    #[arg(long)]
-    pub jobs: Option<usize>,
-    /// Folder for landscape.csv, landscape.json, the heatmaps and report.html (default:
-    /// runs/<experiment.name>-landscape).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Also write the heatmaps as PNG.
-    #[arg(long)]
-    pub png: bool,
+    #[command(flatten)]
+    pub folder: FolderArgs,
     /// Refine the best feasible point on a finer grid around it (21 × 21 points, a grid step
     /// either side): where the optimum lies on the cliff's edge, the coarse grid's best
     /// misses it by more than the learners do.
@@ -45,10 +39,10 @@ pub fn run(args: &LandscapeArgs) -> anyhow::Result<String> {
         config: args.config.clone(),
         phi_l: args.phi_l,
         phi_t: args.phi_t,
-        jobs: args.jobs,
-        out: args.out.clone(),
+        jobs: args.folder.jobs,
+        out: args.folder.out.clone(),
         refine: args.refine,
     })?;
-    report::write_reports(&written, args.png)?;
+    report::write_reports(&written, args.folder.png)?;
     Ok(written.text)
 }

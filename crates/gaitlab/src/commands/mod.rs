@@ -8,5 +8,6 @@ pub mod landscape;
 pub mod maxplus;
 pub mod pareto;
 pub mod report;
+pub mod shared;
 pub mod simulate;
 pub mod verdicts;

@@ -5,6 +5,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use crate::commands::shared::FolderArgs;
+
 /// Arguments of `gaitlab pareto`.
 #[derive(Debug, Args)]
 pub struct ParetoArgs {
@@ -18,15 +20,8 @@ pub struct ParetoArgs {
     /// Independent runs per alpha [experiment.runs].
     #[arg(long)]
     pub runs: Option<usize>,
-    /// Worker threads (default: all cores); results do not depend on it.
-    #[arg(long)]
-    pub jobs: Option<usize>,
-    /// Folder (default: runs/<experiment.name>-pareto).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Also write the figures as PNG.
-    #[arg(long)]
-    pub png: bool,
+    #[command(flatten)]
+    pub folder: FolderArgs,
 }
 
 /// Runs `gaitlab pareto`.
@@ -35,9 +30,9 @@ pub fn run(args: &ParetoArgs) -> anyhow::Result<String> {
         config: args.config.clone(),
         alphas: args.alphas.clone(),
         runs: args.runs,
-        jobs: args.jobs,
-        out: args.out.clone(),
+        jobs: args.folder.jobs,
+        out: args.folder.out.clone(),
     })?;
-    report::write_reports(&written, args.png)?;
+    report::write_reports(&written, args.folder.png)?;
     Ok(written.text)
 }

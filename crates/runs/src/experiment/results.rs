@@ -31,7 +31,7 @@ pub fn write_results(
     let summary = summarize(
         &records,
         Targets {
-            thesis_final_return: config.thesis.get("final_mean_return").copied(),
+            thesis_final_return: config.thesis.final_mean_return,
             landscape_best_return: landscape
                 .as_ref()
                 .and_then(|l| l.best.as_ref())
@@ -41,7 +41,7 @@ pub fn write_results(
     let results = Results {
         experiment: config.experiment.name.clone(),
         summary,
-        thesis: config.thesis.clone(),
+        thesis: config.thesis,
         runs: records,
     };
     folder.write_json(Layout::RESULTS, &results)?;

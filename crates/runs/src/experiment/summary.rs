@@ -1,10 +1,23 @@
-//! What `gaitlab experiment` prints: the summary next to the thesis's figures.
+//! What `gaitlab experiment` prints: what the runs reached first (the policy handed over, its
+//! share of the best feasible return, the median and the worst run, the reference check),
+//! then the steady gait, then the figures beside the thesis's.
 
 use std::fmt::Write as _;
 
 use gaittask::experiment::{ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, Summary};
+use gaittask::thesis::{ThesisFigures, scale_warning};
 
 use crate::folder::{Layout, RunFolder};
+
+/// A figure to four decimals, `n/a` for none.
+fn number(v: Option<f64>) -> String {
+    v.map_or("n/a".to_string(), |x| format!("{x:.4}"))
+}
+
+/// A change as a signed percentage, `n/a` for none.
+fn percent(v: Option<f64>) -> String {
+    v.map_or("n/a".to_string(), |x| format!("{:+.1}%", 100.0 * x))
+}
 
 /// What `gaitlab experiment` prints: the summary next to the thesis's figures.
 pub fn summary_text(
@@ -15,8 +28,6 @@ pub fn summary_text(
 ) -> anyhow::Result<String> {
     let mut out = String::new();
     let s = &results.summary;
-    let number = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));
-    let percent = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{:+.1}%", 100.0 * x));
     writeln!(
         out,
         "experiment {} in {}: {} runs x {} updates, {:.0} s",
@@ -31,45 +42,20 @@ pub fn summary_text(
         "runs               {} valid, {} discarded (phi_t >= phi_l), {} failed",
         s.valid, s.discarded, s.failed
     )?;
-    let thesis = |k: &str| {
-        config.thesis.get(k).map_or(String::new(), |v| {
-            if k.contains("improvement") {
-                format!("   (thesis: {:+.0}%)", 100.0 * v)
-            } else {
-                format!("   (thesis: {v})")
-            }
-        })
-    };
+    outcome_lines(&mut out, s)?;
+    reference_lines(&mut out, s, config.experiment.reference_band_m)?;
+    gait_lines(&mut out, s)?;
+    thesis_lines(&mut out, s, &config.thesis)?;
     writeln!(
         out,
-        "initial return     {} (deterministic; velocity {} m/s){}",
-        number(s.initial_return),
-        number(s.initial_velocity),
-        thesis("initial_return")
+        "report             {}",
+        folder.path().join(Layout::REPORT).display()
     )?;
-    if let (Some(first), Some(last)) = (s.mean_return.first(), s.mean_return.last()) {
-        writeln!(
-            out,
-            "mean return        {first:.4} after update 1 -> {last:.4} after update {}{}",
-            s.mean_return.len(),
-            thesis("final_mean_return")
-        )?;
-    }
-    writeln!(
-        out,
-        "mean improvement   {}{}",
-        percent(s.mean_improvement),
-        thesis("mean_improvement")
-    )?;
-    writeln!(
-        out,
-        "best run           {}{}",
-        s.best_run.map_or("n/a (no valid run)".into(), |r| format!(
-            "{} (run {r})",
-            percent(s.best_improvement)
-        )),
-        thesis("best_improvement")
-    )?;
+    Ok(out)
+}
+
+/// The policy handed over and how close the runs came to the best feasible return.
+fn outcome_lines(out: &mut String, s: &Summary) -> std::fmt::Result {
     writeln!(
         out,
         "deterministic      {} -> {} ({}), the policy itself from the nominal start",
@@ -84,7 +70,46 @@ pub fn summary_text(
             100.0 * f
         )?;
     }
-    share_lines(&mut out, s)?;
+    share_lines(out, s)
+}
+
+/// The reference check's verdicts (`band_m`: the clearance above which a random start is
+/// judged by the experiment's integrator).
+fn reference_lines(out: &mut String, s: &Summary, band_m: f64) -> std::fmt::Result {
+    if s.reference_checked == 0 {
+        return Ok(());
+    }
+    let integrator = s
+        .reference_integrator
+        .map_or_else(|| "the reference".into(), integrator_name);
+    writeln!(
+        out,
+        "reference check    {} of {} final policies hold with {integrator} from the nominal start (return within {:.0}%, no body contact; largest return error {:.3}%)",
+        s.reference_agreeing,
+        s.reference_checked,
+        100.0 * REFERENCE_RETURN_TOLERANCE,
+        100.0 * s.max_reference_return_error.unwrap_or(0.0)
+    )?;
+    if s.reference_starts > 0 {
+        writeln!(
+            out,
+            "                   {} of {} hold from it and from each of {} random starts ({} of the {} starts judged with {integrator}, the others by the experiment's integrator, the body {:.1} mm or more clear); least body clearance {}, return spread over the starts up to {:.2}%",
+            s.reference_robust,
+            s.reference_checked,
+            s.reference_starts,
+            s.reference_judged_starts,
+            s.reference_starts * s.reference_checked,
+            1e3 * band_m,
+            s.min_reference_clearance_m
+                .map_or("n/a".into(), |c| format!("{:.1} mm", 1e3 * c)),
+            100.0 * s.max_reference_return_spread.unwrap_or(0.0)
+        )?;
+    }
+    Ok(())
+}
+
+/// The steady gait before and after, and the safeguard's rejected steps.
+fn gait_lines(out: &mut String, s: &Summary) -> std::fmt::Result {
     if let (Some(a), Some(b)) = (s.initial_cost_of_transport, s.final_cost_of_transport) {
         writeln!(
             out,
@@ -97,13 +122,61 @@ pub fn summary_text(
                 .map_or("n/a".into(), |p| format!("{p:.1}"))
         )?;
     }
+    if s.rejected_steps > 0 {
+        writeln!(
+            out,
+            "safeguard          {} steps rejected and retried shorter",
+            s.rejected_steps
+        )?;
+    }
+    Ok(())
+}
+
+/// The figures the thesis reports, each beside its own, and a warning where this experiment
+/// is not run at the thesis's scale.
+fn thesis_lines(out: &mut String, s: &Summary, t: &ThesisFigures) -> std::fmt::Result {
+    let thesis = |v: Option<f64>| v.map_or(String::new(), |v| format!("   (thesis: {v})"));
+    let change = |v: Option<f64>| {
+        v.map_or(String::new(), |v| {
+            format!("   (thesis: {:+.0}%)", 100.0 * v)
+        })
+    };
+    writeln!(
+        out,
+        "initial return     {} (deterministic; velocity {} m/s){}",
+        number(s.initial_return),
+        number(s.initial_velocity),
+        thesis(t.initial_return)
+    )?;
+    if let (Some(first), Some(last)) = (s.mean_return.first(), s.mean_return.last()) {
+        writeln!(
+            out,
+            "mean return        {first:.4} after update 1 -> {last:.4} after update {}{}",
+            s.mean_return.len(),
+            thesis(t.final_mean_return)
+        )?;
+    }
+    writeln!(
+        out,
+        "mean improvement   {}{}",
+        percent(s.mean_improvement),
+        change(t.mean_improvement)
+    )?;
+    let best = s.best_run.map_or("n/a (no valid run)".into(), |r| {
+        format!("{} (run {r})", percent(s.best_improvement))
+    });
+    writeln!(
+        out,
+        "best run           {best}{}",
+        change(t.best_improvement)
+    )?;
     writeln!(
         out,
         "episodes per run   {:.0}{}",
         s.episodes_per_run,
-        thesis("episodes_per_run")
+        thesis(t.episodes_per_run)
     )?;
-    if let Some(goal) = config.thesis.get("final_mean_return") {
+    if let Some(goal) = t.final_mean_return {
         match s.episodes_to_thesis_final {
             Some(e) => writeln!(
                 out,
@@ -113,47 +186,10 @@ pub fn summary_text(
             None => writeln!(out, "thesis's final     {goal} not reached by any run")?,
         }
     }
-    if s.rejected_steps > 0 {
-        writeln!(
-            out,
-            "safeguard          {} steps rejected and retried shorter",
-            s.rejected_steps
-        )?;
+    if let Some(warning) = scale_warning(s, t) {
+        writeln!(out, "note               {warning}")?;
     }
-    if s.reference_checked > 0 {
-        let integrator = s
-            .reference_integrator
-            .map_or_else(|| "the reference".into(), integrator_name);
-        writeln!(
-            out,
-            "reference check    {} of {} final policies hold with {integrator} from the nominal start (return within {:.0}%, no body contact; largest return error {:.3}%)",
-            s.reference_agreeing,
-            s.reference_checked,
-            100.0 * REFERENCE_RETURN_TOLERANCE,
-            100.0 * s.max_reference_return_error.unwrap_or(0.0)
-        )?;
-        if s.reference_starts > 0 {
-            writeln!(
-                out,
-                "                   {} of {} hold from it and from each of {} random starts ({} of the {} starts judged with {integrator}, the others by the experiment's integrator, the body {:.1} mm or more clear); least body clearance {}, return spread over the starts up to {:.2}%",
-                s.reference_robust,
-                s.reference_checked,
-                s.reference_starts,
-                s.reference_judged_starts,
-                s.reference_starts * s.reference_checked,
-                1e3 * config.experiment.reference_band_m,
-                s.min_reference_clearance_m
-                    .map_or("n/a".into(), |c| format!("{:.1} mm", 1e3 * c)),
-                100.0 * s.max_reference_return_spread.unwrap_or(0.0)
-            )?;
-        }
-    }
-    writeln!(
-        out,
-        "report             {}",
-        folder.path().join(Layout::REPORT).display()
-    )?;
-    Ok(out)
+    Ok(())
 }
 
 /// The median and worst run's share of the optimum, and the episodes to 90/95/99% of it.

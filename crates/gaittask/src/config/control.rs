@@ -1,0 +1,68 @@
+//! The controller's future-work options (thesis Section 6-2): `[reference]` and `[impact]`.
+
+use super::*;
+
+/// The continuous-time scheduler (`[reference]`): how the event angles become each leg's
+/// reference angle (Eq. 2-72, and the thesis's Chapter 6).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReferenceConfig {
+    /// `linear` (the thesis's, default), `latched` (an action changes only the angle of each
+    /// leg's next event) or `monotone` (never backwards, no step at an action change); see
+    /// docs/learning.md.
+    pub kind: ReferenceKind,
+}
+
+/// Impact-aware tracking (`[impact]`, the thesis's Chapter 6): the drive of a leg whose tip
+/// has just touched the ground (after at least `controller::MIN_FLIGHT_S` in the air) gets a
+/// torque limit, which then rises back to the drive's stall torque. Off by default, as the
+/// thesis; the defaults of its settings are the ones docs/simulator.md ("Power spikes and
+/// impact-aware tracking") measured best on the walk and the fast gaits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImpactConfig {
+    /// Whether it is on.
+    pub enabled: bool,
+    /// How long after touchdown the limit holds (s); range [0, 1].
+    pub hold_s: f64,
+    /// The torque limit while it holds (N m); 0 lets the leg coast; range [0, 100].
+    pub torque_limit_nm: f64,
+    /// How long the limit then takes to rise linearly to the stall torque at the voltage
+    /// limit (s); range [0, 1].
+    pub ramp_s: f64,
+}
+
+impl Default for ImpactConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            hold_s: 0.06,
+            torque_limit_nm: 2.0,
+            ramp_s: 0.05,
+        }
+    }
+}
+
+impl ImpactConfig {
+    /// Checks the ranges.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        check_range("impact.hold_s", self.hold_s, 0.0..=1.0, "a time (s)")?;
+        check_range(
+            "impact.torque_limit_nm",
+            self.torque_limit_nm,
+            0.0..=100.0,
+            "a torque (N m)",
+        )?;
+        check_range("impact.ramp_s", self.ramp_s, 0.0..=1.0, "a time (s)")
+    }
+
+    /// The controller's window on `model`'s drives, when on.
+    pub fn window(&self, model: &Model) -> Option<ImpactWindow> {
+        self.enabled.then(|| ImpactWindow {
+            hold_s: self.hold_s,
+            limit_nm: self.torque_limit_nm,
+            ramp_s: self.ramp_s,
+            full_nm: model.drive_torque(model.params().motor.voltage_limit_v, 0.0),
+        })
+    }
+}

@@ -1,0 +1,114 @@
+//! `[gait]`: the leg sets and timing (Table 5-1), the gait changes within an episode, event
+//! feedback; each changes the scheduler's model (thesis Section 2-2-2).
+
+use super::*;
+
+/// The gait: leg sets and timing (Table 5-1), the gait changes within an episode, and whether
+/// the scheduler hears of the legs' actual touchdowns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GaitConfig {
+    /// A named gait (tripod, tetrapod, ripple, wave, pronk) or leg sets, "{1,4,5}<{2,3,6}".
+    pub gait: String,
+    /// Flight time τ_f (s), Table 5-1.
+    pub flight_time_s: f64,
+    /// Double stance time τ_Δ (s), Table 5-1.
+    pub double_stance_s: f64,
+    /// Gait changes in time order (Section 2-2's switching): each applies from the first
+    /// cycle whose first lift-off is at or after its `at_s`. None by default, as the thesis.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub switches: Vec<GaitSwitch>,
+    /// Feed the legs' actual touchdowns and lift-offs back to the scheduler (Figure 2-5): a
+    /// leg still in the air after its scheduled touchdown holds that touchdown, and every
+    /// event that depends on it, until it lands, while its reference keeps moving towards the
+    /// ground; a tip still on the ground after its scheduled lift-off holds that lift-off.
+    /// Off by default: the thesis's open-loop schedule.
+    pub feedback: bool,
+    /// With feedback, the longest an event is waited for (s); range (0, 10]. A leg that has
+    /// not landed by then counts as landed, a lift-off is no longer held.
+    pub feedback_max_delay_s: f64,
+}
+
+impl Default for GaitConfig {
+    fn default() -> Self {
+        Self {
+            gait: "tripod".into(),
+            flight_time_s: 0.6,
+            double_stance_s: 0.2,
+            switches: Vec::new(),
+            feedback: false,
+            feedback_max_delay_s: 0.5,
+        }
+    }
+}
+
+/// A change of gait within an episode (`[[gait.switches]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitSwitch {
+    /// From the first cycle starting at or after this time (s); range (0, 3600], increasing
+    /// from one switch to the next.
+    pub at_s: f64,
+    /// The new gait, as `gait.gait`.
+    pub gait: String,
+    /// Its flight time τ_f (s).
+    pub flight_time_s: f64,
+    /// Its double stance time τ_Δ (s).
+    pub double_stance_s: f64,
+}
+
+/// A gait's max-plus model from its name and timing; `field` names the setting in errors.
+pub(super) fn gait_model(
+    field: &str,
+    gait: &str,
+    flight_time_s: f64,
+    double_stance_s: f64,
+) -> anyhow::Result<GaitModel> {
+    let parsed = Gait::from_name_or_notation(gait, hexsim::N_LEGS)
+        .with_context(|| format!("{field}.gait = {gait:?}"))?;
+    GaitModel::new(
+        parsed,
+        Timing {
+            flight_time_s,
+            double_stance_s,
+        },
+    )
+    .with_context(|| format!("gait timing ({field}.flight_time_s, {field}.double_stance_s)"))
+}
+
+impl GaitConfig {
+    /// The max-plus model of the gait the episode starts with.
+    pub fn model(&self) -> anyhow::Result<GaitModel> {
+        gait_model("gait", &self.gait, self.flight_time_s, self.double_stance_s)
+    }
+
+    /// The whole plan: the first gait, the switches, the feedback.
+    pub fn plan(&self) -> anyhow::Result<GaitPlan> {
+        let mut switches = Vec::with_capacity(self.switches.len());
+        let mut previous = 0.0;
+        for (k, w) in self.switches.iter().enumerate() {
+            let field = format!("gait.switches[{k}]");
+            if !(w.at_s > previous && w.at_s <= 3600.0) {
+                bail!(
+                    "{field}.at_s = {}: expected a time in ({previous}, 3600] s, after the switch before",
+                    w.at_s
+                );
+            }
+            previous = w.at_s;
+            let model = gait_model(&field, &w.gait, w.flight_time_s, w.double_stance_s)?;
+            switches.push((w.at_s, model));
+        }
+        if !(self.feedback_max_delay_s > 0.0 && self.feedback_max_delay_s <= 10.0) {
+            bail!(
+                "gait.feedback_max_delay_s = {}: expected a time in (0, 10] s",
+                self.feedback_max_delay_s
+            );
+        }
+        Ok(GaitPlan {
+            initial: self.model()?,
+            switches,
+            feedback: self.feedback,
+            max_delay_s: self.feedback_max_delay_s,
+        })
+    }
+}

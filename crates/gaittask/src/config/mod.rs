@@ -1,0 +1,224 @@
+//! Configuration: the [`Scenario`] (robot, gait, terrain, episode, integrator) that
+//! `simulate` and the experiments share, and `simulate`'s [`SimulateConfig`]; TOML through
+//! serde, every default the thesis's value, every numeric field with a documented range,
+//! unknown keys errors.
+
+mod control;
+mod episode;
+mod gait_config;
+mod simulate;
+mod source;
+mod terrain;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, bail};
+use gait::{EventAngles, Gait, GaitModel, ReferenceKind, Timing};
+
+use crate::controller::{Controller, GaitPlan, ImpactWindow};
+use hexsim::{Integrator, Model, ModelParams, Profile, Terrain};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+pub use control::*;
+pub use episode::*;
+pub use gait_config::*;
+pub use simulate::*;
+pub use source::*;
+pub use terrain::*;
+
+/// What an episode happens in: the robot, the gait, the ground, the episode's settings and
+/// the integrator — the part `simulate` and the experiments share, each section validated
+/// once, here.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Scenario {
+    /// The robot (Tables 4-2..4-6).
+    pub robot: ModelParams,
+    /// The gait (Table 5-1).
+    pub gait: GaitConfig,
+    /// The reference generator.
+    pub reference: ReferenceConfig,
+    /// Impact-aware tracking.
+    pub impact: ImpactConfig,
+    /// The ground.
+    pub terrain: TerrainConfig,
+    /// The episode.
+    pub episode: EpisodeConfig,
+    /// The integrator.
+    pub integrator: Integrator,
+}
+
+impl Scenario {
+    /// Checks every section.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        self.model()?;
+        self.gait.plan()?;
+        self.impact.validate()?;
+        self.terrain.build()?;
+        self.episode.validate()?;
+        self.integrator.validate().context("integrator")?;
+        Ok(())
+    }
+
+    /// The robot model.
+    pub fn model(&self) -> anyhow::Result<Model> {
+        Model::new(self.robot).context("robot")
+    }
+
+    /// Impact-aware tracking on the robot's drives, when on.
+    pub fn impact(&self) -> anyhow::Result<Option<ImpactWindow>> {
+        Ok(self.impact.window(&self.model()?))
+    }
+
+    /// The robot and the ground, built once and shared by the simulators of every episode.
+    pub fn world(&self) -> anyhow::Result<World> {
+        Ok(World {
+            model: Arc::new(self.model()?),
+            terrain: Arc::new(self.terrain.build()?),
+        })
+    }
+
+    /// Makes its relative paths relative to `base` (the configuration's folder).
+    pub fn resolve_paths(&mut self, base: &Path) {
+        self.terrain.resolve_paths(base);
+    }
+}
+
+/// The immutable parts of a scenario that the simulators share: the robot and the ground.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// The robot.
+    pub model: Arc<Model>,
+    /// The ground.
+    pub terrain: Arc<Terrain>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::ExperimentConfig;
+
+    fn file(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("gaittask-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    fn simulate_error(name: &str, text: &str) -> String {
+        let loaded = SimulateConfig::load(&file(name, text));
+        match loaded.and_then(|c| c.validate()) {
+            Ok(()) => panic!("{text:?} was accepted"),
+            Err(e) => format!("{e:#}"),
+        }
+    }
+
+    #[test]
+    fn unknown_keys_are_named_at_every_level() {
+        let e = simulate_error("top.toml", "[robt]\n");
+        assert!(
+            e.contains("unknown key robt") && e.contains("episode"),
+            "{e}"
+        );
+        let e = simulate_error("policy.toml", "[policy]\nphi_k = 0.3\n");
+        assert!(e.contains("unknown key policy.phi_k"), "{e}");
+        let e = simulate_error("episode.toml", "[episode]\nduraton_s = 3.0\n");
+        assert!(e.contains("episode.duraton_s: unknown field"), "{e}");
+        let e = simulate_error(
+            "two.toml",
+            "[episode]\nduraton_s = 3.0\n[gait]\nduraton_s = 3.0\n",
+        );
+        assert!(
+            e.contains(": unknown field `duraton_s`"),
+            "two places: none named; {e}"
+        );
+        let path = file(
+            "exp.toml",
+            "[policy]\nfeatures = { constant = true }\nsigmas = [0.1, 0.1]\n",
+        );
+        let e = format!("{:#}", ExperimentConfig::load(&path).unwrap_err());
+        assert!(e.contains("unknown key policy.sigmas"), "{e}");
+    }
+
+    #[test]
+    fn overrides_go_over_the_file_table_into_table() {
+        let path = file(
+            "base.toml",
+            "[episode]\nduration_s = 8.0\nsample_rate_hz = 2.5\n[policy]\nphi_l = 0.5\n",
+        );
+        let overrides: toml::Table =
+            toml::from_str("[episode]\nduration_s = 4.0\n[gait]\nflight_time_s = 0.5\n").unwrap();
+        let source = ConfigSource::file(&path).unwrap().with_overrides(overrides);
+        let c = SimulateConfig::from_source(&source).unwrap();
+        let e = &c.scenario.episode;
+        assert_eq!(
+            (e.duration_s, e.sample_rate_hz),
+            (4.0, 2.5),
+            "the rest of a section stays"
+        );
+        assert_eq!(c.scenario.gait.flight_time_s, 0.5);
+        assert_eq!(c.policy.phi_l, 0.5);
+        let bad: toml::Table = toml::from_str("[gait]\nflight_tim = 0.5\n").unwrap();
+        let source = ConfigSource::file(&path).unwrap().with_overrides(bad);
+        let e = format!("{:#}", SimulateConfig::from_source(&source).unwrap_err());
+        assert!(
+            e.contains("base.toml with the overrides: gait.flight_tim: unknown field"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn each_section_is_checked_with_its_field_named() {
+        for (text, field) in [
+            ("[episode]\nduration_s = 0.0\n", "episode.duration_s"),
+            ("[episode]\nduration_s = 1e9\n", "episode.duration_s"),
+            (
+                "[episode]\nsample_rate_hz = 0.001\n",
+                "episode.sample_rate_hz",
+            ),
+            (
+                "[episode]\nsample_rate_hz = 1e9\n",
+                "episode.sample_rate_hz",
+            ),
+            (
+                "[episode]\nrecord_interval_s = 1e-9\n",
+                "episode.record_interval_s",
+            ),
+            (
+                "[episode]\nstart_height_m = -1.0\n",
+                "episode.start_height_m",
+            ),
+            ("[episode]\nsample_jitter = 0.5\n", "episode.sample_jitter"),
+            ("[gait]\nflight_time_s = -1.0\n", "gait"),
+            ("[integrator]\nscheme = \"rk4\"\ndt_s = 1.0\n", "integrator"),
+            (
+                "[policy]\nphi_l = -0.4\nphi_t = 0.4\n",
+                "policy.phi_l / policy.phi_t",
+            ),
+        ] {
+            let e = simulate_error("range.toml", text);
+            assert!(e.contains(field), "{text:?}: {e}");
+        }
+        assert!(SimulateConfig::default().validate().is_ok());
+    }
+
+    #[test]
+    fn an_experiment_takes_its_seeds_from_the_experiment() {
+        let path = file("seeded.toml", "[episode]\nseed = 3\n");
+        let e = format!(
+            "{:#}",
+            ExperimentConfig::load(&path)
+                .unwrap()
+                .validate()
+                .unwrap_err()
+        );
+        assert!(
+            e.contains("episode.seed") && e.contains("experiment.seed"),
+            "{e}"
+        );
+        assert!(ExperimentConfig::default().validate().is_ok());
+    }
+}

@@ -1,0 +1,121 @@
+//! Deterministic evaluations: a policy's mean action from the nominal start (the handed-over
+//! policy's return), and an episode recorded for the report.
+
+use super::*;
+
+/// Evaluates the deterministic policy from the nominal start (Table 5-3).
+pub fn evaluate(
+    config: &ExperimentConfig,
+    world: &World,
+    policy: &GaussianPolicy,
+) -> anyhow::Result<Evaluation> {
+    evaluate_from(config, world, policy, None)
+}
+
+/// Evaluates the deterministic policy from the nominal start (`start` none) or from the
+/// random start of seed `start` (Section 5-1).
+pub fn evaluate_from(
+    config: &ExperimentConfig,
+    world: &World,
+    policy: &GaussianPolicy,
+    start: Option<u64>,
+) -> anyhow::Result<Evaluation> {
+    let mut env = HexapodEnv::new(
+        Arc::clone(&world.model),
+        Arc::clone(&world.terrain),
+        config.task()?,
+        start.is_some(),
+    )?;
+    let out = enac::run_deterministic(&mut env, policy, start.unwrap_or(0))?;
+    let m = env.measures();
+    Ok(Evaluation {
+        average_return: out.record.average_reward,
+        mean_velocity: m.mean_velocity,
+        mean_power: m.mean_power,
+        steady_power: m.steady_power,
+        specific_resistance: m.specific_resistance,
+        cost_of_transport: m.cost_of_transport,
+        body_touched: m.body_touched,
+        min_body_clearance_m: m.min_body_clearance,
+        constraint_violations: out.infos.iter().filter(|i| i.constraint_violated).count(),
+        actions: out.actions.iter().map(|a| [a[0], a[1]]).collect(),
+    })
+}
+
+/// The deterministic evaluations of one run, remembered for the last policy evaluated: the
+/// safeguard's accepted trial and the record after the update are the same episode.
+pub(super) struct Evaluator<'a> {
+    pub(super) config: &'a ExperimentConfig,
+    pub(super) world: &'a World,
+    pub(super) last: RefCell<Option<(PolicyParams, Evaluation)>>,
+}
+
+impl Evaluator<'_> {
+    pub(super) fn evaluate(&self, policy: &GaussianPolicy) -> anyhow::Result<Evaluation> {
+        let params = policy.params();
+        if let Some((p, e)) = self.last.borrow().as_ref()
+            && *p == params
+        {
+            return Ok(e.clone());
+        }
+        let e = evaluate(self.config, self.world, policy)?;
+        *self.last.borrow_mut() = Some((params, e.clone()));
+        Ok(e)
+    }
+
+    /// The safeguard's verdict: the deterministic return, unacceptable where the simulation
+    /// blew up, the body touched the ground or the action broke φ_t < φ_l.
+    pub(super) fn verdict(&self, policy: &GaussianPolicy) -> Verdict {
+        match self.evaluate(policy) {
+            Ok(e) => Verdict {
+                value: e.average_return,
+                failure: if e.body_touched {
+                    Some("the body touched the ground".into())
+                } else if e.min_body_clearance_m < self.config.experiment.body_margin_m {
+                    Some(format!(
+                        "the body came within {:.1} mm of the ground (margin {:.1} mm)",
+                        1e3 * e.min_body_clearance_m,
+                        1e3 * self.config.experiment.body_margin_m
+                    ))
+                } else if e.constraint_violations > 0 {
+                    Some(format!(
+                        "phi_t >= phi_l at {} samples",
+                        e.constraint_violations
+                    ))
+                } else {
+                    None
+                },
+            },
+            Err(err) => Verdict {
+                value: f64::NAN,
+                failure: Some(format!("{err:#}")),
+            },
+        }
+    }
+}
+
+/// An episode of a deterministic policy from the nominal start, recorded: the trajectory
+/// (`trajectory.csv` columns, every 20 ms) and the samples (time, actions, reward, the eight
+/// observed states).
+pub fn record_episode(
+    config: &ExperimentConfig,
+    policy: &GaussianPolicy,
+) -> anyhow::Result<(String, String)> {
+    let world = config.scenario.world()?;
+    let mut env =
+        HexapodEnv::new(world.model, world.terrain, config.task()?, false)?.recording(0.02);
+    let out = enac::run_deterministic(&mut env, policy, 0)?;
+    let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));
+    for (k, (s, a)) in out.observations.iter().zip(&out.actions).enumerate() {
+        let t = k.checked_sub(1).map_or(0.0, |j| out.infos[j].t_s);
+        let states: Vec<String> = s.iter().map(|x| format!("{x:.6}")).collect();
+        samples.push_str(&format!(
+            "{t:.4},{:.6},{:.6},{:.6},{}\n",
+            a[0],
+            a[1],
+            out.rewards[k],
+            states.join(",")
+        ));
+    }
+    Ok((env.take_trajectory().expect("recording"), samples))
+}

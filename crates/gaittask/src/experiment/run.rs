@@ -1,0 +1,182 @@
+//! One run (or its continuation from a checkpoint): any learner through the executor, an
+//! evaluation after each update shared with the safeguard's judgement, checkpoints, the
+//! validity checks and the reference check.
+
+use super::*;
+
+/// Observer of one run: evaluation, records, checkpoint, progress.
+pub(super) struct RunObserver<'a, R, F: FnMut(&RunRecord<R>)> {
+    pub(super) evaluator: &'a Evaluator<'a>,
+    pub(super) record: RunRecord<R>,
+    pub(super) on_checkpoint: F,
+    pub(super) error: Option<anyhow::Error>,
+}
+
+impl<R: UpdateStats + Clone, F: FnMut(&RunRecord<R>)> Observer<crate::task::StepInfo, R>
+    for RunObserver<'_, R, F>
+{
+    fn judge(&mut self, policy: &GaussianPolicy) -> Verdict {
+        self.evaluator.verdict(policy)
+    }
+
+    fn on_update(&mut self, update: usize, r: &R, policy: &GaussianPolicy) -> bool {
+        let eval = match self.evaluator.evaluate(policy) {
+            Ok(e) => e,
+            Err(e) => {
+                self.error = Some(e);
+                return false;
+            }
+        };
+        self.record.updates.push(UpdateSummary {
+            update,
+            episodes: r.episode_returns().len(),
+            episode_returns: r.episode_returns(),
+            mean_return: r.mean_return(),
+            deterministic_return: eval.average_return,
+            deterministic_velocity: eval.mean_velocity,
+            angle_deg: r.angle_deg(),
+            converged: r.converged(),
+            weights: policy.weights().to_vec(),
+            sigma: policy.sigma().to_vec(),
+            rejected_steps: r.rejected_steps(),
+        });
+        self.record.learner.push(r.clone());
+        self.record.policy = policy.params();
+        self.record.final_evaluation = Some(eval);
+        (self.on_checkpoint)(&self.record);
+        true
+    }
+}
+
+/// What a run reports as it goes.
+pub enum RunEvent<'a, R = LearnerRecord> {
+    /// An update finished, or the run ended: the record so far, to checkpoint.
+    Checkpoint(&'a RunRecord<R>),
+    /// The learning ended and the reference check begins: this many reference episodes
+    /// (the nominal start and the random starts).
+    ReferenceCheck {
+        /// Episodes the check simulates with the reference integrator at most.
+        episodes: usize,
+    },
+}
+
+/// Runs (or, given its checkpoint, continues) run `r`; `on_event` hears of every update
+/// (with the record so far) and of the reference check's start.
+pub fn run_one(
+    config: &ExperimentConfig,
+    r: usize,
+    checkpoint: Option<RunRecord>,
+    on_event: impl FnMut(RunEvent<'_>),
+) -> anyhow::Result<RunRecord> {
+    let learner =
+        AnyLearner::new(config.learner.clone()).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+    run_with(&learner, config, r, checkpoint, on_event)
+}
+
+/// [`run_one`] with `learner`.
+pub(super) fn run_with<L: Learner>(
+    learner: &L,
+    config: &ExperimentConfig,
+    r: usize,
+    checkpoint: Option<RunRecord<L::Record>>,
+    mut on_event: impl FnMut(RunEvent<'_, L::Record>),
+) -> anyhow::Result<RunRecord<L::Record>> {
+    let world = config.scenario.world()?;
+    let mut policy = config.initial_policy()?;
+    let seed = config.run_seed(r);
+    let evaluator = Evaluator {
+        config,
+        world: &world,
+        last: RefCell::new(None),
+    };
+    let record = match checkpoint {
+        // A failed run stays failed; a finished one is only continued to more updates.
+        Some(c) if matches!(c.status, RunStatus::Failed { .. }) => return Ok(c),
+        Some(c)
+            if c.updates.len() >= config.experiment.updates
+                && !matches!(c.status, RunStatus::InProgress) =>
+        {
+            return Ok(c);
+        }
+        Some(mut c) => {
+            policy
+                .set_params(&c.policy)
+                .map_err(|e| anyhow::anyhow!("checkpoint of run {r}: {e}"))?;
+            c.status = RunStatus::InProgress;
+            c
+        }
+        None => RunRecord {
+            run: r,
+            seed,
+            status: RunStatus::InProgress,
+            initial: evaluator
+                .evaluate(&policy)
+                .with_context(|| format!("run {r}: the initial policy's deterministic episode"))?,
+            final_evaluation: None,
+            updates: Vec::new(),
+            learner: Vec::new(),
+            policy: policy.params(),
+            reference_check: None,
+            stopped_by_return_criterion: false,
+        },
+    };
+    let executor = Executor {
+        max_updates: config.experiment.updates,
+        return_criterion: config.experiment.return_criterion,
+        max_episodes: config.experiment.episode_budget,
+        max_steps: config
+            .experiment
+            .simulated_budget_s
+            .map(|s| (s * config.scenario.episode.sample_rate_hz).ceil() as usize),
+    };
+    let mut env = HexapodEnv::new(
+        Arc::clone(&world.model),
+        Arc::clone(&world.terrain),
+        config.task()?,
+        true,
+    )?;
+    let mut history = record.learner.clone();
+    let mut observer = RunObserver {
+        evaluator: &evaluator,
+        record,
+        on_checkpoint: |rec: &RunRecord<L::Record>| on_event(RunEvent::Checkpoint(rec)),
+        error: None,
+    };
+    let outcome = executor.run(
+        learner,
+        &mut env,
+        &mut policy,
+        seed,
+        &mut history,
+        &mut observer,
+    );
+    let mut record = observer.record;
+    record.stopped_by_return_criterion = matches!(outcome, Ok(Termination::ReturnConverged))
+        && record.updates.len() < config.experiment.updates;
+    record.status = match (outcome, observer.error) {
+        (Err(e), _) => RunStatus::Failed {
+            error: e.to_string(),
+        },
+        (Ok(_), Some(e)) => RunStatus::Failed {
+            error: format!("{e:#}"),
+        },
+        (Ok(_), None) => match &record.final_evaluation {
+            Some(e) if e.constraint_violations > 0 => RunStatus::Discarded {
+                reason: format!(
+                    "the deterministic policy had phi_t >= phi_l at {} of {} samples",
+                    e.constraint_violations,
+                    e.actions.len()
+                ),
+            },
+            _ => RunStatus::Valid,
+        },
+    };
+    if config.experiment.reference_check && record.status == RunStatus::Valid {
+        on_event(RunEvent::ReferenceCheck {
+            episodes: 1 + config.experiment.reference_starts,
+        });
+        record.reference_check = Some(reference_check(config, &world, &policy, seed)?);
+    }
+    on_event(RunEvent::Checkpoint(&record));
+    Ok(record)
+}
