@@ -9,7 +9,9 @@ use crate::ars::{Ars, ArsConfig, ArsRecord};
 use crate::bayes::{Bayes, BayesConfig, BayesRecord};
 use crate::cmaes::{Cmaes, CmaesConfig, CmaesRecord};
 use crate::fd::{FdConfig, FiniteDifference};
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
+use crate::learner::{
+    ConfigError, Judge, LearnError, Learner, Observer, UpdateId, UpdateStats, Verdict,
+};
 use crate::pgpe::{Pgpe, PgpeConfig, PgpeRecord};
 use crate::vpg::{Vpg, VpgConfig};
 use crate::{Enac, EnacConfig, Environment, EpisodeOutcome, GaussianPolicy, UpdateRecord};
@@ -181,28 +183,29 @@ impl AnyLearner {
 /// only reports episodes and asks for verdicts; the executor reports the updates.
 struct Inner<'a, O>(&'a mut O);
 
+impl<O: Judge> Judge for Inner<'_, O> {
+    fn judge(&mut self, policy: &GaussianPolicy) -> Verdict {
+        self.0.judge(policy)
+    }
+}
+
 impl<I, R, O: Observer<I, LearnerRecord>> Observer<I, R> for Inner<'_, O> {
     fn on_episode(&mut self, update: usize, episode: usize, outcome: &EpisodeOutcome<I>) {
         self.0.on_episode(update, episode, outcome);
-    }
-    fn judge(&mut self, policy: &GaussianPolicy) -> Verdict {
-        self.0.judge(policy)
     }
 }
 
 /// Runs `learner`'s update with the previous record of its own kind.
 fn run<L: Learner, E: Environment>(
     learner: &L,
-    (env, policy, step): (&mut E, &mut GaussianPolicy, Step),
+    (env, policy, id): (&mut E, &mut GaussianPolicy, UpdateId),
     previous: Result<Option<&L::Record>, ()>,
     observer: &mut impl Observer<E::Info, LearnerRecord>,
     wrap: fn(L::Record) -> LearnerRecord,
 ) -> Result<LearnerRecord, LearnError<E::Error>> {
-    let previous = previous.map_err(|()| LearnError::OtherLearner {
-        update: step.update,
-    })?;
+    let previous = previous.map_err(|()| LearnError::OtherLearner { update: id.update })?;
     learner
-        .update(env, policy, step, previous, &mut Inner(observer))
+        .update(env, policy, id, previous, &mut Inner(observer))
         .map(wrap)
 }
 
@@ -213,12 +216,12 @@ impl Learner for AnyLearner {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&LearnerRecord>,
         observer: &mut impl Observer<E::Info, LearnerRecord>,
     ) -> Result<LearnerRecord, LearnError<E::Error>> {
         use LearnerRecord as R;
-        let ctx = (env, policy, step);
+        let ctx = (env, policy, id);
         // the previous record, if it is of this learner's kind
         macro_rules! prev {
             ($variant:path) => {

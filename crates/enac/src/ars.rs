@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::explore::{mean_std, mirrored_pair, noise, normal};
 use crate::fd::check_scale;
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId, UpdateStats};
 use crate::vpg::{check_episodes, check_setting};
 use crate::{Environment, EpisodeRecord, GaussianPolicy, Setting};
 
@@ -110,15 +110,15 @@ impl Learner for Ars {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         _previous: Option<&ArsRecord>,
         observer: &mut impl Observer<E::Info, ArsRecord>,
     ) -> Result<ArsRecord, LearnError<E::Error>> {
         let c = &self.config;
         let unit = DVector::from_vec(policy.weight_scale());
         let theta = DVector::from_column_slice(policy.weights());
-        let mut rng = noise(step);
-        let shrink = c.decay.powi(step.update.min(100_000) as i32);
+        let mut rng = noise(id);
+        let shrink = c.decay.powi(id.update.min(100_000) as i32);
         let (nu, alpha) = (c.noise * shrink, c.step_size * shrink);
         let mut episodes = Vec::new();
         let mut directions = Vec::new();
@@ -128,7 +128,7 @@ impl Learner for Ars {
                 env,
                 policy,
                 (&theta, &(nu * delta.component_mul(&unit))),
-                (step, i, i),
+                (id, i, i),
                 c.setting,
                 (&mut *observer, &mut episodes),
             )?;
@@ -147,9 +147,7 @@ impl Learner for Ars {
         }
         let dtheta = (dy * (alpha / (top as f64 * sigma_r))).component_mul(&unit);
         if !dtheta.iter().all(|v| v.is_finite()) {
-            return Err(LearnError::NonFinite {
-                update: step.update,
-            });
+            return Err(LearnError::NonFinite { update: id.update });
         }
         *policy = policy
             .with_weights((&theta + &dtheta).as_slice())

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::explore::{candidate, noise};
 use crate::gp::Gp;
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId, UpdateStats};
 use crate::vpg::check_setting;
 use crate::{Environment, EpisodeRecord, GaussianPolicy, Setting};
 
@@ -261,7 +261,7 @@ impl Bayes {
     /// The space-filling design after `start` (unit cube): each point the farthest of a
     /// seeded uniform sample from the points before it.
     fn design(&self, run_seed: u64, start: &[f64]) -> Vec<Vec<f64>> {
-        let mut rng = noise(Step {
+        let mut rng = noise(UpdateId {
             run_seed,
             update: usize::MAX,
         });
@@ -467,13 +467,13 @@ impl Learner for Bayes {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&BayesRecord>,
         observer: &mut impl Observer<E::Info, BayesRecord>,
     ) -> Result<BayesRecord, LearnError<E::Error>> {
         if policy.weights().len() != self.config.bounds.len() {
             return Err(LearnError::Mismatch {
-                update: step.update,
+                update: id.update,
                 reason: format!(
                     "learner.bounds has {} pairs for a policy of {} mean weights",
                     self.config.bounds.len(),
@@ -486,8 +486,8 @@ impl Learner for Bayes {
             (&r.value_theta[..], &r.constraint_theta[..])
         });
         let start = self.unit(previous.map_or(policy.weights(), |r| &r.samples[0].weights));
-        let design = self.design(step.run_seed, &start);
-        let mut rng = noise(step);
+        let design = self.design(id.run_seed, &start);
+        let mut rng = noise(id);
         let (u, acquisition) = match samples.len() {
             0 => (start, None),
             k if k <= design.len() => (design[k - 1].clone(), None),
@@ -502,7 +502,7 @@ impl Learner for Bayes {
             env,
             policy,
             &weights,
-            (step, 0, 0),
+            (id, 0, 0),
             self.config.setting,
             observer,
         )?;

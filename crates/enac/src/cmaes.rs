@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::explore::{candidate, noise, normal};
 use crate::fd::check_scale;
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId, UpdateStats};
 use crate::vpg::check_setting;
 use crate::{Environment, EpisodeRecord, GaussianPolicy, Setting};
 
@@ -170,7 +170,7 @@ impl Learner for Cmaes {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&CmaesRecord>,
         observer: &mut impl Observer<E::Info, CmaesRecord>,
     ) -> Result<CmaesRecord, LearnError<E::Error>> {
@@ -190,7 +190,7 @@ impl Learner for Cmaes {
         let eigen = SymmetricEigen::new(c.clone());
         let d = eigen.eigenvalues.map(|v| v.max(0.0).sqrt());
         let b = &eigen.eigenvectors;
-        let mut rng = noise(step);
+        let mut rng = noise(id);
         let mut candidates = Vec::new();
         let mut episodes = Vec::new();
         for e in 0..lambda {
@@ -200,7 +200,7 @@ impl Learner for Cmaes {
                 env,
                 policy,
                 x.component_mul(&unit).as_slice(),
-                (step, e, 0),
+                (id, e, 0),
                 self.config.setting,
                 observer,
             )?;
@@ -216,9 +216,7 @@ impl Learner for Cmaes {
         }
         let next = self.adapt(&state, &k, (&c, &eigen), &y_w, &order, &candidates);
         if !(next.mean.iter().all(|v| v.is_finite()) && next.sigma.is_finite()) {
-            return Err(LearnError::NonFinite {
-                update: step.update,
-            });
+            return Err(LearnError::NonFinite { update: id.update });
         }
         let weights = DVector::from_column_slice(&next.mean).component_mul(&unit);
         *policy = policy

@@ -31,7 +31,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId, UpdateStats};
 use crate::step::{Direction, RejectedStep, Safeguard, StepRule, StepSettings};
 use crate::{Environment, GaussianPolicy, episode_seed};
 
@@ -489,12 +489,12 @@ impl Learner for Enac {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&UpdateRecord>,
         observer: &mut impl Observer<E::Info, UpdateRecord>,
     ) -> Result<UpdateRecord, LearnError<E::Error>> {
         let baseline = previous.map_or(0.0, |r| r.mean_reward);
-        let Step { run_seed, update } = step;
+        let UpdateId { run_seed, update } = id;
         let estimate = self.estimate(env, policy, run_seed, update, baseline, |e, out| {
             observer.on_episode(update, e, out);
         })?;

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::learner::{LearnError, Learner, Observer, Step, UpdateStats};
+use crate::learner::{LearnError, Learner, Observer, UpdateId, UpdateStats};
 use crate::{Environment, GaussianPolicy};
 
 /// Why the loop ended.
@@ -129,8 +129,8 @@ impl Executor {
             if let Some(reason) = spent(history) {
                 return Ok(reason);
             }
-            let step = Step { run_seed, update };
-            let record = learner.update(env, policy, step, history.last(), observer)?;
+            let id = UpdateId { run_seed, update };
+            let record = learner.update(env, policy, id, history.last(), observer)?;
             let keep_going = observer.on_update(update, &record, policy);
             history.push(record);
             if !keep_going {

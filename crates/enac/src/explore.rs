@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::learner::{LearnError, Observer, Step};
+use crate::learner::{LearnError, Observer, UpdateId};
 use crate::{Environment, EpisodeOutcome, GaussianPolicy, Setting, episode_seed, run_episode};
 
 /// The episode index whose seed draws an update's exploration noise (no episode has it).
@@ -15,12 +15,8 @@ const NOISE_STREAM: u64 = u64::MAX - 1;
 
 /// The stream of an update's parameter perturbations: the same for the same run and update,
 /// whatever the threads and after a resume.
-pub(crate) fn noise(step: Step) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(episode_seed(
-        step.run_seed,
-        step.update as u64,
-        NOISE_STREAM,
-    ))
+pub(crate) fn noise(id: UpdateId) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(episode_seed(id.run_seed, id.update as u64, NOISE_STREAM))
 }
 
 /// `n` standard normal draws.
@@ -45,19 +41,19 @@ pub(crate) type Scored<I> = (f64, EpisodeOutcome<I>);
 pub(crate) fn episode<E: Environment, R>(
     env: &mut E,
     policy: &GaussianPolicy,
-    (step, e, seed_index): (Step, usize, usize),
+    (id, e, seed_index): (UpdateId, usize, usize),
     (explore, setting): (bool, Setting),
     observer: &mut impl Observer<E::Info, R>,
 ) -> Result<EpisodeOutcome<E::Info>, LearnError<E::Error>> {
-    let seed = episode_seed(step.run_seed, step.update as u64, seed_index as u64);
+    let seed = episode_seed(id.run_seed, id.update as u64, seed_index as u64);
     let out = run_episode(env, policy, seed, explore, setting, 0.0).map_err(|source| {
         LearnError::Environment {
-            update: step.update,
+            update: id.update,
             episode: e,
             source,
         }
     })?;
-    observer.on_episode(step.update, e, &out);
+    observer.on_episode(id.update, e, &out);
     Ok(out)
 }
 
@@ -68,7 +64,7 @@ pub(crate) fn candidate<E: Environment, R>(
     env: &mut E,
     policy: &GaussianPolicy,
     weights: &[f64],
-    at: (Step, usize, usize),
+    at: (UpdateId, usize, usize),
     setting: Setting,
     observer: &mut impl Observer<E::Info, R>,
 ) -> Result<Scored<E::Info>, LearnError<E::Error>> {
@@ -86,7 +82,7 @@ pub(crate) fn mirrored_pair<E: Environment, R>(
     env: &mut E,
     policy: &GaussianPolicy,
     (centre, delta): (&DVector<f64>, &DVector<f64>),
-    (step, i, seed_index): (Step, usize, usize),
+    (id, i, seed_index): (UpdateId, usize, usize),
     setting: Setting,
     (observer, episodes): (
         &mut impl Observer<E::Info, R>,
@@ -100,7 +96,7 @@ pub(crate) fn mirrored_pair<E: Environment, R>(
             env,
             policy,
             weights.as_slice(),
-            (step, 2 * i + k, seed_index),
+            (id, 2 * i + k, seed_index),
             setting,
             observer,
         )?;

@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::explore::{episode_return, mirrored_pair, noise, normal};
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId};
 use crate::step::{Direction, Safeguard, StepRule, StepSettings};
 use crate::vpg::{check_episodes, check_setting};
 use crate::{Environment, GaussianPolicy, Setting, UpdateRecord};
@@ -96,14 +96,14 @@ impl Learner for FiniteDifference {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&UpdateRecord>,
         observer: &mut impl Observer<E::Info, UpdateRecord>,
     ) -> Result<UpdateRecord, LearnError<E::Error>> {
         let c = &self.config;
         let theta = DVector::from_column_slice(policy.weights());
         let scale = DVector::from_vec(policy.weight_scale()) * c.scale;
-        let mut rng = noise(step);
+        let mut rng = noise(id);
         let mut record = UpdateRecord::empty();
         let mut dtheta = DMatrix::zeros(c.perturbations, theta.len());
         let mut dj = DVector::zeros(c.perturbations);
@@ -114,7 +114,7 @@ impl Learner for FiniteDifference {
                 env,
                 policy,
                 (&theta, &delta),
-                (step, i, 0),
+                (id, i, 0),
                 c.setting,
                 (&mut *observer, &mut episodes),
             )?;
@@ -132,9 +132,7 @@ impl Learner for FiniteDifference {
             .solve(&dj, 1e-12)
             .expect("U and V were computed");
         if !g.iter().all(|v| v.is_finite()) {
-            return Err(LearnError::NonFinite {
-                update: step.update,
-            });
+            return Err(LearnError::NonFinite { update: id.update });
         }
         let w = g.resize_vertically(policy.n_params(), 0.0);
         let direction = Direction {

@@ -18,18 +18,24 @@ pub struct Verdict {
     pub failure: Option<String>,
 }
 
-/// Called by the learner and the executor; every method has a default that does nothing.
-/// `I` is the environment's step info, `R` the learner's update record.
-pub trait Observer<I, R> {
-    /// After each episode.
-    fn on_episode(&mut self, _update: usize, _episode: usize, _outcome: &EpisodeOutcome<I>) {}
-    /// Judges a trial policy for a learner's safeguard; the default accepts every step.
+/// The oracle a learner's safeguard acts on: it judges a trial policy (its deterministic
+/// return, or why it is unacceptable). The default accepts every step.
+pub trait Judge {
+    /// The verdict on `policy`.
     fn judge(&mut self, _policy: &GaussianPolicy) -> Verdict {
         Verdict {
             value: 0.0,
             failure: None,
         }
     }
+}
+
+/// Called by the learner and the executor; every method has a default that does nothing.
+/// `I` is the environment's step info, `R` the learner's update record. An observer is also
+/// the [`Judge`] of the learner's trial steps.
+pub trait Observer<I, R>: Judge {
+    /// After each episode.
+    fn on_episode(&mut self, _update: usize, _episode: usize, _outcome: &EpisodeOutcome<I>) {}
     /// After each parameter update, with the policy after it; return `false` to stop.
     fn on_update(&mut self, _update: usize, _record: &R, _policy: &GaussianPolicy) -> bool {
         true
@@ -69,7 +75,7 @@ pub trait UpdateStats {
 /// Which update of which run a learner is asked for: the seeds of its episodes derive from
 /// these ([`crate::episode_seed`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Step {
+pub struct UpdateId {
     /// The run's seed.
     pub run_seed: u64,
     /// Update index, from 0.
@@ -90,7 +96,7 @@ pub trait Learner {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&Self::Record>,
         observer: &mut impl Observer<E::Info, Self::Record>,
     ) -> Result<Self::Record, LearnError<E::Error>>;

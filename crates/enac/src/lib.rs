@@ -52,7 +52,9 @@ pub use executor::{Executor, ReturnCriterion, Termination};
 pub use explore::mean_std;
 pub use fd::{FdConfig, FiniteDifference};
 pub use features::{FeatureConfig, FeatureMap, MAX_FEATURE_ORDER};
-pub use learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats, Verdict};
+pub use learner::{
+    ConfigError, Judge, LearnError, Learner, Observer, UpdateId, UpdateStats, Verdict,
+};
 pub use pgpe::{Pgpe, PgpeConfig, PgpeRecord};
 pub use policy::{GaussianPolicy, PolicyError, PolicyParams};
 pub use seeds::episode_seed;

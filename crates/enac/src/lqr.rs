@@ -171,7 +171,7 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
     };
     let solver = Enac::new(config).expect("valid settings");
     struct Curve(Vec<GainPoint>, usize, Setting);
-    impl Observer<(), UpdateRecord> for Curve {
+    impl crate::Judge for Curve {
         fn judge(&mut self, p: &GaussianPolicy) -> Verdict {
             let out = run_episode(&mut Lqr::default(), p, 0, false, self.2, 0.0)
                 .expect("the LQR never fails");
@@ -180,6 +180,9 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
                 failure: None,
             }
         }
+    }
+
+    impl Observer<(), UpdateRecord> for Curve {
         fn on_update(&mut self, _u: usize, r: &UpdateRecord, p: &GaussianPolicy) -> bool {
             self.1 += r.episodes.len();
             self.0.push(GainPoint {

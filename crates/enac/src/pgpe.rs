@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::explore::{mean_std, mirrored_pair, noise, normal};
 use crate::fd::check_scale;
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step, UpdateStats};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId, UpdateStats};
 use crate::vpg::{check_episodes, check_setting};
 use crate::{Environment, EpisodeRecord, GaussianPolicy, Setting};
 
@@ -106,7 +106,7 @@ impl Learner for Pgpe {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&PgpeRecord>,
         observer: &mut impl Observer<E::Info, PgpeRecord>,
     ) -> Result<PgpeRecord, LearnError<E::Error>> {
@@ -114,7 +114,7 @@ impl Learner for Pgpe {
         let start = DVector::from_vec(policy.weight_scale()) * c.scale;
         let s = previous.map_or(start.clone(), |r| DVector::from_column_slice(&r.sigma));
         let mu = DVector::from_column_slice(policy.weights());
-        let mut rng = noise(step);
+        let mut rng = noise(id);
         let mut episodes = Vec::new();
         let mut pairs = Vec::new();
         for i in 0..c.pairs {
@@ -123,7 +123,7 @@ impl Learner for Pgpe {
                 env,
                 policy,
                 (&mu, &eps),
-                (step, i, i),
+                (id, i, i),
                 c.setting,
                 (&mut *observer, &mut episodes),
             )?;
@@ -146,9 +146,7 @@ impl Learner for Pgpe {
             (s[h] + c.sigma_rate / n * ds[h]).max(0.1 * start[h])
         });
         if !(dmu.iter().chain(s_next.iter()).all(|v| v.is_finite())) {
-            return Err(LearnError::NonFinite {
-                update: step.update,
-            });
+            return Err(LearnError::NonFinite { update: id.update });
         }
         *policy = policy
             .with_weights((&mu + &dmu).as_slice())

@@ -9,7 +9,7 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use crate::explore::episode;
-use crate::learner::{ConfigError, LearnError, Learner, Observer, Step};
+use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId};
 use crate::step::{Direction, Safeguard, StepRule, StepSettings};
 use crate::{Environment, GaussianPolicy, Setting, UpdateRecord};
 
@@ -102,7 +102,7 @@ impl Learner for Vpg {
         &self,
         env: &mut E,
         policy: &mut GaussianPolicy,
-        step: Step,
+        id: UpdateId,
         previous: Option<&UpdateRecord>,
         observer: &mut impl Observer<E::Info, UpdateRecord>,
     ) -> Result<UpdateRecord, LearnError<E::Error>> {
@@ -112,7 +112,7 @@ impl Learner for Vpg {
         let (mut psis, mut returns, mut visited) = (Vec::new(), Vec::new(), Vec::new());
         let (mut reward_sum, mut steps_taken) = (0.0, 0usize);
         for e in 0..c.episodes {
-            let out = episode(env, policy, (step, e, e), (true, c.setting), observer)?;
+            let out = episode(env, policy, (id, e, e), (true, c.setting), observer)?;
             reward_sum += out.record.average_reward * out.record.steps as f64;
             steps_taken += out.record.steps;
             returns.push(out.record.target);
@@ -138,9 +138,7 @@ impl Learner for Vpg {
                 / episodes
         });
         if !g.iter().all(|v| v.is_finite()) {
-            return Err(LearnError::NonFinite {
-                update: step.update,
-            });
+            return Err(LearnError::NonFinite { update: id.update });
         }
         let direction = Direction {
             kl_quadratic: Some(psis.iter().map(|p| p.dot(&g).powi(2)).sum::<f64>() / episodes),

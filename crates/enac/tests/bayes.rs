@@ -107,7 +107,7 @@ fn config() -> LearnerConfig {
 /// Judges nothing the learner asks (it asks for nothing): the deterministic return.
 struct Judge;
 
-impl Observer<(), LearnerRecord> for Judge {
+impl enac::Judge for Judge {
     fn judge(&mut self, p: &GaussianPolicy) -> Verdict {
         let out = run_episode(&mut disk(), p, 0, false, Setting::AverageReward, 0.0).unwrap();
         Verdict {
@@ -116,6 +116,8 @@ impl Observer<(), LearnerRecord> for Judge {
         }
     }
 }
+
+impl Observer<(), LearnerRecord> for Judge {}
 
 /// Runs updates `history.len()..updates` from `policy`.
 fn learn(policy: &mut GaussianPolicy, history: &mut Vec<LearnerRecord>, updates: usize) {

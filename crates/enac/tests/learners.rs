@@ -64,7 +64,7 @@ fn bandit_policy() -> GaussianPolicy {
 /// Judges trial steps by the deterministic return from seed 0.
 struct Judge<E: Environment<Info = ()>>(fn() -> E, Setting);
 
-impl<E: Environment<Info = ()>> Observer<(), LearnerRecord> for Judge<E> {
+impl<E: Environment<Info = ()>> enac::Judge for Judge<E> {
     fn judge(&mut self, p: &GaussianPolicy) -> Verdict {
         let out = run_episode(&mut (self.0)(), p, 0, false, self.1, 0.0).unwrap();
         Verdict {
@@ -76,6 +76,8 @@ impl<E: Environment<Info = ()>> Observer<(), LearnerRecord> for Judge<E> {
         }
     }
 }
+
+impl<E: Environment<Info = ()>> Observer<(), LearnerRecord> for Judge<E> {}
 
 /// Runs updates `history.len()..updates` of `config` from `policy`.
 fn learn<E: Environment<Info = ()>>(

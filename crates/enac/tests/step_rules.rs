@@ -51,10 +51,13 @@ fn policy() -> GaussianPolicy {
 
 /// The mean action after each update, and the judge of the trial steps.
 struct Means<J: FnMut(&GaussianPolicy) -> Verdict>(Vec<[f64; 2]>, Vec<UpdateRecord>, J);
-impl<J: FnMut(&GaussianPolicy) -> Verdict> Observer<(), UpdateRecord> for Means<J> {
+impl<J: FnMut(&GaussianPolicy) -> Verdict> enac::Judge for Means<J> {
     fn judge(&mut self, p: &GaussianPolicy) -> Verdict {
         (self.2)(p)
     }
+}
+
+impl<J: FnMut(&GaussianPolicy) -> Verdict> Observer<(), UpdateRecord> for Means<J> {
     fn on_update(&mut self, _u: usize, r: &UpdateRecord, p: &GaussianPolicy) -> bool {
         let m = p.mean(&[0.0]);
         self.0.push([m[0], m[1]]);

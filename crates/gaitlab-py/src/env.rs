@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use enac::Environment;
 use gaittask::experiment::ExperimentConfig;
-use gaittask::task::{HexapodEnv, StepInfo, TaskError};
+use gaittask::task::{HexapodEnv, Starts, StepInfo, TaskError};
 use nalgebra::DVector;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -106,7 +106,7 @@ fn environments(
                 Arc::clone(&world.model),
                 Arc::clone(&world.terrain),
                 settings.clone(),
-                true,
+                Starts::Random,
             )
             .map_err(|e| PyValueError::new_err(e.to_string()))
         })

@@ -381,7 +381,7 @@ pub struct EpisodeSummary {
     pub wall_time_s: f64,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
-    /// Seed of the heights.
+    /// Seed of the start-state draw (`episode.seed`); none: the nominal start of Table 5-3.
     pub seed: Option<u64>,
 }
 
@@ -412,7 +412,7 @@ pub fn reference_path(
 
 /// What `gaitlab simulate` writes beside its summary: the trajectory and the events.
 #[derive(Debug, Clone)]
-pub struct EpisodeRecord {
+pub struct RecordedEpisode {
     /// `trajectory.csv`.
     pub trajectory: String,
     /// `events.csv` ([`event_table`]).
@@ -424,7 +424,7 @@ pub struct EpisodeRecord {
 pub fn simulate(
     config: &SimulateConfig,
     record: bool,
-) -> anyhow::Result<(EpisodeSummary, Option<EpisodeRecord>)> {
+) -> anyhow::Result<(EpisodeSummary, Option<RecordedEpisode>)> {
     let model = Arc::new(config.scenario.model()?);
     let terrain = config.scenario.terrain.build()?;
     let cycle_time = config.scenario.gait.model()?.cycle_time_s();
@@ -467,7 +467,7 @@ pub fn simulate(
         wall_time_s: wall,
         seed: e.seed,
     };
-    let record = csv.zip(contacts).map(|(csv, contacts)| EpisodeRecord {
+    let record = csv.zip(contacts).map(|(csv, contacts)| RecordedEpisode {
         trajectory: csv.into_csv(),
         events: event_table(
             config.scenario.gait.plan().expect("validated").open_loop(),

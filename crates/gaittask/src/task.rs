@@ -148,6 +148,15 @@ fn initial_controller(s: &TaskSettings) -> Controller {
     Controller::new(s.gait.clone(), s.reference.generator(angles, N_LEGS)).with_impact(s.impact)
 }
 
+/// Where the episodes of a [`HexapodEnv`] start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Starts {
+    /// Every episode from Table 5-3's state.
+    Nominal,
+    /// The start velocities drawn from each reset's seed (Section 5-1).
+    Random,
+}
+
 /// The hexapod environment. It shares the (immutable) model and terrain.
 pub struct HexapodEnv {
     sim: Simulator,
@@ -159,20 +168,19 @@ pub struct HexapodEnv {
     /// The sample times of this episode: action k is held over `[times[k], times[k+1])`.
     times: Vec<f64>,
     k: usize,
-    randomize_start: bool,
+    starts: Starts,
     /// Interval of trajectory rows when recording (s).
     record_interval_s: Option<f64>,
     trajectory: Option<Trajectory>,
 }
 
 impl HexapodEnv {
-    /// The task on `model` and `terrain`; `randomize_start` draws the start velocities from
-    /// the reset seed (Section 5-1), otherwise every episode starts as Table 5-3.
+    /// The task on `model` and `terrain`, its episodes starting as `starts` says.
     pub fn new(
         model: Arc<Model>,
         terrain: Arc<Terrain>,
         settings: TaskSettings,
-        randomize_start: bool,
+        starts: Starts,
     ) -> Result<Self, SimError> {
         let measures = Accumulator::new(
             &model,
@@ -192,7 +200,7 @@ impl HexapodEnv {
             samples,
             times: Vec::new(),
             k: 0,
-            randomize_start,
+            starts,
             record_interval_s: None,
             trajectory: None,
             settings,
@@ -275,7 +283,7 @@ impl Environment for HexapodEnv {
         let e = &s.episode;
         self.state = initial_state(
             e,
-            self.randomize_start.then_some(seed),
+            (self.starts == Starts::Random).then_some(seed),
             self.sim.model(),
             &mut self.controller,
         );

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use gaittask::config::SimulateConfig;
-use gaittask::episode::{EpisodeRecord, EpisodeSummary};
+use gaittask::episode::{RecordedEpisode, EpisodeSummary};
 
 use crate::folder::{Layout, Meta, RunFolder, RunKind, code_version};
 
@@ -31,7 +31,7 @@ pub fn check_trajectory_size(config: &SimulateConfig) -> anyhow::Result<()> {
 pub fn simulate(
     config: &SimulateConfig,
     trajectory: bool,
-) -> anyhow::Result<(EpisodeSummary, Option<EpisodeRecord>)> {
+) -> anyhow::Result<(EpisodeSummary, Option<RecordedEpisode>)> {
     config.validate()?;
     if trajectory {
         check_trajectory_size(config)?;

@@ -97,8 +97,12 @@ fn run_task(path: &Path, episodes: usize, json: bool) -> anyhow::Result<String> 
     let config = gaittask::experiment::ExperimentConfig::load(path)?;
     config.validate()?;
     let world = config.scenario.world()?;
-    let mut env =
-        gaittask::task::HexapodEnv::new(world.model, world.terrain, config.task()?, true)?;
+    let mut env = gaittask::task::HexapodEnv::new(
+        world.model,
+        world.terrain,
+        config.task()?,
+        gaittask::task::Starts::Random,
+    )?;
     let p = &config.policy.initial;
     let action = nalgebra::DVector::from_vec(vec![p.phi_l, p.phi_t]);
     let mut episode = |seed: u64| -> anyhow::Result<(usize, f64)> {

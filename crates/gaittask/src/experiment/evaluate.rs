@@ -24,7 +24,10 @@ pub fn evaluate_from(
         Arc::clone(&world.model),
         Arc::clone(&world.terrain),
         config.task()?,
-        start.is_some(),
+        match start {
+            Some(_) => Starts::Random,
+            None => Starts::Nominal,
+        },
     )?;
     let out = enac::run_deterministic(&mut env, policy, start.unwrap_or(0))?;
     let m = env.measures();
@@ -102,8 +105,8 @@ pub fn record_episode(
     policy: &GaussianPolicy,
 ) -> anyhow::Result<(String, String)> {
     let world = config.scenario.world()?;
-    let mut env =
-        HexapodEnv::new(world.model, world.terrain, config.task()?, false)?.recording(0.02);
+    let mut env = HexapodEnv::new(world.model, world.terrain, config.task()?, Starts::Nominal)?
+        .recording(0.02);
     let out = enac::run_deterministic(&mut env, policy, 0)?;
     let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));
     for (k, (s, a)) in out.observations.iter().zip(&out.actions).enumerate() {

@@ -24,7 +24,7 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use enac::{
-    AnyLearner, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Learner, Observer,
+    AnyLearner, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Judge, Learner, Observer,
     PolicyParams, ReturnCriterion, Termination, UpdateStats, Verdict, episode_seed,
 };
 pub use enac::{LearnerConfig, LearnerRecord};
@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{ConfigSource, ConstantPolicy, Scenario, World};
 use crate::reward::RewardConfig;
 use crate::share::{ShareReached, median};
-use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, TaskSettings};
+use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, Starts, TaskSettings};
 use crate::thesis::ThesisFigures;
 
 pub use config::*;

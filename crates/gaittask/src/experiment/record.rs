@@ -85,7 +85,8 @@ pub struct Evaluation {
 pub struct RunRecord<R = LearnerRecord> {
     /// Run index, from 0.
     pub run: usize,
-    /// Seed of the heights.
+    /// The run's seed (from `experiment.seed` and the run index): every draw of the run
+    /// derives from it.
     pub seed: u64,
     #[serde(flatten)]
     /// How it ended (or that it is in progress).

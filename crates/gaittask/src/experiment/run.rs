@@ -12,13 +12,15 @@ pub(super) struct RunObserver<'a, R, F: FnMut(&RunRecord<R>)> {
     pub(super) error: Option<anyhow::Error>,
 }
 
-impl<R: UpdateStats + Clone, F: FnMut(&RunRecord<R>)> Observer<crate::task::StepInfo, R>
-    for RunObserver<'_, R, F>
-{
+impl<R, F: FnMut(&RunRecord<R>)> Judge for RunObserver<'_, R, F> {
     fn judge(&mut self, policy: &GaussianPolicy) -> Verdict {
         self.evaluator.verdict(policy)
     }
+}
 
+impl<R: UpdateStats + Clone, F: FnMut(&RunRecord<R>)> Observer<crate::task::StepInfo, R>
+    for RunObserver<'_, R, F>
+{
     fn on_update(&mut self, update: usize, r: &R, policy: &GaussianPolicy) -> bool {
         let eval = match self.evaluator.evaluate(policy) {
             Ok(e) => e,
@@ -133,7 +135,7 @@ pub(super) fn run_with<L: Learner>(
         Arc::clone(&world.model),
         Arc::clone(&world.terrain),
         config.task()?,
-        true,
+        Starts::Random,
     )?;
     let mut history = record.learner.clone();
     let mut observer = RunObserver {

@@ -36,14 +36,14 @@ pub(super) struct Path<const N: usize> {
 /// Attempts per step before the shortest one is accepted (a guard).
 pub(super) const MAX_ATTEMPTS: u32 = 64;
 
-impl Env<'_> {
+impl Scene<'_> {
     /// `N + 1` linearly-implicit Euler steps across `h` from `state` (forces in `e`), each
     /// sub-step linearized at its start; `inner` receives the evaluations at the inner points.
     #[inline(always)]
     pub(super) fn euler_path<const N: usize>(
         &self,
-        (state, e, h): (&SimState, &Evaluation, f64),
-        inner: &mut [Evaluation; N],
+        (state, e, h): (&SimState, &StateEval, f64),
+        inner: &mut [StateEval; N],
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
     ) -> Result<Path<N>, SimError> {
         let sub = h / (N + 1) as f64;
@@ -79,7 +79,7 @@ impl Env<'_> {
     pub(super) fn path_powers<const N: usize>(
         &self,
         anchors: &[Option<f64>; N_LEGS],
-        inner: &[Evaluation; N],
+        inner: &[StateEval; N],
         path: &Path<N>,
     ) -> (f64, f64) {
         inner
@@ -103,8 +103,8 @@ impl Env<'_> {
         t_end: f64,
         tol: Tolerance,
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
-        e: &mut Evaluation,
-        (mid, thirds_at): (&mut [Evaluation; 1], &mut [Evaluation; 2]),
+        e: &mut StateEval,
+        (mid, thirds_at): (&mut [StateEval; 1], &mut [StateEval; 2]),
     ) -> Result<StepReport, SimError> {
         let mut held = [None; N_LEGS];
         self.eval(state, refs, e, &held);

@@ -44,9 +44,9 @@ pub struct StepReport {
     pub external_work_j: Option<f64>,
 }
 
-impl Env<'_> {
+impl Scene<'_> {
     /// The report of a step from its start; `substeps` is counted by the caller.
-    pub(super) fn report(&self, state: &SimState, e: &Evaluation, dt: f64) -> StepReport {
+    pub(super) fn report(&self, state: &SimState, e: &StateEval, dt: f64) -> StepReport {
         let motor_power_w: [f64; N_LEGS] =
             std::array::from_fn(|i| e.drives[i].power_w(self.model, state.v[phi(i)]));
         let potential = potential_energy_from(self.model, state.q[Z], &e.kin);
@@ -81,7 +81,7 @@ impl Env<'_> {
         &self,
         anchors: &[Option<f64>; N_LEGS],
         v: &Vec9,
-        e: &Evaluation,
+        e: &StateEval,
     ) -> (f64, f64) {
         let c = self.model.params().contact;
         let (mut springs, mut external) = (0.0, 0.0);

@@ -15,7 +15,7 @@ pub(super) fn raw_normal_force(c: &crate::model::Contact, gap: f64, vz: f64) -> 
     -c.damping_z_n_s_per_m * vz - c.stiffness_z_n_per_m * gap
 }
 
-impl Env<'_> {
+impl Scene<'_> {
     pub(super) fn gap(&self, k: &LegKinematics) -> f64 {
         k.tip.y - self.terrain.height(k.tip.x)
     }

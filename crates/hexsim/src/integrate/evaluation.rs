@@ -6,7 +6,7 @@ use super::*;
 /// Forces, mass matrix and outputs at one `(t, q, q̇)`: the simulator's scratch space,
 /// filled in place at every (sub-)step.
 #[derive(Debug, Clone, Default)]
-pub(super) struct Evaluation {
+pub(super) struct StateEval {
     pub(super) kin: [LegKinematics; N_LEGS],
     pub(super) mass: Arrowhead,
     /// `f = τ + Σ Jᵀ F − b − G`.
@@ -26,7 +26,7 @@ pub(super) struct Evaluation {
 pub(super) fn evaluate_into(
     model: &Model,
     terrain: &Terrain,
-    e: &mut Evaluation,
+    e: &mut StateEval,
     q: &Vec9,
     v: &Vec9,
     anchors: &[Option<f64>; N_LEGS],
@@ -72,7 +72,7 @@ pub(super) fn evaluate_into(
 /// linearly-implicit step linearizes each regime differently (no stiffness or damping of a
 /// clipped force), so a step whose middle is in another regime than its start is not
 /// extrapolated: across a switch the extrapolation can create energy. Three bits per leg.
-pub(super) fn regime(e: &Evaluation) -> u32 {
+pub(super) fn regime(e: &StateEval) -> u32 {
     (0..N_LEGS).fold(0, |bits, i| {
         let d = &e.drives[i];
         bits | u32::from(e.contact_k[i].y > 0.0) << (3 * i)
@@ -81,14 +81,14 @@ pub(super) fn regime(e: &Evaluation) -> u32 {
     })
 }
 
-impl Env<'_> {
+impl Scene<'_> {
     /// Updates the contacts of `state` from its kinematics and evaluates the forces there
     /// into `e`; `held` are the legs whose touchdown was located in this step.
     pub(super) fn eval(
         &self,
         state: &mut SimState,
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
-        e: &mut Evaluation,
+        e: &mut StateEval,
         held: &[Option<bool>; N_LEGS],
     ) {
         e.pitch = legs_into(self.model, &state.q, &state.v, &mut e.kin);

@@ -36,10 +36,10 @@ pub(super) const NORMAL_EVENT_RESOLUTION_S: f64 = 5e-5;
 /// An event predicted within this time (s) happens at once: a touching tip starts its
 /// contact now (its damping force acts at once), a lifting one lets go now.
 pub(super) const EVENT_RESOLUTION_S: f64 = 5e-6;
-/// Added to the reach of a free tip in [`Env::stays_free`] (m): far more than the rounding
+/// Added to the reach of a free tip in [`Scene::stays_free`] (m): far more than the rounding
 /// of its kinematics.
 pub(super) const REACH_MARGIN_M: f64 = 1e-9;
-/// Added to the bound on a touching tip's speed in [`Env::keeps_contact`] (m/s): far more
+/// Added to the bound on a touching tip's speed in [`Scene::keeps_contact`] (m/s): far more
 /// than the rounding of its kinematics.
 pub(super) const SPEED_MARGIN_M_S: f64 = 1e-9;
 /// Events that can be pending at once: three per touching leg and the body.
@@ -50,7 +50,7 @@ pub(super) const MAX_EVENT_SPLITS: u32 = 64;
 /// Root-finding iterations per event location (a guard; it needs about five).
 pub(super) const MAX_EVENT_ITERATIONS: u32 = 30;
 
-impl Env<'_> {
+impl Scene<'_> {
     /// Whether free leg `i`, with kinematics `k0` at the step's start `q0`, surely stays
     /// above the ground at the step's end `q1`: its tip moves at most
     /// `‖Δ(x, z)‖₁ + |p_i| |Δβ| + l |Δθ_i|` (a rotation moves a point by at most its radius
@@ -82,7 +82,7 @@ impl Env<'_> {
     /// and the gap and the contact forces follow in intervals.
     pub(super) fn keeps_contact(
         &self,
-        e: &Evaluation,
+        e: &StateEval,
         i: usize,
         x0: f64,
         (q1, v1, (sb, cb)): (&Vec9, &Vec9, (f64, f64)),
@@ -158,7 +158,7 @@ impl Env<'_> {
     pub(super) fn pending_events(
         &self,
         state: &SimState,
-        e: &Evaluation,
+        e: &StateEval,
     ) -> ([Event; MAX_PENDING], usize) {
         let c = &self.model.params().contact;
         let mut out = [Event::Body; MAX_PENDING];
@@ -198,7 +198,7 @@ impl Env<'_> {
     pub(super) fn locate_event(
         &self,
         state: &SimState,
-        e: &Evaluation,
+        e: &StateEval,
         (h, q1, v1): (f64, &Vec9, &Vec9),
         body0: f64,
     ) -> Result<Option<Located>, SimError> {

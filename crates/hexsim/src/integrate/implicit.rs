@@ -17,7 +17,7 @@ pub(super) const IMPACT_SPEED_M_S: f64 = 0.01;
 pub(super) const IMPACT_REFINEMENT: u32 = 3;
 
 /// Whether a tip in contact moves fast enough to call for shorter sub-steps.
-pub(super) fn impacting(e: &Evaluation, anchors: &[Option<f64>; N_LEGS]) -> bool {
+pub(super) fn impacting(e: &StateEval, anchors: &[Option<f64>; N_LEGS]) -> bool {
     e.kin
         .iter()
         .zip(anchors)
@@ -29,7 +29,7 @@ pub(super) fn impacting(e: &Evaluation, anchors: &[Option<f64>; N_LEGS]) -> bool
 pub(super) fn implicit_step(
     model: &Model,
     state: &SimState,
-    e: &Evaluation,
+    e: &StateEval,
     h: f64,
 ) -> Result<(Vec9, Vec9), SimError> {
     let l = model.params().legs.length_m;
@@ -60,13 +60,13 @@ pub(super) fn implicit_step(
     Ok((state.q + h * v, v))
 }
 
-impl Env<'_> {
+impl Scene<'_> {
     pub(super) fn implicit_with_events(
         &self,
         state: &mut SimState,
         dt: f64,
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
-        e: &mut Evaluation,
+        e: &mut StateEval,
     ) -> Result<StepReport, SimError> {
         let mut held = [None; N_LEGS];
         self.eval(state, refs, e, &held);

@@ -31,9 +31,9 @@
 //! shortened (regula falsi, Illinois variant, on the step length) to end within 5 µs past
 //! the earliest. The search needs the legs' kinematics at the step's end only where an event
 //! can happen: a free tip that cannot reach the ground within the step (a bound on how far
-//! its tip moves, `Env::stays_free`) is skipped, and so is a touching tip whose gap and
+//! its tip moves, `Scene::stays_free`) is skipped, and so is a touching tip whose gap and
 //! forces at the end, bounded by a Taylor expansion of its direction, cannot switch
-//! (`Env::keeps_contact`). The step size is proposed in the state
+//! (`Scene::keeps_contact`). The step size is proposed in the state
 //! ([`SimState::next_dt_s`]), so that a saved state continues with the same steps.
 //!
 //! **Events of the fixed-step scheme.** A tip that crosses the ground within a step splits
@@ -94,11 +94,11 @@ pub struct Simulator {
     model: Arc<Model>,
     terrain: Arc<Terrain>,
     integrator: Integrator,
-    scratch: Evaluation,
+    scratch: StateEval,
     /// The adaptive scheme's evaluations inside a step: at the middle, and at the thirds
     /// where it takes three levels.
-    mid: [Evaluation; 1],
-    thirds: [Evaluation; 2],
+    mid: [StateEval; 1],
+    thirds: [StateEval; 2],
 }
 
 impl Simulator {
@@ -114,7 +114,7 @@ impl Simulator {
             model,
             terrain,
             integrator,
-            scratch: Evaluation::default(),
+            scratch: StateEval::default(),
             mid: Default::default(),
             thirds: Default::default(),
         })
@@ -146,7 +146,7 @@ impl Simulator {
         t_end: f64,
         mut refs: impl FnMut(f64, &mut [LegRef; N_LEGS]),
     ) -> Result<StepReport, SimError> {
-        let env = Env {
+        let env = Scene {
             model: &self.model,
             terrain: &self.terrain,
         };
@@ -207,7 +207,7 @@ impl Simulator {
 
 /// The immutable parts a step works with.
 #[derive(Clone, Copy)]
-struct Env<'a> {
+struct Scene<'a> {
     model: &'a Model,
     terrain: &'a Terrain,
 }
@@ -270,7 +270,7 @@ mod tests {
         let model = Model::zebro();
         let terrain =
             Terrain::Profile(crate::terrain::Profile::rough(3, -3.0, 6.0, 0.02, 0.04).unwrap());
-        let env = Env {
+        let env = Scene {
             model: &model,
             terrain: &terrain,
         };
@@ -315,7 +315,7 @@ mod tests {
             let mut params = crate::ModelParams::zebro();
             params.contact.friction = friction;
             let model = Model::new(params).unwrap();
-            let env = Env {
+            let env = Scene {
                 model: &model,
                 terrain: &terrain,
             };
@@ -336,7 +336,7 @@ mod tests {
                 let v = Vec9::from_fn(|_, _| scale * rng.random_range(-10.0..10.0));
                 let q1 = q0 + rng.random_range(1e-6..4e-3) * v;
                 let v1 = v + Vec9::from_fn(|_, _| scale * rng.random_range(-1.0..1.0));
-                let mut e = Evaluation::default();
+                let mut e = StateEval::default();
                 e.kin[i] = LegKinematics::new(&model, &q0, &v, i);
                 let (k0, k1) = (e.kin[i], LegKinematics::new(&model, &q1, &v1, i));
                 let x0 = k0.tip.x + rng.random_range(-1e-3..1e-3);

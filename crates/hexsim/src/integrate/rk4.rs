@@ -16,13 +16,13 @@ pub(super) fn rk4_step<const N: usize>(
     x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 }
 
-impl Env<'_> {
+impl Scene<'_> {
     pub(super) fn rk4(
         &self,
         state: &mut SimState,
         dt: f64,
         refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
-        e: &mut Evaluation,
+        e: &mut StateEval,
     ) -> Result<StepReport, SimError> {
         self.eval(state, refs, e, &[None; N_LEGS]);
         let mut report = self.report(state, e, dt);
@@ -32,7 +32,7 @@ impl Env<'_> {
         x.fixed_rows_mut::<NQ>(NQ).copy_from(&state.v);
         let anchors = state.anchors;
         let mut singular = false;
-        let mut derivative = |v: &Vec9, e: &Evaluation| {
+        let mut derivative = |v: &Vec9, e: &StateEval| {
             let a = e.mass.solve(&e.force).unwrap_or_else(|| {
                 singular = true;
                 Vec9::zeros()
