@@ -6,6 +6,74 @@ use std::path::Path;
 mod common;
 use common::{gaitlab, ok, small_config, temp_dir};
 
+/// The text elements of an SVG that plotters wrote: `(x, y, text)`.
+fn svg_texts(svg: &str) -> Vec<(String, String, String)> {
+    svg.split("<text x=\"")
+        .skip(1)
+        .filter_map(|rest| {
+            let (x, rest) = rest.split_once('"')?;
+            let (_, rest) = rest.split_once("y=\"")?;
+            let (y, rest) = rest.split_once('"')?;
+            let (_, rest) = rest.split_once('>')?;
+            let (text, _) = rest.split_once("</text>")?;
+            Some((x.into(), y.into(), text.trim().into()))
+        })
+        .collect()
+}
+
+/// Every SVG in `dir` is fit for a paper: its tick labels (the numbers sharing an x or a y
+/// coordinate, three or more: an axis) have at most six significant digits and repeat none,
+/// and each heatmap (`landscape-*.svg`) has its colour bar. Returns how many it read.
+fn check_figures(dir: &Path) -> usize {
+    let mut read = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "svg") {
+            continue;
+        }
+        read += 1;
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        let numbers: Vec<(String, String, String)> = svg_texts(&svg)
+            .into_iter()
+            .filter(|(_, _, t)| !t.is_empty() && t.parse::<f64>().is_ok())
+            .collect();
+        for (_, _, t) in &numbers {
+            let digits = t.chars().filter(char::is_ascii_digit).collect::<String>();
+            let significant = digits.trim_start_matches('0').len();
+            assert!(
+                significant <= 6,
+                "{name}: tick label {t} has {significant} digits"
+            );
+            let negative_zero = t.starts_with('-') && t[1..].chars().all(|c| c == '0' || c == '.');
+            assert!(!negative_zero, "{name}: tick label {t}");
+        }
+        for axis in [0, 1] {
+            let mut groups: std::collections::BTreeMap<&str, Vec<&str>> = Default::default();
+            for (x, y, t) in &numbers {
+                groups
+                    .entry(if axis == 0 { x } else { y })
+                    .or_default()
+                    .push(t);
+            }
+            for labels in groups.values().filter(|l| l.len() >= 3) {
+                let mut sorted = labels.clone();
+                sorted.sort();
+                sorted.dedup();
+                assert_eq!(
+                    sorted.len(),
+                    labels.len(),
+                    "{name}: repeated tick labels {labels:?}"
+                );
+            }
+        }
+        if name.starts_with("landscape-") {
+            assert!(svg.contains("scale: "), "{name}: no colour bar");
+        }
+    }
+    read
+}
+
 /// Runs the experiment `config` with 2 runs of 2 updates into `dir/run`; returns the folder
 /// and what it printed.
 fn small_experiment(config: &Path, dir: &Path) -> (std::path::PathBuf, String) {
@@ -66,6 +134,7 @@ fn simulate_writes_a_report_with_figures_and_animation() {
         "--out",
         dir.to_str().unwrap(),
     ]);
+    assert!(check_figures(&dir) >= 7, "the episode's figures read");
     let figures = [
         "body.svg",
         "velocity.svg",
@@ -86,7 +155,7 @@ fn simulate_writes_a_report_with_figures_and_animation() {
     let summary = html.split("<h2>Summary</h2>").nth(1).unwrap();
     let summary = summary.split("</table>").next().unwrap();
     assert!(
-        summary.contains(" m/s") && summary.contains(" W over the episode"),
+        summary.contains(" m/s") && summary.contains(" W over the whole episode"),
         "{summary}"
     );
     assert!(
@@ -293,6 +362,7 @@ fn an_experiment_with_a_landscape_draws_the_runs_over_it() {
         best["phi_t"].as_f64().unwrap()
     );
     assert!(svg.contains(&label), "{label}");
+    assert!(check_figures(&out) >= 5, "the report's figures read");
     // the landscape travels with the folder: the report redraws without the configs/ file
     assert!(out.join("landscape.json").exists());
     ok(&["report", out.to_str().unwrap()]);

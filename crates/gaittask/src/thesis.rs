@@ -6,9 +6,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::experiment::Summary;
 
-/// The runs of each of the thesis's experiments (Tables 5-4, 5-6).
-pub const THESIS_RUNS: usize = 30;
-
 /// The thesis's figures of an experiment, each optional (fields in alphabetical order, as
 /// results.json has always listed them).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -38,7 +35,7 @@ pub struct ThesisFigures {
     /// The mean improvement of the mean return over the runs (a fraction).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mean_improvement: Option<f64>,
-    /// Runs that ended valid, of [`THESIS_RUNS`].
+    /// Runs that ended valid (Table 5-4's 30 runs, Table 5-6's 5).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub valid_runs: Option<f64>,
 }
@@ -104,7 +101,7 @@ impl Row {
 
 /// The summary's figures beside the thesis's, in the order the report lists them.
 pub fn rows(s: &Summary, t: &ThesisFigures) -> Vec<Row> {
-    use Shown::{Count, Number, Percent, Share};
+    use Shown::{Count, Number, Percent};
     let count = |n: usize| Some(n as f64);
     let row = |label, ours, thesis, shown| Row {
         label,
@@ -117,7 +114,7 @@ pub fn rows(s: &Summary, t: &ThesisFigures) -> Vec<Row> {
         s.mean_return.last().copied(),
     );
     vec![
-        row("runs in all", count(s.runs), count(THESIS_RUNS), Count),
+        row("runs in all", count(s.runs), None, Count),
         row("valid runs", count(s.valid), t.valid_runs, Count),
         row(
             "runs discarded (φ_t ≥ φ_l)",
@@ -174,52 +171,62 @@ pub fn rows(s: &Summary, t: &ThesisFigures) -> Vec<Row> {
             t.episodes_per_run,
             Count,
         ),
+    ]
+    .into_iter()
+    .chain(beyond_rows(s))
+    .collect()
+}
+
+/// The figures the thesis does not report: the handed-over policy and its share of the
+/// optimum, the median and worst run, the reference check, the safeguard.
+fn beyond_rows(s: &Summary) -> Vec<Row> {
+    use Shown::{Count, Number, Share};
+    let count = |n: usize| Some(n as f64);
+    let row = |label, ours, shown| Row {
+        label,
+        ours,
+        thesis: None,
+        shown,
+    };
+    vec![
         row(
             "deterministic return after the last update",
             s.final_deterministic_return,
-            None,
             Number,
         ),
         row(
             "share of the landscape's best feasible return",
             s.fraction_of_optimum,
-            None,
             Share,
         ),
         row(
             "the median run's share of it",
             s.median_fraction_of_optimum,
-            None,
             Share,
         ),
         row(
             "the worst run's share of it",
             s.worst_fraction_of_optimum,
-            None,
             Share,
         ),
         row(
             "episodes until the thesis's final mean return",
             s.episodes_to_thesis_final,
-            None,
             Count,
         ),
         row(
             "final policies holding at RK4 10 µs",
             count(s.reference_agreeing),
-            None,
             Count,
         ),
         row(
             "... and from every random start",
             count(s.reference_robust),
-            None,
             Count,
         ),
         row(
             "steps the safeguard rejected",
             count(s.rejected_steps),
-            None,
             Count,
         ),
     ]
@@ -231,8 +238,10 @@ pub fn scale_warning(s: &Summary, t: &ThesisFigures) -> Option<String> {
     if t.is_empty() {
         return None;
     }
-    let runs =
-        (s.runs != THESIS_RUNS).then(|| format!("{} runs (the thesis: {THESIS_RUNS})", s.runs));
+    let runs = t
+        .valid_runs
+        .filter(|&v| (s.runs as f64) < v)
+        .map(|v| format!("{} runs (the thesis: {v:.0} valid)", s.runs));
     let episodes = t
         .episodes_per_run
         .filter(|&e| (s.episodes_per_run - e).abs() > 0.5)

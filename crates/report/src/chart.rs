@@ -32,8 +32,31 @@ pub(crate) fn range(points: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.05).max(1e-9);
+    // a constant (or nearly constant) series gets a range its labels can tell apart
+    let scale = 0.5 * (lo.abs() + hi.abs());
+    let pad = ((hi - lo) * 0.05).max(0.01 * scale).max(1e-9);
     (lo - pad, hi + pad)
+}
+
+/// The tick labels of an axis from `lo` to `hi`: as many decimals as its ticks (about ten)
+/// resolve, at most six significant digits, never `-0`.
+pub(crate) fn tick_format(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let step = (hi - lo).abs() / 10.0;
+    let magnitude = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+    let decimals = (-step.log10().floor()).clamp(0.0, 12.0) as i32;
+    // six significant digits at the axis's magnitude
+    let decimals = decimals.min((5 - magnitude.log10().floor() as i32).max(0)) as usize;
+    move |v: &f64| {
+        let text = format!("{v:.decimals$}");
+        match text
+            .trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
+            true => text.trim_start_matches('-').to_string(),
+            false => text,
+        }
+    }
 }
 
 /// A figure of a report: the file it is saved as (without `.svg`), its caption, and its
@@ -108,14 +131,8 @@ pub(crate) const CHART_SIZE: (u32, u32) = (1000, 520);
 /// A line of at most this many points has each point marked.
 pub(crate) const MARKED_POINTS: usize = 60;
 
-pub(crate) fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
-    c: &Figure,
-) -> anyhow::Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE)?;
+/// The ranges of a chart's data: every line, bar, band, dot and block, padded.
+fn data_ranges(c: &Figure) -> ((f64, f64), (f64, f64)) {
     let xs = range(
         c.series
             .iter()
@@ -140,35 +157,22 @@ where
                     .flat_map(|b| b.rects.iter().flat_map(|r| [r.1, r.3])),
             ),
     );
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&c.title, ("sans-serif", 26))
-        .margin(14)
-        .x_label_area_size(52)
-        .y_label_area_size(86)
-        .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
-    // an axis of whole numbers (updates, features) is labelled in whole numbers only
-    let whole_x = c
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.0))
-        .all(|x| x.fract() == 0.0);
-    let x_label = |x: &f64| {
-        if !whole_x {
-            format!("{x}")
-        } else if (x - x.round()).abs() < 1e-9 {
-            format!("{x:.0}")
-        } else {
-            String::new()
-        }
-    };
-    chart
-        .configure_mesh()
-        .x_desc(&c.x_label)
-        .y_desc(&c.y_label)
-        .x_label_formatter(&x_label)
-        .label_style(("sans-serif", 17))
-        .axis_desc_style(("sans-serif", 19))
-        .draw()?;
+    (xs, ys)
+}
+
+/// Draws a chart's data: the bands behind, the blocks, the dots, the lines (each marked
+/// where it has few points) and the error bars.
+fn draw_data<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    c: &Figure,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
     for (i, band) in c.bands.iter().enumerate() {
         let color = c
             .series
@@ -231,11 +235,65 @@ where
                 .map(|&(x, lo, mid, hi)| ErrorBar::new_vertical(x, lo, mid, hi, BLACK.filled(), 8)),
         )?;
     }
+    Ok(())
+}
+
+pub(crate) fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    c: &Figure,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (xs, ys) = data_ranges(c);
     let named =
         c.series.len() + c.clouds.iter().filter(|d| !d.name.is_empty()).count() + c.blocks.len();
-    if c.legend && named > 1 && named <= 8 {
+    let legend = c.legend && named > 1 && named <= 8;
+    // headroom above the data for the legend, so that it covers none of it
+    let ys = match legend {
+        true => (ys.0, ys.1 + (ys.1 - ys.0) * (0.07 * named as f64).min(0.6)),
+        false => ys,
+    };
+    // an axis of whole numbers (updates, features) is labelled in whole numbers only, and
+    // spans at least one
+    let whole_x = c
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .all(|x| x.fract() == 0.0);
+    let xs = match whole_x && xs.1 - xs.0 < 2.0 {
+        true => (0.5 * (xs.0 + xs.1) - 1.0, 0.5 * (xs.0 + xs.1) + 1.0),
+        false => xs,
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&c.title, ("sans-serif", 26))
+        .margin(14)
+        .x_label_area_size(52)
+        .y_label_area_size(86)
+        .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
+    let x_ticks = tick_format(xs.0, xs.1);
+    let x_label = |x: &f64| match whole_x {
+        false => x_ticks(x),
+        true if (x - x.round()).abs() < 1e-9 => format!("{x:.0}"),
+        true => String::new(),
+    };
+    let y_label = tick_format(ys.0, ys.1);
+    chart
+        .configure_mesh()
+        .x_desc(&c.x_label)
+        .y_desc(&c.y_label)
+        .x_label_formatter(&x_label)
+        .y_label_formatter(&y_label)
+        .label_style(("sans-serif", 17))
+        .axis_desc_style(("sans-serif", 19))
+        .draw()?;
+    draw_data(&mut chart, c)?;
+    if legend {
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font(("sans-serif", 17))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()?;

@@ -12,8 +12,8 @@ pub(crate) fn run_figures(
     r: usize,
     (sb, sa): (&Table, &Table),
     (tb, ta): (&Table, &Table),
-    model: &Model,
-    terrain: &hexsim::Terrain,
+    (model, terrain): (&Model, &hexsim::Terrain),
+    settle_s: f64,
 ) -> anyhow::Result<Vec<Figure>> {
     let stem = Layout::run(r);
     let mut figs = Vec::new();
@@ -56,14 +56,16 @@ pub(crate) fn run_figures(
             },
         )?;
     }
+    let mut power = pair(tb, ta, "t", "power", "P")?;
+    let note = clip_start_transient(&mut power, settle_s).unwrap_or_default();
     put(
         format!("{stem}-power.svg"),
-        format!("Run {r}: power before and after (Figure 5-7)"),
+        format!("Run {r}: power before and after (Figure 5-7){note}"),
         Figure {
             title: "Power".into(),
             x_label: "t (s)".into(),
             y_label: "P (W)".into(),
-            series: pair(tb, ta, "t", "power", "P")?,
+            series: power,
             legend: true,
             ..Figure::default()
         },
@@ -92,6 +94,30 @@ pub(crate) fn run_figures(
             ..Figure::default()
         },
     )?;
+    figs.extend(motion_figures(r, (tb, ta), (model, terrain))?);
+    Ok(figs)
+}
+
+/// The figures of a run's recorded trajectories before and after (`tb`, `ta`): specific
+/// resistance, leg 1's voltage and its tip's path (Figures 5-7, 5-12e, 5-12f).
+fn motion_figures(
+    r: usize,
+    (tb, ta): (&Table, &Table),
+    (model, terrain): (&Model, &hexsim::Terrain),
+) -> anyhow::Result<Vec<Figure>> {
+    let stem = Layout::run(r);
+    let mut figs = Vec::new();
+    let mut put = |name: String, title: String, figure: Figure| -> anyhow::Result<()> {
+        figs.push(figure.named(&name, &title));
+        Ok(())
+    };
+    let pair =
+        |a: &Table, b: &Table, x: &str, y: &str, label: &str| -> anyhow::Result<Vec<Series>> {
+            Ok(vec![
+                a.series(x, y, &format!("{label} before"))?,
+                b.series(x, y, &format!("{label} after"))?,
+            ])
+        };
     // specific resistance P / (m g ẋ), zoomed to [0, 20] as the thesis's plots are
     let weight = model.weight_n();
     let sr = |t: &Table, label: &str| -> anyhow::Result<Series> {
@@ -157,6 +183,11 @@ pub(crate) fn influence_figures(
     run: &RunRecord,
     sa: &Table,
 ) -> anyhow::Result<Vec<Figure>> {
+    let f = config.policy.features;
+    if f.polynomial_order == 0 && f.fourier_order == 0 && !f.bilinear {
+        // constant features: no state moves the actions, the figure would be empty
+        return Ok(Vec::new());
+    }
     let r = run.run;
     let stem = Layout::run(r);
     let mut figs = Vec::new();
@@ -233,6 +264,8 @@ pub(crate) fn before_after_html(
     let dir = folder.path();
     let model = Model::new(config.scenario.robot)?;
     let terrain = config.scenario.terrain.build()?;
+    // the first cycle is the start transient
+    let settle_s = config.task()?.gait.initial.cycle_time_s();
     let mut html = String::new();
     for run in &results.runs {
         let r = run.run;
@@ -248,7 +281,7 @@ pub(crate) fn before_after_html(
             Table::read(&file(When::Before, Recorded::Trajectory))?,
             Table::read(&file(When::After, Recorded::Trajectory))?,
         );
-        let mut figs = run_figures(r, (&sb, &sa), (&tb, &ta), &model, &terrain)?;
+        let mut figs = run_figures(r, (&sb, &sa), (&tb, &ta), (&model, &terrain), settle_s)?;
         figs.extend(influence_figures(config, run, &sa)?);
         let every = 1;
         let animations = format!(

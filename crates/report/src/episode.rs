@@ -45,12 +45,75 @@ pub(crate) fn tip_paths(
     Ok(series)
 }
 
-/// The figures of an episode's trajectory `t`: body, velocity, power, leg 1's tracking,
-/// voltage and tip path.
+/// Clips the power `series` so that the steady gait is readable: where the first `settle_s`
+/// (the first cycle, the start transient) peaks at more than twice what follows, values above
+/// 1.15 times the steady peak are drawn at that bound. What the caption should add, if any.
+pub(crate) fn clip_start_transient(series: &mut [Series], settle_s: f64) -> Option<String> {
+    let peak = |series: &[Series], after: bool| {
+        series
+            .iter()
+            .flat_map(|s| &s.points)
+            .filter(|p| (p.0 >= settle_s) == after)
+            .map(|p| p.1)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (start, steady) = (peak(series, false), peak(series, true));
+    if !(steady.is_finite() && steady > 0.0 && start > 2.0 * steady) {
+        return None;
+    }
+    let top = 1.15 * steady;
+    for p in series.iter_mut().flat_map(|s| &mut s.points) {
+        p.1 = p.1.min(top);
+    }
+    Some(format!(
+        "; the axis is clipped at {top:.0} W, above the steady gait's peak ({steady:.0} W after the first {settle_s:.1} s): the start transient peaks at {start:.0} W"
+    ))
+}
+
+/// The power figure of trajectory `t` (the first `settle_s` the start transient).
+fn power_figure(t: &Table, settle_s: f64) -> anyhow::Result<Figure> {
+    let mut series = vec![t.series("t", "power", "P")?];
+    let note = clip_start_transient(&mut series, settle_s).unwrap_or_default();
+    let caption = format!("Electrical power: electronics and six motors (W){note}");
+    Ok(Figure {
+        title: "Power".into(),
+        x_label: "t (s)".into(),
+        y_label: "P (W)".into(),
+        series,
+        legend: true,
+        ..Figure::default()
+    }
+    .named("power.svg", &caption))
+}
+
+/// Leg 1's actual angle shifted by whole turns to lie within half a turn of its reference at
+/// every row: the PD's `sin` term (Eq. 4-44) tracks the angle on the circle, so a leg that
+/// slipped a turn is shown where it is.
+fn tracked_angle(t: &Table) -> anyhow::Result<Series> {
+    let (reference, actual) = (t.col("phi_ref1")?, t.col("phi1")?);
+    let time = t.col("t")?;
+    let turn = std::f64::consts::TAU;
+    Ok(Series {
+        color: None,
+        name: "actual (modulo turns)".into(),
+        points: t
+            .rows
+            .iter()
+            .map(|r| {
+                let k = ((r[reference] - r[actual]) / turn).round();
+                (r[time], r[actual] + k * turn)
+            })
+            .collect(),
+    })
+}
+
+/// The figures of an episode's trajectory `t`: body, velocity, power (the first `settle_s`
+/// the start transient), leg 1's tracking, voltage and tip path.
 pub(crate) fn episode_figures(
     t: &Table,
     model: &Model,
     terrain: &hexsim::Terrain,
+    settle_s: f64,
 ) -> anyhow::Result<Vec<Figure>> {
     let mut figures = Vec::new();
     let mut put = |file: &str, caption: &str, figure: Figure| -> anyhow::Result<()> {
@@ -84,29 +147,16 @@ pub(crate) fn episode_figures(
             ..Figure::default()
         },
     )?;
-    put(
-        "power.svg",
-        "Electrical power: electronics and six motors (W)",
-        Figure {
-            title: "Power".into(),
-            x_label: "t (s)".into(),
-            y_label: "P (W)".into(),
-            series: vec![t.series("t", "power", "P")?],
-            legend: true,
-            ..Figure::default()
-        },
-    )?;
+    let power = power_figure(t, settle_s)?;
+    put(&power.file.clone(), &power.caption.clone(), power)?;
     put(
         "tracking.svg",
-        "Leg 1: reference and actual angle (rad), cf. thesis Figure 4-6. From Table 5-3's start (episode.start = \"rest\") legs 1, 4 and 5 stall against the other tripod and slip a whole turn (2π) in the first 0.5 s; the PD's sin term then tracks one turn behind, which is the same angle on the circle (docs/simulator.md, \"The start transient\"; episode.start = \"on_reference\" has no slip)",
+        "Leg 1: reference and actual angle (rad), cf. thesis Figure 4-6; the actual angle is drawn modulo whole turns, within half a turn of the reference. From Table 5-3's start (episode.start = \"rest\") legs 1, 4 and 5 stall against the other tripod and slip a whole turn (2π) in the first 0.5 s, and the PD's sin term then tracks the same angle on the circle a turn behind (docs/simulator.md, \"The start transient\"; episode.start = \"on_reference\" has no slip)",
         Figure {
             title: "Leg 1 angle".into(),
             x_label: "t (s)".into(),
             y_label: "phi (rad)".into(),
-            series: vec![
-                t.series("t", "phi_ref1", "reference")?,
-                t.series("t", "phi1", "actual")?,
-            ],
+            series: vec![t.series("t", "phi_ref1", "reference")?, tracked_angle(t)?],
             legend: true,
             ..Figure::default()
         },
@@ -235,9 +285,9 @@ pub(crate) fn episode_summary_rows(summary: &EpisodeSummary) -> anyhow::Result<S
         (
             "mean power",
             format!(
-                "{:.1} W over the episode, {} after the first cycle",
-                m.mean_power,
-                opt(m.steady_power, " W")
+                "{} after the first cycle, {:.1} W over the whole episode",
+                opt(m.steady_power, " W"),
+                m.mean_power
             ),
         ),
         (
@@ -294,7 +344,7 @@ pub(crate) fn simulate_report(folder: &RunFolder, png: bool) -> anyhow::Result<(
     let t = Table::read(&dir.join(Layout::TRAJECTORY))?;
     let model = Model::new(config.scenario.robot)?;
     let terrain = config.scenario.terrain.build()?;
-    let mut figures = episode_figures(&t, &model, &terrain)?;
+    let mut figures = episode_figures(&t, &model, &terrain, summary.cycle_time)?;
     // folders written before events.csv existed have none
     let events = dir.join(Layout::EVENTS);
     if events.exists() {

@@ -74,6 +74,26 @@ pub(crate) fn experiment_figures(
         legend: false,
         ..Figure::new("runs", caption)
     });
+    let names = parameter_figures(results, config, &mut figures)?;
+    Ok((figures, names))
+}
+
+/// The best run's policy weights by feature (thesis Figure 5-8b) and every run's above the
+/// mean plus one standard deviation (5-8a), pushed onto `figures`; the features' names as
+/// the page lists them.
+fn parameter_figures(
+    results: &Results,
+    config: &ExperimentConfig,
+    figures: &mut Vec<Figure>,
+) -> anyhow::Result<String> {
+    let s = &results.summary;
+    let (mean, std) = (&s.mean_return, &s.std_return);
+    let valid = || {
+        results
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Valid))
+    };
     let mut names = String::new();
     if let Some(best) = s
         .best_run
@@ -139,7 +159,7 @@ pub(crate) fn experiment_figures(
             write!(names, "{}: {}; ", k + 1, html_escape(n))?;
         }
     }
-    Ok((figures, names))
+    Ok(names)
 }
 
 /// The landscape of constant policies with the valid runs' paths over it, if the folder

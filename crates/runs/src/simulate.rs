@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use gaittask::config::SimulateConfig;
-use gaittask::episode::{RecordedEpisode, EpisodeSummary};
+use gaittask::episode::{EpisodeSummary, RecordedEpisode};
 
 use crate::folder::{Layout, Meta, RunFolder, RunKind, code_version};
 
@@ -69,9 +69,13 @@ pub fn run(config: &SimulateConfig, out: Option<&Path>) -> anyhow::Result<Episod
     Ok(summary)
 }
 
-/// What `gaitlab simulate` prints: the episode's measures next to the thesis's figures, and
-/// the folder it was written to.
-pub fn summary_text(summary: &EpisodeSummary, out: Option<&Path>) -> anyhow::Result<String> {
+/// What `gaitlab simulate` prints for the episode of `config`: its measures next to the
+/// thesis's figures, and the folder it was written to.
+pub fn summary_text(
+    config: &SimulateConfig,
+    summary: &EpisodeSummary,
+    out: Option<&Path>,
+) -> anyhow::Result<String> {
     let m = &summary.measures;
     let opt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.3}"));
     let mut text = String::new();
@@ -88,10 +92,10 @@ pub fn summary_text(summary: &EpisodeSummary, out: Option<&Path>) -> anyhow::Res
     match m.steady_power {
         Some(steady) => writeln!(
             text,
-            "mean power         {:.1} W over the episode, {steady:.1} W after the first cycle{}",
+            "mean power         {steady:.1} W after the first cycle, {:.1} W over the whole episode{}",
             m.mean_power,
             if m.mean_power > 1.5 * steady {
-                " (the start transient dominates the first: docs/simulator.md; episode.start = \"on_reference\" has none)"
+                " (the start transient dominates the whole: docs/simulator.md; episode.start = \"on_reference\" has none)"
             } else {
                 ""
             }
@@ -120,8 +124,9 @@ pub fn summary_text(summary: &EpisodeSummary, out: Option<&Path>) -> anyhow::Res
     )?;
     writeln!(
         text,
-        "voltage            max commanded {:.1} V, {:.1}% of leg-time at the limit",
+        "voltage            the PD asks up to {:.1} V; clipped at the {:.0} V supply for {:.1}% of the leg-time",
         m.max_commanded_voltage,
+        config.scenario.robot.motor.voltage_limit_v,
         100.0 * m.saturated_fraction
     )?;
     writeln!(

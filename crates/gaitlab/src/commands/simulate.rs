@@ -141,5 +141,5 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<String> {
     if args.json {
         return Ok(serde_json::to_string_pretty(&summary)? + "\n");
     }
-    runs::simulate::summary_text(&summary, args.out.as_deref())
+    runs::simulate::summary_text(&config, &summary, args.out.as_deref())
 }

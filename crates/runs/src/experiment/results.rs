@@ -45,6 +45,8 @@ pub fn write_results(
         runs: records,
     };
     folder.write_json(Layout::RESULTS, &results)?;
+    // the tables count updates from 1, as the printed summary does (results.json's `update`
+    // is the index, from 0)
     let (summary, records) = (&results.summary, &results.runs);
     let mut returns = String::from(
         "run,status,update,mean_return,deterministic_return,deterministic_velocity,episodes,angle_deg,converged\n",
@@ -56,7 +58,7 @@ pub fn write_results(
                 returns,
                 "{},{status},{},{:.6},{:.6},{:.6},{},{},{}",
                 r.run,
-                u.update,
+                u.update + 1,
                 u.mean_return,
                 u.deterministic_return,
                 u.deterministic_velocity,
@@ -75,7 +77,7 @@ pub fn write_results(
         .zip(&summary.mean_deterministic_return)
         .enumerate()
     {
-        writeln!(table, "{u},{m:.6},{s:.6},{d:.6}")?;
+        writeln!(table, "{},{m:.6},{s:.6},{d:.6}", u + 1)?;
     }
     folder.write(Layout::SUMMARY_CSV, table.as_bytes())?;
     folder.write_json(
