@@ -4,7 +4,7 @@
 use clap::{ArgAction, CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::commands::{
-    bench, compare, experiment, gait, landscape, maxplus, pareto, report, simulate,
+    bench, compare, config, experiment, gait, landscape, maxplus, pareto, report, simulate,
 };
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
@@ -67,19 +67,45 @@ pub enum Command {
         after_help = "Example:\n  gaitlab landscape configs/exp1-flat.toml --phi-l 0:2:21 --phi-t -1.5:0.8:24"
     )]
     Landscape(landscape::LandscapeArgs),
+    /// Every configuration field: default, unit, range and the thesis's table it comes from.
+    #[command(after_help = "Example:\n  gaitlab config --defaults")]
+    Config(config::ConfigArgs),
+}
+
+/// Help text as a terminal shows it: the doc comments' code quotes (backticks) dropped.
+fn plain(text: Option<&clap::builder::StyledStr>) -> Option<String> {
+    text.map(|t| t.to_string().replace('`', ""))
 }
 
 /// The command line's definition: every argument that takes a value accepts a negative
-/// number after a space (`--duration -1` reaches the range check, as `--duration=-1` does).
+/// number after a space (`--duration -1` reaches the range check, as `--duration=-1` does),
+/// and the help shows no markup.
 pub fn command() -> clap::Command {
-    Cli::command().mut_subcommands(|sub| {
+    let cli = Cli::command();
+    let about = plain(cli.get_about());
+    let cli = match about {
+        Some(a) => cli.about(a),
+        None => cli,
+    };
+    cli.mut_subcommands(|sub| {
         let names: Vec<String> = sub
             .get_arguments()
-            .filter(|a| matches!(a.get_action(), ArgAction::Set | ArgAction::Append))
             .map(|a| a.get_id().to_string())
             .collect();
+        let sub = match plain(sub.get_about()) {
+            Some(a) => sub.about(a),
+            None => sub,
+        };
         names.iter().fold(sub, |sub, name| {
-            sub.mut_arg(name, |a| a.allow_negative_numbers(true))
+            sub.mut_arg(name, |a| {
+                let takes_value = matches!(a.get_action(), ArgAction::Set | ArgAction::Append);
+                let help = plain(a.get_help());
+                let a = a.allow_negative_numbers(takes_value);
+                match help {
+                    Some(h) => a.help(h),
+                    None => a,
+                }
+            })
         })
     })
 }
@@ -117,5 +143,6 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
         Command::Pareto(args) => pareto::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Landscape(args) => landscape::run(&args),
+        Command::Config(args) => config::run(&args),
     }
 }

@@ -67,7 +67,10 @@ fn the_readme_starts_with_what_install_a_first_command_and_the_quick_start() {
         "cargo run --release -p gaitlab -- experiment configs/exp1-flat.toml",
         ".ci/run",
     ] {
-        assert!(first.contains(expected), "the README's first 60 lines lack {expected:?}");
+        assert!(
+            first.contains(expected),
+            "the README's first 60 lines lack {expected:?}"
+        );
     }
 }
 
@@ -83,4 +86,19 @@ fn shell_words(line: &str) -> Vec<String> {
     }
     words.extend((!word.is_empty()).then_some(word));
     words
+}
+
+#[test]
+fn docs_configuration_md_is_what_config_defaults_prints() {
+    let page = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/configuration.md"
+    ))
+    .expect("docs/configuration.md");
+    let printed = gaitlab::cli::run(try_parse_from(["gaitlab", "config", "--defaults"]).unwrap())
+        .expect("config --defaults");
+    assert!(
+        page == printed,
+        "docs/configuration.md differs from `gaitlab config --defaults`: regenerate it with `gaitlab config --defaults > docs/configuration.md`"
+    );
 }

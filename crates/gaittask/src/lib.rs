@@ -18,6 +18,7 @@ pub mod config;
 pub mod controller;
 pub mod episode;
 pub mod experiment;
+pub mod fields;
 pub mod landscape;
 pub mod reward;
 pub mod share;

@@ -134,6 +134,34 @@ impl RewardTerms {
 }
 
 impl RewardConfig {
+    /// Each kind of reward with its defaults.
+    pub fn all_defaults() -> [Self; 4] {
+        [
+            Self::default(),
+            Self::SpecificResistance {
+                penalty: default_sr_penalty(),
+            },
+            Self::CostOfTransport {
+                velocity_floor_m_s: default_velocity_floor(),
+                shortfall_penalty: default_shortfall(),
+                penalty: default_cot_penalty(),
+            },
+            Self::SpeedWeightedSpecificResistance {
+                penalty: default_swsr_penalty(),
+            },
+        ]
+    }
+
+    /// The kind's name, as `[reward] kind` spells it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::WeightedAverage { .. } => "weighted_average",
+            Self::SpecificResistance { .. } => "specific_resistance",
+            Self::CostOfTransport { .. } => "cost_of_transport",
+            Self::SpeedWeightedSpecificResistance { .. } => "speed_weighted_specific_resistance",
+        }
+    }
+
     /// The reward of a sample interval in which the body touched the ground.
     pub fn penalty(&self) -> f64 {
         match *self {

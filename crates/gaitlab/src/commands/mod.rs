@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod config;
 pub mod experiment;
 pub mod gait;
 pub mod landscape;
