@@ -245,11 +245,25 @@ pub struct Task {
 impl Task {
     /// The task of the experiment configuration at `config` (`None`: the thesis's
     /// defaults) with `overrides_json` over it.
+    /// With `frame_rate` (frames per second, 1..=240), the states for the frames of a video
+    /// at that rate are kept as the episode runs (`render_frames`).
     #[new]
-    #[pyo3(signature = (config, overrides_json))]
-    fn new(config: Option<PathBuf>, overrides_json: &str) -> PyResult<Self> {
+    #[pyo3(signature = (config, overrides_json, frame_rate=None))]
+    fn new(
+        config: Option<PathBuf>,
+        overrides_json: &str,
+        frame_rate: Option<f64>,
+    ) -> PyResult<Self> {
         let (mut envs, config_toml) = environments(config, overrides_json, 1)?;
-        let env = envs.pop().expect("one environment");
+        let mut env = envs.pop().expect("one environment");
+        if let Some(fps) = frame_rate {
+            if !(1.0..=240.0).contains(&fps) {
+                return Err(PyValueError::new_err(format!(
+                    "frame rate {fps}: expected 1..=240 frames per second"
+                )));
+            }
+            env = env.filming(1.0 / fps);
+        }
         Ok(Self {
             slot: Slot::new(env),
             config_toml,
@@ -286,6 +300,27 @@ impl Task {
         height: u32,
     ) -> PyResult<Bound<'py, PyBytes>> {
         self.slot.render(py, width, height)
+    }
+
+    /// The frames kept since the last call (with a frame rate), each drawn as `render` draws
+    /// the robot now.
+    fn render_frames<'py>(
+        &mut self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Vec<Bound<'py, PyBytes>>> {
+        let states = self.slot.env.take_frames();
+        let sim = self.slot.env.simulator();
+        let frames = py
+            .detach(|| {
+                states
+                    .iter()
+                    .map(|s| crate::render::frame(sim.model(), sim.terrain(), s, width, height))
+                    .collect::<Result<Vec<_>, String>>()
+            })
+            .map_err(PyValueError::new_err)?;
+        Ok(frames.iter().map(|f| PyBytes::new(py, f)).collect())
     }
 }
 

@@ -191,6 +191,26 @@ def test_frames_show_the_robot_and_record_video(tmp_path):
     assert list(tmp_path.glob("*.mp4")), "RecordVideo wrote a video"
 
 
+def test_frames_at_video_rate_make_a_watchable_clip(tmp_path):
+    env = gaitlab.ZebroEnv(render_mode="rgb_array_list", width=160, height=64, **SHORT)
+    assert env.metadata["render_fps"] == 30
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, terminated, truncated, _ = env.step([0.4, -0.4])
+        done = terminated or truncated
+    frames = env.render()
+    # 2.4 s at 30 frames a second, and the start
+    assert abs(len(frames) - 73) <= 2, len(frames)
+    assert frames[0].shape == (64, 160, 3) and not np.array_equal(frames[0], frames[-1])
+    assert env.render() == [], "render() returns the frames since the last call"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from gymnasium.utils.save_video import save_video
+        save_video(frames, str(tmp_path), fps=env.metadata["render_fps"], name_prefix="clip")
+    assert list(tmp_path.glob("clip*.mp4")), "a clip at 30 fps"
+
+
 def test_the_vector_env_renders_its_first_copy():
     vec = gaitlab.ZebroVectorEnv(2, render_mode="rgb_array", width=320, height=160, **SHORT)
     single = gaitlab.ZebroEnv(render_mode="rgb_array", width=320, height=160, **SHORT)

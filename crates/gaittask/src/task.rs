@@ -172,6 +172,11 @@ pub struct HexapodEnv {
     /// Interval of trajectory rows when recording (s).
     record_interval_s: Option<f64>,
     trajectory: Option<Trajectory>,
+    /// Interval of the states kept for frames when filming (s), the states since the last
+    /// `take_frames`, and the time of the next.
+    frame_interval_s: Option<f64>,
+    frames: Vec<SimState>,
+    next_frame_s: f64,
 }
 
 impl HexapodEnv {
@@ -203,6 +208,9 @@ impl HexapodEnv {
             starts,
             record_interval_s: None,
             trajectory: None,
+            frame_interval_s: None,
+            frames: Vec::new(),
+            next_frame_s: 0.0,
             settings,
         })
     }
@@ -211,6 +219,18 @@ impl HexapodEnv {
     pub fn recording(mut self, interval_s: f64) -> Self {
         self.record_interval_s = Some(interval_s);
         self
+    }
+
+    /// Keeps the state every `interval_s` of simulated time (and at each reset), for frames
+    /// of a video at `1 / interval_s` frames per second.
+    pub fn filming(mut self, interval_s: f64) -> Self {
+        self.frame_interval_s = Some(interval_s);
+        self
+    }
+
+    /// The states kept for frames since the last call, in time order.
+    pub fn take_frames(&mut self) -> Vec<SimState> {
+        std::mem::take(&mut self.frames)
     }
 
     /// The trajectory of the last episode as `trajectory.csv` text, when recording.
@@ -290,6 +310,10 @@ impl Environment for HexapodEnv {
         self.measures =
             Accumulator::new(self.sim.model(), &self.state, s.gait.initial.cycle_time_s());
         self.trajectory = self.record_interval_s.map(Trajectory::new);
+        if let Some(interval) = self.frame_interval_s {
+            self.frames = vec![self.state.clone()];
+            self.next_frame_s = self.state.t + interval;
+        }
         self.times = sample_times(
             self.samples,
             e.sample_rate_hz,
@@ -316,6 +340,11 @@ impl Environment for HexapodEnv {
         let mut clearance = f64::INFINITY;
         let t_end = self.times[self.k + 1];
         let (measures, trajectory) = (&mut self.measures, &mut self.trajectory);
+        // a frame: the state at the end of the step that passes its time (steps are 8 ms at
+        // the most, a frame at 30 fps 33 ms)
+        let mut film = self
+            .frame_interval_s
+            .map(|interval| (interval, &mut self.frames, &mut self.next_frame_s));
         drive(
             &mut self.sim,
             &mut self.controller,
@@ -325,6 +354,12 @@ impl Environment for HexapodEnv {
                 measures.record(&model, before, report, after)?;
                 if let Some(t) = trajectory.as_mut() {
                     t.record(before, report, after);
+                }
+                if let Some((interval, frames, next)) = film.as_mut()
+                    && after.t >= **next
+                {
+                    frames.push(after.clone());
+                    **next += *interval * (((after.t - **next) / *interval).floor() + 1.0);
                 }
                 interval.record(weight, before, report, after);
                 clearance = clearance.min(report.body_clearance_m);

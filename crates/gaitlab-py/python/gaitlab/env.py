@@ -9,7 +9,11 @@ Observation (Eq. 4-9): ``z, beta, phi_bar, x_dot, z_dot, beta_dot, phi_bar_dot, 
 is unbounded. Action: ``[phi_l, phi_t]`` (rad), the lift-off and touchdown angles held until
 the next sample, each in [-pi, pi]; the useful region is the experiments' box
 (``useful_region``: phi_l in [0, 2], phi_t in [-1.5, 0.8] for both registered tasks). With
-``normalized=True`` the action is in [-1, 1]^2, mapped linearly onto that box. The
+``normalized=True`` the action is in [-1, 1]^2, mapped linearly onto that box.
+Rendering: ``render_mode="rgb_array"`` draws the robot now (a frame a step, ``render_fps``
+the sampling rate); ``"rgb_array_list"`` keeps the robot at 30 frames per simulated second
+and ``render()`` returns those since the last call, for
+``gymnasium.utils.save_video.save_video(frames, folder, fps=env.metadata["render_fps"])``. The
 experiments' rule on phi_t >= phi_l (they discard such a run) applies: the action runs
 nothing, earns the reward's body-contact penalty (-1 for both registered tasks) and ends
 the episode, terminated. Reward: the configuration's ``[reward]`` per sample; ``info``
@@ -38,6 +42,8 @@ from gaitlab._gaitlab import STATE_NAMES, STATE_UNITS, Task, VectorTask
 __all__ = ["ZebroEnv", "ZebroVectorEnv"]
 
 _SEED_RANGE = 2**63
+#: Frames per second of simulated time that ``render_mode="rgb_array_list"`` keeps.
+FRAME_RATE = 30
 # the experiments' box of [phi_l, phi_t] (rad) where a configuration's [learner] sets none:
 # the landscape's, configs/exp1-flat.toml's bounds
 _USEFUL_REGION = ((0.0, 2.0), (-1.5, 0.8))
@@ -95,10 +101,11 @@ class ZebroEnv(gym.Env):
     ``overrides`` are tables over it, ``episode={"duration_s": 8.0}``. An unknown key is a
     ``ValueError`` naming it. ``normalized``: actions in [-1, 1]^2 mapped onto
     ``useful_region`` (module docs). ``render_mode="rgb_array"``: ``render()`` returns the
-    robot drawn as in the reports, ``height`` x ``width`` x 3.
+    robot drawn as in the reports, ``height`` x ``width`` x 3; ``"rgb_array_list"``: the
+    frames at 30 per simulated second since the last ``render()``.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 10}
 
     def __init__(
         self,
@@ -110,8 +117,10 @@ class ZebroEnv(gym.Env):
         **overrides: Any,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode {render_mode!r}: expected None or 'rgb_array'")
-        self._task = Task(_config.path(config), _config.overrides_json(overrides))
+            raise ValueError(f"render_mode {render_mode!r}: expected None, 'rgb_array' or 'rgb_array_list'")
+        film = render_mode == "rgb_array_list"
+        self._task = Task(_config.path(config), _config.overrides_json(overrides),
+                          FRAME_RATE if film else None)
         self.config = tomllib.loads(self._task.config_toml())
         self._actions = _Actions(self.config, normalized)
         self.useful_region = self._actions.region
@@ -120,8 +129,10 @@ class ZebroEnv(gym.Env):
         self.observation_units = list(STATE_UNITS)
         self.render_mode = render_mode
         self._frame_size = (int(width), int(height))
-        # one frame per sample: the video plays at the sampling rate
-        self.metadata = {**self.metadata, "render_fps": self.config["episode"]["sample_rate_hz"]}
+        # rgb_array: a frame per sample, so a video plays at the sampling rate; rgb_array_list:
+        # the frames at FRAME_RATE of the simulated time since the last render
+        fps = FRAME_RATE if film else self.config["episode"]["sample_rate_hz"]
+        self.metadata = {**self.metadata, "render_fps": fps}
 
     @property
     def samples(self) -> int:
@@ -144,11 +155,14 @@ class ZebroEnv(gym.Env):
         return np.array(obs), reward, terminated, truncated, json.loads(info)
 
     def render(self):
+        width, height = self._frame_size
+        shape = (height, width, 3)
+        if self.render_mode == "rgb_array_list":
+            frames = self._task.render_frames(width, height)
+            return [np.frombuffer(f, dtype=np.uint8).reshape(shape) for f in frames]
         if self.render_mode != "rgb_array":
             return None
-        width, height = self._frame_size
-        frame = self._task.render(width, height)
-        return np.frombuffer(frame, dtype=np.uint8).reshape(height, width, 3)
+        return np.frombuffer(self._task.render(width, height), dtype=np.uint8).reshape(shape)
 
 
 class ZebroVectorEnv(gym.vector.VectorEnv):
