@@ -262,106 +262,112 @@ pub struct Model {
     pub(crate) drive_damping: f64,
 }
 
+/// Checks every parameter's range (docs/limits.md): the error names the first one out of it.
+fn validate(params: &ModelParams) -> Result<(), ParamError> {
+    let positive = [
+        ("body.mass_kg", params.body.mass_kg),
+        ("body.length_m", params.body.length_m),
+        ("body.height_m", params.body.height_m),
+        ("legs.mass_kg", params.legs.mass_kg),
+        ("legs.length_m", params.legs.length_m),
+        ("motor.resistance_ohm", params.motor.resistance_ohm),
+        ("gearbox.reduction", params.gearbox.reduction),
+        ("motor.voltage_limit_v", params.motor.voltage_limit_v),
+    ];
+    for (field, value) in positive {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(ParamError {
+                field,
+                value,
+                expected: "a positive, finite number",
+            });
+        }
+    }
+    let non_negative = [
+        (
+            "motor.torque_constant_nm_per_a",
+            params.motor.torque_constant_nm_per_a,
+        ),
+        (
+            "motor.speed_constant_v_s_per_rad",
+            params.motor.speed_constant_v_s_per_rad,
+        ),
+        (
+            "motor.rotor_inertia_kg_m2",
+            params.motor.rotor_inertia_kg_m2,
+        ),
+        (
+            "motor.damping_nm_s_per_rad",
+            params.motor.damping_nm_s_per_rad,
+        ),
+        ("gearbox.inertia_kg_m2", params.gearbox.inertia_kg_m2),
+        (
+            "gearbox.damping_nm_s_per_rad",
+            params.gearbox.damping_nm_s_per_rad,
+        ),
+        (
+            "contact.stiffness_x_n_per_m",
+            params.contact.stiffness_x_n_per_m,
+        ),
+        (
+            "contact.stiffness_z_n_per_m",
+            params.contact.stiffness_z_n_per_m,
+        ),
+        (
+            "contact.damping_x_n_s_per_m",
+            params.contact.damping_x_n_s_per_m,
+        ),
+        (
+            "contact.damping_z_n_s_per_m",
+            params.contact.damping_z_n_s_per_m,
+        ),
+        ("pd.kp_v_per_rad", params.pd.kp_v_per_rad),
+        ("pd.kd_v_s_per_rad", params.pd.kd_v_s_per_rad),
+        ("gravity_m_s2", params.gravity_m_s2),
+        ("electronics_power_w", params.electronics_power_w),
+    ];
+    for (field, value) in non_negative {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(ParamError {
+                field,
+                value,
+                expected: "a non-negative, finite number",
+            });
+        }
+    }
+    if let Some(value) = params.contact.friction
+        && !(value.is_finite() && value > 0.0 && value <= 10.0)
+    {
+        return Err(ParamError {
+            field: "contact.friction",
+            value,
+            expected: "a friction coefficient in (0, 10]",
+        });
+    }
+    let gap = params.contact.release_gap_m;
+    if !(gap.is_finite() && (0.0..=1e-3).contains(&gap)) {
+        return Err(ParamError {
+            field: "contact.release_gap_m",
+            value: gap,
+            expected: "a gap in [0, 0.001] metres",
+        });
+    }
+    for value in params.legs.hinge_offsets_m {
+        if !value.is_finite() {
+            return Err(ParamError {
+                field: "legs.hinge_offsets_m",
+                value,
+                expected: "finite offsets in metres",
+            });
+        }
+    }
+    Ok(())
+}
+
 impl Model {
     /// Validates `params` and derives the constants.
     pub fn new(params: ModelParams) -> Result<Self, ParamError> {
-        let positive = [
-            ("body.mass_kg", params.body.mass_kg),
-            ("body.length_m", params.body.length_m),
-            ("body.height_m", params.body.height_m),
-            ("legs.mass_kg", params.legs.mass_kg),
-            ("legs.length_m", params.legs.length_m),
-            ("motor.resistance_ohm", params.motor.resistance_ohm),
-            ("gearbox.reduction", params.gearbox.reduction),
-            ("motor.voltage_limit_v", params.motor.voltage_limit_v),
-        ];
-        for (field, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(ParamError {
-                    field,
-                    value,
-                    expected: "a positive, finite number",
-                });
-            }
-        }
-        let non_negative = [
-            (
-                "motor.torque_constant_nm_per_a",
-                params.motor.torque_constant_nm_per_a,
-            ),
-            (
-                "motor.speed_constant_v_s_per_rad",
-                params.motor.speed_constant_v_s_per_rad,
-            ),
-            (
-                "motor.rotor_inertia_kg_m2",
-                params.motor.rotor_inertia_kg_m2,
-            ),
-            (
-                "motor.damping_nm_s_per_rad",
-                params.motor.damping_nm_s_per_rad,
-            ),
-            ("gearbox.inertia_kg_m2", params.gearbox.inertia_kg_m2),
-            (
-                "gearbox.damping_nm_s_per_rad",
-                params.gearbox.damping_nm_s_per_rad,
-            ),
-            (
-                "contact.stiffness_x_n_per_m",
-                params.contact.stiffness_x_n_per_m,
-            ),
-            (
-                "contact.stiffness_z_n_per_m",
-                params.contact.stiffness_z_n_per_m,
-            ),
-            (
-                "contact.damping_x_n_s_per_m",
-                params.contact.damping_x_n_s_per_m,
-            ),
-            (
-                "contact.damping_z_n_s_per_m",
-                params.contact.damping_z_n_s_per_m,
-            ),
-            ("pd.kp_v_per_rad", params.pd.kp_v_per_rad),
-            ("pd.kd_v_s_per_rad", params.pd.kd_v_s_per_rad),
-            ("gravity_m_s2", params.gravity_m_s2),
-            ("electronics_power_w", params.electronics_power_w),
-        ];
-        for (field, value) in non_negative {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(ParamError {
-                    field,
-                    value,
-                    expected: "a non-negative, finite number",
-                });
-            }
-        }
-        if let Some(value) = params.contact.friction
-            && !(value.is_finite() && value > 0.0 && value <= 10.0)
-        {
-            return Err(ParamError {
-                field: "contact.friction",
-                value,
-                expected: "a friction coefficient in (0, 10]",
-            });
-        }
-        let gap = params.contact.release_gap_m;
-        if !(gap.is_finite() && (0.0..=1e-3).contains(&gap)) {
-            return Err(ParamError {
-                field: "contact.release_gap_m",
-                value: gap,
-                expected: "a gap in [0, 0.001] metres",
-            });
-        }
-        for value in params.legs.hinge_offsets_m {
-            if !value.is_finite() {
-                return Err(ParamError {
-                    field: "legs.hinge_offsets_m",
-                    value,
-                    expected: "finite offsets in metres",
-                });
-            }
-        }
+        validate(&params)?;
         let b = params.body;
         let l = params.legs;
         let m = params.motor;

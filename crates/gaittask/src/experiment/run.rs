@@ -76,6 +76,44 @@ pub fn run_one(
 }
 
 /// [`run_one`] with `learner`.
+/// The executor of a run: the experiment's updates, return criterion and budgets (the
+/// simulated budget in samples).
+fn executor(config: &ExperimentConfig) -> Executor {
+    Executor {
+        max_updates: config.experiment.updates,
+        return_criterion: config.experiment.return_criterion,
+        max_episodes: config.experiment.episode_budget,
+        max_steps: config
+            .experiment
+            .simulated_budget_s
+            .map(|s| (s * config.scenario.episode.sample_rate_hz).ceil() as usize),
+    }
+}
+
+/// The status of a run whose learning ended with `outcome` and the observer's `error`.
+fn final_status<R>(
+    record: &RunRecord<R>,
+    outcome: Result<Termination, String>,
+    error: Option<anyhow::Error>,
+) -> RunStatus {
+    match (outcome, error) {
+        (Err(e), _) => RunStatus::Failed { error: e },
+        (Ok(_), Some(e)) => RunStatus::Failed {
+            error: format!("{e:#}"),
+        },
+        (Ok(_), None) => match &record.final_evaluation {
+            Some(e) if e.constraint_violations > 0 => RunStatus::Discarded {
+                reason: format!(
+                    "the deterministic policy had phi_t >= phi_l at {} of {} samples",
+                    e.constraint_violations,
+                    e.actions.len()
+                ),
+            },
+            _ => RunStatus::Valid,
+        },
+    }
+}
+
 pub(super) fn run_with<L: Learner>(
     learner: &L,
     config: &ExperimentConfig,
@@ -122,15 +160,7 @@ pub(super) fn run_with<L: Learner>(
             stopped_by_return_criterion: false,
         },
     };
-    let executor = Executor {
-        max_updates: config.experiment.updates,
-        return_criterion: config.experiment.return_criterion,
-        max_episodes: config.experiment.episode_budget,
-        max_steps: config
-            .experiment
-            .simulated_budget_s
-            .map(|s| (s * config.scenario.episode.sample_rate_hz).ceil() as usize),
-    };
+    let executor = executor(config);
     let mut env = HexapodEnv::new(
         Arc::clone(&world.model),
         Arc::clone(&world.terrain),
@@ -155,24 +185,7 @@ pub(super) fn run_with<L: Learner>(
     let mut record = observer.record;
     record.stopped_by_return_criterion = matches!(outcome, Ok(Termination::ReturnConverged))
         && record.updates.len() < config.experiment.updates;
-    record.status = match (outcome, observer.error) {
-        (Err(e), _) => RunStatus::Failed {
-            error: e.to_string(),
-        },
-        (Ok(_), Some(e)) => RunStatus::Failed {
-            error: format!("{e:#}"),
-        },
-        (Ok(_), None) => match &record.final_evaluation {
-            Some(e) if e.constraint_violations > 0 => RunStatus::Discarded {
-                reason: format!(
-                    "the deterministic policy had phi_t >= phi_l at {} of {} samples",
-                    e.constraint_violations,
-                    e.actions.len()
-                ),
-            },
-            _ => RunStatus::Valid,
-        },
-    };
+    record.status = final_status(&record, outcome.map_err(|e| e.to_string()), observer.error);
     if config.experiment.reference_check && record.status == RunStatus::Valid {
         on_event(RunEvent::ReferenceCheck {
             episodes: 1 + config.experiment.reference_starts,

@@ -5,7 +5,7 @@ use super::*;
 
 /// Mean and standard deviation of the returns after each update over the valid runs, and the
 /// other figures of Section 5-2-2.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Summary {
     /// Runs in all.
     pub runs: usize,
@@ -141,13 +141,72 @@ pub struct Targets {
 /// The shares of the landscape's best whose first passing the summary counts.
 pub const SHARES: [f64; 3] = [0.9, 0.95, 0.99];
 
-/// The summary of finished runs.
-pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
-    let valid: Vec<&RunRecord> = records
+/// The reference check's figures of the valid runs' `checks` (the rest of the summary left
+/// at its defaults).
+fn reference_summary(checks: &[&ReferenceCheck]) -> Summary {
+    Summary {
+        reference_checked: checks.len(),
+        reference_agreeing: checks.iter().filter(|c| c.holds()).count(),
+        max_reference_return_error: checks
+            .iter()
+            .map(|c| c.return_rel_error)
+            .max_by(f64::total_cmp),
+        reference_integrator: checks.first().map(|c| c.integrator),
+        reference_starts: checks.iter().map(|c| c.starts.len()).max().unwrap_or(0),
+        reference_judged_starts: checks
+            .iter()
+            .flat_map(|c| &c.starts)
+            .filter(|s| s.by_reference)
+            .count(),
+        reference_robust: checks.iter().filter(|c| c.holds_robustly()).count(),
+        min_reference_clearance_m: checks
+            .iter()
+            .map(|c| c.min_clearance_m())
+            .min_by(f64::total_cmp),
+        max_reference_return_spread: checks
+            .iter()
+            .map(|c| c.return_spread())
+            .max_by(f64::total_cmp),
+        ..Summary::default()
+    }
+}
+
+/// Each valid run's deterministic return against its learner episodes, update by update.
+fn episode_curves(valid: &[&RunRecord]) -> Vec<Vec<(f64, f64)>> {
+    valid
         .iter()
-        .filter(|r| matches!(r.status, RunStatus::Valid))
-        .collect();
-    // a run that the return criterion stopped early keeps its last update's figures
+        .map(|r| {
+            let mut episodes = 0;
+            r.updates
+                .iter()
+                .map(|u| {
+                    episodes += u.episodes;
+                    (episodes as f64, u.deterministic_return)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The learner episodes each valid run took until its deterministic return reached `goal`
+/// (the runs that never did left out).
+fn episodes_to(valid: &[&RunRecord], goal: f64) -> Vec<f64> {
+    valid
+        .iter()
+        .filter_map(|r| {
+            let mut episodes = 0;
+            r.updates.iter().find_map(|u| {
+                episodes += u.episodes;
+                (u.deterministic_return >= goal).then_some(episodes as f64)
+            })
+        })
+        .collect()
+}
+
+/// The mean and standard deviation of the valid runs' mean returns after each update, and
+/// the mean of their deterministic returns (a run that the return criterion stopped early
+/// keeps its last update's figures).
+fn update_means(valid: &[&RunRecord]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let updates = valid.iter().map(|r| r.updates.len()).max().unwrap_or(0);
     let column = |u: usize, f: &dyn Fn(&UpdateSummary) -> f64| -> Vec<f64> {
         valid
@@ -163,12 +222,17 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
         std_return.push(s);
         mean_det.push(enac::mean_std(&column(u, &|x| x.deterministic_return)).0);
     }
-    let improvement = |first: f64, last: f64| (last - first) / first.abs();
-    let mean_improvement = match (mean_return.first(), mean_return.last()) {
-        (Some(&a), Some(&b)) => Some(improvement(a, b)),
-        _ => None,
-    };
-    let best = valid
+    (mean_return, std_return, mean_det)
+}
+
+/// The relative change from `first` to `last`.
+fn improvement(first: f64, last: f64) -> f64 {
+    (last - first) / first.abs()
+}
+
+/// The valid run whose mean return improved most, and by how much.
+fn best_improvement(valid: &[&RunRecord]) -> Option<(usize, f64)> {
+    valid
         .iter()
         .filter(|r| !r.updates.is_empty())
         .map(|r| {
@@ -180,24 +244,48 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
                 ),
             )
         })
-        .max_by(|a, b| a.1.total_cmp(&b.1));
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// A return's share of the landscape's best `b` (for a negative best, a cost, the inverse).
+fn share_of((b, f): (f64, f64)) -> f64 {
+    if b < 0.0 { b / f } else { f / b }
+}
+
+/// Each valid run's (index, share of the landscape's best return), worst first.
+fn shares(valid: &[&RunRecord], best: Option<f64>) -> Vec<(usize, f64)> {
+    let mut per_run: Vec<(usize, f64)> = best
+        .map(|b| {
+            valid
+                .iter()
+                .filter_map(|r| {
+                    Some((r.run, share_of((b, r.updates.last()?.deterministic_return))))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    per_run.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    per_run
+}
+
+/// The summary of finished runs.
+pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
+    let valid: Vec<&RunRecord> = records
+        .iter()
+        .filter(|r| matches!(r.status, RunStatus::Valid))
+        .collect();
+    let (mean_return, std_return, mean_det) = update_means(&valid);
+    let mean_improvement = match (mean_return.first(), mean_return.last()) {
+        (Some(&a), Some(&b)) => Some(improvement(a, b)),
+        _ => None,
+    };
+    let best = best_improvement(&valid);
     let initial = records.first().map(|r| &r.initial);
     let initial_return = initial.map(|e| e.average_return);
     let final_det = mean_det.last().copied();
     let reached: Vec<f64> = targets
         .thesis_final_return
-        .map(|goal| {
-            valid
-                .iter()
-                .filter_map(|r| {
-                    let mut episodes = 0;
-                    r.updates.iter().find_map(|u| {
-                        episodes += u.episodes;
-                        (u.deterministic_return >= goal).then_some(episodes as f64)
-                    })
-                })
-                .collect()
-        })
+        .map(|goal| episodes_to(&valid, goal))
         .unwrap_or_default();
     // a mean over the valid runs' final evaluations, none if any lacks the figure
     let final_mean = |f: &dyn Fn(&Evaluation) -> Option<f64>| -> Option<f64> {
@@ -212,33 +300,8 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
         .iter()
         .filter_map(|r| r.reference_check.as_ref())
         .collect();
-    let share_of = |(b, f): (f64, f64)| if b < 0.0 { b / f } else { f / b };
-    // each valid run's (index, share of the optimum), worst first
-    let mut per_run: Vec<(usize, f64)> = targets
-        .landscape_best_return
-        .map(|b| {
-            valid
-                .iter()
-                .filter_map(|r| {
-                    Some((r.run, share_of((b, r.updates.last()?.deterministic_return))))
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    per_run.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let curves: Vec<Vec<(f64, f64)>> = valid
-        .iter()
-        .map(|r| {
-            let mut episodes = 0;
-            r.updates
-                .iter()
-                .map(|u| {
-                    episodes += u.episodes;
-                    (episodes as f64, u.deterministic_return)
-                })
-                .collect()
-        })
-        .collect();
+    let per_run = shares(&valid, targets.landscape_best_return);
+    let curves = episode_curves(&valid);
     Summary {
         runs: records.len(),
         valid: valid.len(),
@@ -293,28 +356,7 @@ pub fn summarize(records: &[RunRecord], targets: Targets) -> Summary {
             .flat_map(|r| &r.updates)
             .map(|u| u.rejected_steps)
             .sum(),
-        reference_checked: checks.len(),
-        reference_agreeing: checks.iter().filter(|c| c.holds()).count(),
-        max_reference_return_error: checks
-            .iter()
-            .map(|c| c.return_rel_error)
-            .max_by(f64::total_cmp),
-        reference_integrator: checks.first().map(|c| c.integrator),
-        reference_starts: checks.iter().map(|c| c.starts.len()).max().unwrap_or(0),
-        reference_judged_starts: checks
-            .iter()
-            .flat_map(|c| &c.starts)
-            .filter(|s| s.by_reference)
-            .count(),
-        reference_robust: checks.iter().filter(|c| c.holds_robustly()).count(),
-        min_reference_clearance_m: checks
-            .iter()
-            .map(|c| c.min_clearance_m())
-            .min_by(f64::total_cmp),
-        max_reference_return_spread: checks
-            .iter()
-            .map(|c| c.return_spread())
-            .max_by(f64::total_cmp),
+        ..reference_summary(&checks)
     }
 }
 

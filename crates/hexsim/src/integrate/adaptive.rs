@@ -94,6 +94,51 @@ impl Scene<'_> {
             })
     }
 
+    /// The end of an accepted step of length `h` from `state` (whose start `report` has),
+    /// its mean power and its external work: the extrapolation of the halves (second order)
+    /// or of the thirds (third order), whose energy is the same combination of the paths'
+    /// rules; where a contact's normal force, its slip or a drive's voltage limit switched
+    /// within the step, the paths were linearized in different regimes and their
+    /// extrapolation can create energy (a standing robot hovers): the finest path stands,
+    /// with its energy.
+    #[allow(clippy::type_complexity)] // the paths' ends and extrapolations, as computed
+    fn accepted_end(
+        &self,
+        (state, report, h): (&SimState, &StepReport, f64),
+        (mid, thirds_at): (&[StateEval; 1], &[StateEval; 2]),
+        (halves, thirds): (&Path<1>, Option<&Path<2>>),
+        ((q2, v2), (q22, v22), third_order): (
+            (Vec9, Vec9),
+            (Vec9, Vec9),
+            Option<(Vec9, Vec9, Vec9, Vec9)>,
+        ),
+    ) -> ((Vec9, Vec9), f64, f64) {
+        let smooth = halves.same_regime && thirds.is_none_or(|t| t.same_regime);
+        let (p0, w0) = (report.power_w, report.external_power_w);
+        let halves_powers = || self.path_powers(&state.anchors, mid, halves);
+        match (thirds, third_order, smooth) {
+            // Richardson extrapolation, second order; its energy is the midpoint rule
+            (None, _, true) => {
+                let (p, w) = halves_powers();
+                ((q22, v22), p, h * w)
+            }
+            (None, _, false) => {
+                let (p, w) = halves_powers();
+                ((q2, v2), 0.5 * (p0 + p), 0.5 * h * (w0 + w))
+            }
+            // third order, and its energy the same combination of the paths' rules
+            (Some(t), Some((_, _, q33, v33)), true) => {
+                let (p2, w2) = halves_powers();
+                let (p3, w3) = self.path_powers(&state.anchors, thirds_at, t);
+                ((q33, v33), 1.5 * p3 - 2.0 * p2, h * (1.5 * w3 - 2.0 * w2))
+            }
+            (Some(t), _, _) => {
+                let (p3, w3) = self.path_powers(&state.anchors, thirds_at, t);
+                (t.end, (p0 + p3) / 3.0, h / 3.0 * (w0 + w3))
+            }
+        }
+    }
+
     /// One step of the adaptive scheme (module docs): from `state` towards `t_end`, at most
     /// `tol.max_dt_s` long, shortened to end just past the earliest event and until the
     /// error estimate is within the tolerance.
@@ -169,34 +214,12 @@ impl Scene<'_> {
                 Some((q32, v32, q33, v33)) => error_norm(&(q33 - q32), &(v33 - v32)),
             } / tol.tolerance;
             if err <= 1.0 || h <= MIN_ADAPTIVE_DT_S || attempts >= MAX_ATTEMPTS {
-                let smooth = halves.same_regime && thirds.as_ref().is_none_or(|t| t.same_regime);
-                let (p0, w0) = (report.power_w, report.external_power_w);
-                // Where a contact's normal force, its slip or a drive's voltage limit switched
-                // within the step, the paths were linearized in different regimes, and their
-                // extrapolation can create energy (a standing robot hovers): the finest path
-                // stands, with its energy.
-                let halves_powers = || self.path_powers(&state.anchors, mid, &halves);
-                let (end, power_w, work_j) = match (&thirds, third_order, smooth) {
-                    // Richardson extrapolation, second order; its energy is the midpoint rule
-                    (None, _, true) => {
-                        let (p, w) = halves_powers();
-                        ((q22, v22), p, h * w)
-                    }
-                    (None, _, false) => {
-                        let (p, w) = halves_powers();
-                        ((q2, v2), 0.5 * (p0 + p), 0.5 * h * (w0 + w))
-                    }
-                    // third order, and its energy the same combination of the paths' rules
-                    (Some(t), Some((_, _, q33, v33)), true) => {
-                        let (p2, w2) = halves_powers();
-                        let (p3, w3) = self.path_powers(&state.anchors, thirds_at, t);
-                        ((q33, v33), 1.5 * p3 - 2.0 * p2, h * (1.5 * w3 - 2.0 * w2))
-                    }
-                    (Some(t), _, _) => {
-                        let (p3, w3) = self.path_powers(&state.anchors, thirds_at, t);
-                        (t.end, (p0 + p3) / 3.0, h / 3.0 * (w0 + w3))
-                    }
-                };
+                let (end, power_w, work_j) = self.accepted_end(
+                    (state, &report, h),
+                    (mid, thirds_at),
+                    (&halves, thirds.as_ref()),
+                    ((q2, v2), (q22, v22), third_order),
+                );
                 (state.q, state.v) = end;
                 report.power_w = power_w;
                 report.external_work_j = Some(work_j);
