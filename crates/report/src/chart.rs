@@ -250,9 +250,13 @@ where
     let named =
         c.series.len() + c.clouds.iter().filter(|d| !d.name.is_empty()).count() + c.blocks.len();
     let legend = c.legend && named > 1 && named <= 8;
-    // headroom above the data for the legend, so that it covers none of it
+    // headroom above the data for the legend (about 22 px a row in a plot about 400 px
+    // high), so that it covers none of it
     let ys = match legend {
-        true => (ys.0, ys.1 + (ys.1 - ys.0) * (0.07 * named as f64).min(0.6)),
+        true => {
+            let share = ((22 * named + 16) as f64 / 400.0).min(0.6);
+            (ys.0, ys.1 + (ys.1 - ys.0) * share / (1.0 - share))
+        }
         false => ys,
     };
     // an axis of whole numbers (updates, features) is labelled in whole numbers only, and
