@@ -4,6 +4,26 @@
 
 use super::*;
 
+/// Adds `figure`, saved as `name` with caption `title`, to `figs`.
+fn put(figs: &mut Vec<Figure>, name: String, title: String, figure: Figure) -> anyhow::Result<()> {
+    figs.push(figure.named(&name, &title));
+    Ok(())
+}
+
+/// Column `y` against `x` of a run's episode before (`a`) and after (`b`) its learning.
+fn before_after(
+    a: &Table,
+    b: &Table,
+    x: &str,
+    y: &str,
+    label: &str,
+) -> anyhow::Result<Vec<Series>> {
+    Ok(vec![
+        a.series(x, y, &format!("{label} before"))?,
+        b.series(x, y, &format!("{label} after"))?,
+    ])
+}
+
 /// The figures of run `r` before and after optimisation, from the samples `(before,
 /// after)` and the trajectories: actions (Figure 5-5), the eight states (5-6), power, the
 /// reference of leg 1 and the sampled rewards (5-7), specific resistance, voltage and the
@@ -17,20 +37,10 @@ pub(crate) fn run_figures(
 ) -> anyhow::Result<Vec<Figure>> {
     let stem = Layout::run(r);
     let mut figs = Vec::new();
-    let mut put = |name: String, title: String, figure: Figure| -> anyhow::Result<()> {
-        figs.push(figure.named(&name, &title));
-        Ok(())
-    };
-    let pair =
-        |a: &Table, b: &Table, x: &str, y: &str, label: &str| -> anyhow::Result<Vec<Series>> {
-            Ok(vec![
-                a.series(x, y, &format!("{label} before"))?,
-                b.series(x, y, &format!("{label} after"))?,
-            ])
-        };
-    let mut actions = pair(sb, sa, "t", "phi_l", "phi_l")?;
-    actions.extend(pair(sb, sa, "t", "phi_t", "phi_t")?);
+    let mut actions = before_after(sb, sa, "t", "phi_l", "phi_l")?;
+    actions.extend(before_after(sb, sa, "t", "phi_t", "phi_t")?);
     put(
+        &mut figs,
         format!("{stem}-actions.svg"),
         format!("Run {r}: actions before and after optimisation (Figure 5-5)"),
         Figure {
@@ -44,21 +54,23 @@ pub(crate) fn run_figures(
     )?;
     for (state, unit) in STATE_FEATURES.0.into_iter().zip(STATE_UNITS) {
         put(
+            &mut figs,
             format!("{stem}-state-{state}.svg"),
             format!("Run {r}: state {state} ({unit}) at each sample before and after (Figure 5-6)"),
             Figure {
                 title: state.into(),
                 x_label: "t (s)".into(),
                 y_label: format!("{state} ({unit})"),
-                series: pair(sb, sa, "t", state, state)?,
+                series: before_after(sb, sa, "t", state, state)?,
                 legend: true,
                 ..Figure::default()
             },
         )?;
     }
-    let mut power = pair(tb, ta, "t", "power", "P")?;
+    let mut power = before_after(tb, ta, "t", "power", "P")?;
     let note = clip_start_transient(&mut power, settle_s).unwrap_or_default();
     put(
+        &mut figs,
         format!("{stem}-power.svg"),
         format!("Run {r}: power before and after (Figure 5-7){note}"),
         Figure {
@@ -71,25 +83,27 @@ pub(crate) fn run_figures(
         },
     )?;
     put(
+        &mut figs,
         format!("{stem}-reference.svg"),
         format!("Run {r}: reference of leg 1 before and after (Figure 5-7)"),
         Figure {
             title: "Leg 1 reference".into(),
             x_label: "t (s)".into(),
             y_label: "phi_ref (rad)".into(),
-            series: pair(tb, ta, "t", "phi_ref1", "phi_ref1")?,
+            series: before_after(tb, ta, "t", "phi_ref1", "phi_ref1")?,
             legend: true,
             ..Figure::default()
         },
     )?;
     put(
+        &mut figs,
         format!("{stem}-rewards.svg"),
         format!("Run {r}: sampled rewards before and after (Figure 5-7)"),
         Figure {
             title: "Rewards".into(),
             x_label: "t (s)".into(),
             y_label: "r".into(),
-            series: pair(sb, sa, "t", "reward", "r")?,
+            series: before_after(sb, sa, "t", "reward", "r")?,
             legend: true,
             ..Figure::default()
         },
@@ -107,17 +121,6 @@ fn motion_figures(
 ) -> anyhow::Result<Vec<Figure>> {
     let stem = Layout::run(r);
     let mut figs = Vec::new();
-    let mut put = |name: String, title: String, figure: Figure| -> anyhow::Result<()> {
-        figs.push(figure.named(&name, &title));
-        Ok(())
-    };
-    let pair =
-        |a: &Table, b: &Table, x: &str, y: &str, label: &str| -> anyhow::Result<Vec<Series>> {
-            Ok(vec![
-                a.series(x, y, &format!("{label} before"))?,
-                b.series(x, y, &format!("{label} after"))?,
-            ])
-        };
     // specific resistance P / (m g ẋ), zoomed to [0, 20] as the thesis's plots are
     let weight = model.weight_n();
     let sr = |t: &Table, label: &str| -> anyhow::Result<Series> {
@@ -136,6 +139,7 @@ fn motion_figures(
         })
     };
     put(
+        &mut figs,
         format!("{stem}-specific-resistance.svg"),
         format!(
             "Run {r}: specific resistance P/(m g x_dot) before and after, clipped to [0, 20] (Figure 5-7)"
@@ -150,18 +154,20 @@ fn motion_figures(
         },
     )?;
     put(
+        &mut figs,
         format!("{stem}-voltage.svg"),
         format!("Run {r}: voltage of leg 1 before and after (Figure 5-12f)"),
         Figure {
             title: "Leg 1 voltage".into(),
             x_label: "t (s)".into(),
             y_label: "U (V)".into(),
-            series: pair(tb, ta, "t", "u1", "U")?,
+            series: before_after(tb, ta, "t", "u1", "U")?,
             legend: true,
             ..Figure::default()
         },
     )?;
     put(
+        &mut figs,
         format!("{stem}-tip-path.svg"),
         format!("Run {r}: path of leg 1's tip over the ground before and after (Figure 5-12e)"),
         Figure {
@@ -191,10 +197,6 @@ pub(crate) fn influence_figures(
     let r = run.run;
     let stem = Layout::run(r);
     let mut figs = Vec::new();
-    let mut put = |name: String, title: String, figure: Figure| -> anyhow::Result<()> {
-        figs.push(figure.named(&name, &title));
-        Ok(())
-    };
     // Figure 5-9: each state over its observed range (after), the others at their means.
     let mut policy = config.initial_policy()?;
     policy
@@ -235,6 +237,7 @@ pub(crate) fn influence_figures(
             })
             .collect();
         put(
+            &mut figs,
             format!("{stem}-influence-{action}.svg"),
             format!(
                 "Run {r}: {action} as each state sweeps its observed range, the others at their means (Figure 5-9)"

@@ -14,6 +14,14 @@ pub(crate) fn outcome_color(run: &RunRecord, mean: Option<f64>, std: Option<f64>
     }
 }
 
+/// The runs that ended valid.
+fn valid_runs(results: &Results) -> impl Iterator<Item = &RunRecord> {
+    results
+        .runs
+        .iter()
+        .filter(|r| matches!(r.status, RunStatus::Valid))
+}
+
 /// Draws the report of a `gaitlab experiment` folder.
 /// The figures of an experiment: its returns (Figures 5-3, 5-4) and the best runs'
 /// parameters (Figure 5-8), with the list of the features' names.
@@ -23,12 +31,6 @@ pub(crate) fn experiment_figures(
 ) -> anyhow::Result<(Vec<Figure>, String)> {
     let s = &results.summary;
     let (mean, std) = (&s.mean_return, &s.std_return);
-    let valid = || {
-        results
-            .runs
-            .iter()
-            .filter(|r| matches!(r.status, RunStatus::Valid))
-    };
     let mut figures = Vec::new();
     let bars: Vec<(f64, f64, f64, f64)> = mean
         .iter()
@@ -53,7 +55,7 @@ pub(crate) fn experiment_figures(
         )
     };
     figures.push(svg);
-    let series: Vec<Series> = valid()
+    let series: Vec<Series> = valid_runs(results)
         .map(|r| Series {
             // Figure 5-4's colours: the final return above μ + σ green, below μ − σ red.
             color: Some(outcome_color(r, mean.last().copied(), std.last().copied())),
@@ -88,12 +90,6 @@ fn parameter_figures(
 ) -> anyhow::Result<String> {
     let s = &results.summary;
     let (mean, std) = (&s.mean_return, &s.std_return);
-    let valid = || {
-        results
-            .runs
-            .iter()
-            .filter(|r| matches!(r.status, RunStatus::Valid))
-    };
     let mut names = String::new();
     if let Some(best) = s
         .best_run
@@ -124,7 +120,7 @@ fn parameter_figures(
             ..Figure::new("parameters", caption)
         });
         // Figure 5-8a: every run whose final return is above the mean plus one standard deviation
-        let top: Vec<Series> = valid()
+        let top: Vec<Series> = valid_runs(results)
             .filter(|r| {
                 outcome_color(r, mean.last().copied(), std.last().copied()) == RGBColor(44, 160, 44)
             })
@@ -172,15 +168,9 @@ pub(crate) fn landscape_html(
 ) -> anyhow::Result<String> {
     let dir = folder.path();
     let mut landscape_figure: Option<(String, String)> = None;
-    let valid = || {
-        results
-            .runs
-            .iter()
-            .filter(|r| matches!(r.status, RunStatus::Valid))
-    };
     if dir.join(Layout::LANDSCAPE).exists() {
         let land = gaittask::landscape::Landscape::load(&dir.join(Layout::LANDSCAPE))?;
-        let paths: Vec<landscape::Path> = valid()
+        let paths: Vec<landscape::Path> = valid_runs(results)
             .map(|r| {
                 let mut points = vec![(config.policy.initial.phi_l, config.policy.initial.phi_t)];
                 // the constant feature of each action comes first in its weights
