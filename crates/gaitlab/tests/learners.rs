@@ -108,7 +108,20 @@ fn a_budget_of_simulated_time_ends_the_runs() {
 #[test]
 fn compare_runs_every_learner_on_the_same_seeds_and_budget() {
     let base = temp_dir("compare");
-    let config = small_config(&base, "exp1-flat.toml", &[]);
+    // with the main job's landscape, for the shares of its optimum
+    let landscape = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/landscape/exp1-flat.json"
+    );
+    let config = small_config(
+        &base,
+        "exp1-flat.toml",
+        &[(
+            "experiment",
+            "landscape",
+            toml::Value::String(landscape.into()),
+        )],
+    );
     let out = base.join("out");
     let text = ok(&[
         "compare",
@@ -121,7 +134,7 @@ fn compare_runs_every_learner_on_the_same_seeds_and_budget() {
         out.to_str().unwrap(),
     ]);
     assert!(
-        text.contains("cmaes") && text.contains("eps to 90%"),
+        text.contains("cmaes") && text.contains("eps to 99%") && text.contains("learner s"),
         "{text}"
     );
     let c = json(&out.join("compare.json"));
@@ -162,9 +175,24 @@ fn compare_runs_every_learner_on_the_same_seeds_and_budget() {
             l["by_episodes"]["x"].as_array().unwrap().last().unwrap(),
             12.0
         );
+        // the median run is never below the worst, and the learner's own time is apart
+        let curve = &l["by_episodes"];
+        for (m, w) in curve["median"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(curve["worst"].as_array().unwrap())
+        {
+            assert!(m.as_f64().unwrap() >= w.as_f64().unwrap(), "{m} < {w}");
+        }
+        let t = &l["time_split"];
+        assert!(t["simulation_s"].as_f64().unwrap() > 0.0, "{t}");
+        assert!(t["learner_s"].as_f64().unwrap() >= 0.0, "{t}");
+        assert_eq!(l["episodes_to_share"].as_array().unwrap().len(), 4);
     }
     let report = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(report.contains("compare-episodes.svg") && report.contains("cmaes/report.html"));
+    assert!(report.contains("compare-worst.svg") && report.contains("to 99%"));
     // redrawn from the folder
     ok(&["report", out.to_str().unwrap()]);
     let _ = std::fs::remove_dir_all(&base);

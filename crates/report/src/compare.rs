@@ -1,6 +1,7 @@
 //! The report of a `gaitlab compare` folder: the learners' table and their learning curves
 //! (mean ± standard deviation over the runs, one colour per learner) against learner
-//! episodes and against simulated hours, drawn from compare.json.
+//! episodes and against simulated hours, and the median and the worst run's share of the
+//! landscape's optimum against episodes, drawn from compare.json.
 
 use std::fmt::Write as _;
 
@@ -53,19 +54,54 @@ fn curves_figure(
     f
 }
 
+/// The figure of every learner's median or worst run (`pick`) as a share of the landscape's
+/// optimum `best` against learner episodes.
+fn share_figure(
+    c: &Comparison,
+    best: f64,
+    (file, caption, which): (&str, &str, &str),
+    pick: fn(&Curve) -> &[Option<f64>],
+) -> Figure {
+    let mut f = Figure::new(file, caption);
+    f.title = format!("{}: the {which} run's share of the optimum", c.experiment);
+    f.x_label = "learner episodes".into();
+    f.y_label = "share of the landscape's optimum (%)".into();
+    f.legend = true;
+    for (i, l) in c.learners.iter().enumerate() {
+        let curve = &l.by_episodes;
+        f.series.push(Series {
+            name: l.kind.clone(),
+            points: curve
+                .x
+                .iter()
+                .zip(pick(curve))
+                .filter_map(|(&x, v)| v.map(|v| (x, 100.0 * v / best)))
+                .collect(),
+            color: Some(COLORS[i % COLORS.len()]),
+        });
+    }
+    f
+}
+
 /// The table rows, a learner each.
 fn rows(c: &Comparison) -> anyhow::Result<String> {
     let mut rows = String::new();
     for l in &c.learners {
-        let [final_return, optimum, half, most] = l.cells();
+        let cells: String = l
+            .cells()
+            .iter()
+            .take(6)
+            .map(|c| format!("<td>{c}</td>"))
+            .collect();
         writeln!(
             rows,
-            "<tr><td><a href=\"{kind}/report.html\">{kind}</a></td><td>{final_return}</td><td>{optimum}</td><td>{half}</td><td>{most}</td><td>{} of {}</td><td>{:.0}</td><td>{:.2}</td><td>{:.0}</td></tr>",
+            "<tr><td><a href=\"{kind}/report.html\">{kind}</a></td>{cells}<td>{} of {}</td><td>{:.0}</td><td>{:.2}</td><td>{:.0}</td><td>{}</td></tr>",
             l.discarded + l.failed,
             l.runs,
             l.episodes_per_run,
             l.simulated_hours_per_run,
             l.wall_s,
+            l.cells()[6],
             kind = html_escape(&l.kind),
         )?;
     }
@@ -76,7 +112,7 @@ fn rows(c: &Comparison) -> anyhow::Result<String> {
 pub(super) fn compare_report(folder: &RunFolder, png: bool) -> anyhow::Result<()> {
     let text = std::fs::read_to_string(folder.path().join(Layout::COMPARE))?;
     let c: Comparison = serde_json::from_str(&text)?;
-    let figures = [
+    let mut figures = vec![
         curves_figure(
             &c,
             (
@@ -96,6 +132,28 @@ pub(super) fn compare_report(folder: &RunFolder, png: bool) -> anyhow::Result<()
             |l| &l.by_hours,
         ),
     ];
+    if let Some(best) = c.landscape_best_return {
+        figures.push(share_figure(
+            &c,
+            best,
+            (
+                "compare-median",
+                "The median run's deterministic return against the learner episodes used, as a share of the landscape's best feasible constant policy: half the runs did at least this well.",
+                "median",
+            ),
+            |c| &c.median,
+        ));
+        figures.push(share_figure(
+            &c,
+            best,
+            (
+                "compare-worst",
+                "The worst run's deterministic return against the learner episodes used, as a share of the landscape's optimum: every run did at least this well.",
+                "worst",
+            ),
+            |c| &c.worst,
+        ));
+    }
     let settings: String = c
         .learners
         .iter()
@@ -108,7 +166,7 @@ pub(super) fn compare_report(folder: &RunFolder, png: bool) -> anyhow::Result<()
         })
         .collect();
     let body = format!(
-        "<p>Experiment <b>{name}</b>: every learner ran the same runs with the same seeds, {budget} learner episodes per run. Each learner's folder (linked) is a full experiment with its own report. Drawn from <a href=\"compare.json\">compare.json</a> and <a href=\"config.toml\">config.toml</a>.{best}</p>\n<h2>Learners</h2><table><tr><th>learner</th><th>final return (mean ± std)</th><th>of the optimum</th><th>episodes to 50% (median; runs reaching it)</th><th>episodes to 90% (median; runs reaching it)</th><th>runs lost</th><th>episodes per run</th><th>simulated h per run</th><th>wall s</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<h2>Settings</h2>{settings}",
+        "<p>Experiment <b>{name}</b>: every learner ran the same runs with the same seeds, {budget} learner episodes per run. Each learner's folder (linked) is a full experiment with its own report. Drawn from <a href=\"compare.json\">compare.json</a> and <a href=\"config.toml\">config.toml</a>.{best}</p>\n<h2>Learners</h2><table><tr><th>learner</th><th>final return (mean ± std)</th><th>of the optimum</th><th>episodes to 50% (median; runs reaching it)</th><th>to 90%</th><th>to 95%</th><th>to 99%</th><th>runs lost</th><th>episodes per run</th><th>simulated h per run</th><th>wall s</th><th>the learner's own thread s (share of the runs' time)</th></tr>{rows}</table>\n<h2>Figures</h2>\n{figs}<h2>Settings</h2>{settings}",
         name = html_escape(&c.experiment),
         budget = c.budget,
         best = c.landscape_best_return.map_or(String::new(), |b| format!(

@@ -1,20 +1,21 @@
 //! Comparisons (`gaitlab compare`): one experiment, several learners: each learner
 //! runs the configuration's runs with the same seeds and the same episode budget into a
 //! folder of its own (a normal experiment folder), and the comparison — final returns,
-//! episodes to a share of the landscape's optimum, failed runs, wall time, and the learning
-//! curves against episodes and simulated hours — goes to compare.json and report.html.
+//! episodes to a share of the landscape's optimum, failed runs, wall time with the
+//! learner's own work apart, and the learning curves (mean, median and worst run) against
+//! episodes and simulated hours — goes to compare.json and report.html.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
 use enac::{LEARNER_KINDS, LearnerConfig};
-use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus};
-use gaittask::share::ShareReached;
+use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus, TimeSplit};
+use gaittask::share::{ShareReached, median};
 use serde::{Deserialize, Serialize};
 
 use crate::Written;
-use crate::experiment::{execute, set_up};
+use crate::experiment::{Elapsed, execute, set_up};
 use crate::folder::{Layout, Meta, RunFolder, RunKind, code_version};
 use crate::stats::mean_std;
 
@@ -38,20 +39,26 @@ pub struct CompareRequest {
 }
 
 /// The shares of the landscape's optimum whose first passing is counted.
-pub const SHARES: [f64; 2] = [0.5, 0.9];
+pub const SHARES: [f64; 4] = [0.5, 0.9, 0.95, 0.99];
 
 /// Points of a learning curve's grid.
 const GRID: usize = 60;
 
-/// A learning curve: the mean and standard deviation over the valid runs of the
-/// deterministic return at each `x` (episodes or simulated hours), each run's value being
-/// that of its last update at or before `x` (none without valid runs).
+/// A learning curve: the mean and standard deviation, the median and the least over the
+/// valid runs of the deterministic return at each `x` (episodes or simulated hours), each
+/// run's value being that of its last update at or before `x` (none without valid runs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Curve {
     /// The grid.
     pub x: Vec<f64>,
     /// The mean return and its standard deviation.
     pub mean_std: Vec<Option<(f64, f64)>>,
+    /// The median run's return.
+    #[serde(default)]
+    pub median: Vec<Option<f64>>,
+    /// The worst run's return.
+    #[serde(default)]
+    pub worst: Vec<Option<f64>>,
 }
 
 /// One learner's row of the comparison.
@@ -84,6 +91,10 @@ pub struct LearnerOutcome {
     pub simulated_hours_per_run: f64,
     /// Wall time of the learner's experiment (s).
     pub wall_s: f64,
+    /// Its runs' thread time by part, the learner's own work apart from the simulation's
+    /// (s; none in a comparison written before it was measured).
+    #[serde(default)]
+    pub time_split: Option<TimeSplit>,
     /// The curve against learner episodes.
     pub by_episodes: Curve,
     /// The curve against simulated hours.
@@ -92,22 +103,25 @@ pub struct LearnerOutcome {
 
 impl LearnerOutcome {
     /// The table's figures as text: the final return (mean ± std), the share of the
-    /// optimum, and the episodes to 50% and to 90% of it.
-    pub fn cells(&self) -> [String; 4] {
-        let share = |i: usize| {
-            self.episodes_to_share
-                .get(i)
-                .map_or("n/a".to_string(), |s| s.text(self.valid))
-        };
-        [
+    /// optimum, the episodes to each of [`SHARES`] of it, and the learner's own thread
+    /// seconds with their share of the runs' time.
+    pub fn cells(&self) -> Vec<String> {
+        let mut cells = vec![
             self.final_return.map_or("n/a".into(), |m| {
                 format!("{m:.4} ± {:.4}", self.final_return_std.unwrap_or(0.0))
             }),
             self.fraction_of_optimum
                 .map_or("n/a".into(), |f| format!("{:.1}%", 100.0 * f)),
-            share(0),
-            share(1),
-        ]
+        ];
+        cells.extend((0..SHARES.len()).map(|i| {
+            self.episodes_to_share
+                .get(i)
+                .map_or("n/a".to_string(), |s| s.text(self.valid))
+        }));
+        cells.push(self.time_split.map_or("n/a".into(), |t| {
+            format!("{:.0} ({:.0}%)", t.learner_s, 100.0 * t.learner_share())
+        }));
+        cells
     }
 }
 
@@ -161,21 +175,26 @@ fn run_points(run: &RunRecord, duration_s: f64) -> Vec<(f64, f64, f64)> {
     points
 }
 
-/// The mean ± std curve of `runs` (each a list of `(x, value)` rising in x) on a grid from
-/// 0 to `end`.
+/// The curve of `runs` (each a list of `(x, value)` rising in x) on a grid from 0 to `end`.
 fn curve(runs: &[Vec<(f64, f64)>], end: f64) -> Curve {
     let x: Vec<f64> = (0..=GRID).map(|i| end * i as f64 / GRID as f64).collect();
-    let mean_std = x
+    let at: Vec<Vec<f64>> = x
         .iter()
         .map(|&g| {
-            let values: Vec<f64> = runs
+            let mut values: Vec<f64> = runs
                 .iter()
                 .filter_map(|r| r.iter().take_while(|p| p.0 <= g).last().map(|p| p.1))
                 .collect();
-            mean_std(&values)
+            values.sort_by(f64::total_cmp);
+            values
         })
         .collect();
-    Curve { x, mean_std }
+    Curve {
+        x,
+        mean_std: at.iter().map(|v| mean_std(v)).collect(),
+        median: at.iter().map(|v| median(v)).collect(),
+        worst: at.iter().map(|v| v.first().copied()).collect(),
+    }
 }
 
 /// One learner's row from its experiment's results.
@@ -184,7 +203,7 @@ fn outcome(
     results: &Results,
     best: Option<f64>,
     budget: usize,
-    wall_s: f64,
+    elapsed: &Elapsed,
 ) -> LearnerOutcome {
     let s = &results.summary;
     let valid: Vec<&RunRecord> = results
@@ -236,7 +255,8 @@ fn outcome(
         episodes_to_share,
         episodes_per_run: s.episodes_per_run,
         simulated_hours_per_run,
-        wall_s,
+        wall_s: elapsed.wall_s,
+        time_split: elapsed.split,
         by_episodes: curve(&by_episodes, budget as f64),
         by_hours: curve(&hours, most_hours),
     }
@@ -297,8 +317,8 @@ pub fn run(args: &CompareRequest) -> anyhow::Result<Written> {
         eprintln!("learner {}:", c.learner.kind());
         let sub = RunFolder::create_new(&dir.join(c.learner.kind()))?;
         set_up(c, &sub, true)?;
-        let (results, wall) = execute(c, &sub, args.jobs)?;
-        learners.push(outcome(c, &results, best, budget, wall));
+        let (results, elapsed) = execute(c, &sub, args.jobs)?;
+        learners.push(outcome(c, &results, best, budget, &elapsed));
         parts.push(sub.path().to_path_buf());
     }
     let comparison = Comparison {
@@ -316,6 +336,13 @@ pub fn run(args: &CompareRequest) -> anyhow::Result<Written> {
             code_version: code_version(),
             wall_time_s: Some(comparison.learners.iter().map(|l| l.wall_s).sum()),
             jobs: Some(args.jobs.unwrap_or_else(rayon::current_num_threads)),
+            time_split: Some(
+                comparison
+                    .learners
+                    .iter()
+                    .filter_map(|l| l.time_split)
+                    .sum(),
+            ),
         },
     )?;
     Ok(Written {
@@ -339,22 +366,38 @@ fn table_text(c: &Comparison, dir: &std::path::Path) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "{:<7} {:>17} {:>8} {:>12} {:>12} {:>7} {:>8}",
-        "learner", "final return", "optimum", "eps to 50%", "eps to 90%", "lost", "wall s"
+        "{:<7} {:>17} {:>8} {:>12} {:>12} {:>12} {:>12} {:>5} {:>7} {:>10}",
+        "learner",
+        "final return",
+        "optimum",
+        "eps to 50%",
+        "eps to 90%",
+        "eps to 95%",
+        "eps to 99%",
+        "lost",
+        "wall s",
+        "learner s"
     )?;
     for l in &c.learners {
-        let [final_return, optimum, half, most] = l.cells();
+        let c = l.cells();
         writeln!(
             out,
-            "{:<7} {final_return:>17} {optimum:>8} {half:>12} {most:>12} {:>7} {:>8.0}",
+            "{:<7} {:>17} {:>8} {:>12} {:>12} {:>12} {:>12} {:>5} {:>7.0} {:>10}",
             l.kind,
+            c[0],
+            c[1],
+            c[2],
+            c[3],
+            c[4],
+            c[5],
             l.discarded + l.failed,
-            l.wall_s
+            l.wall_s,
+            c[6]
         )?;
     }
     writeln!(
         out,
-        "(episodes to a share: the median over the runs, and the runs that reached it)"
+        "(episodes to a share: the median over the runs, and the runs that reached it; learner s: the learner's own thread seconds, apart from the simulation's, and their share of the runs' time)"
     )?;
     writeln!(out, "report  {}", dir.join(Layout::REPORT).display())?;
     Ok(out)
@@ -386,6 +429,9 @@ mod tests {
         let i = c.x.iter().position(|&x| x >= 6.0).unwrap();
         assert_eq!(c.mean_std[i].unwrap().0, 1.5);
         assert_eq!(c.mean_std.last().unwrap().unwrap().0, 2.5);
+        assert_eq!((c.median[i], c.worst[i]), (Some(1.5), Some(1.0)));
+        assert_eq!(c.worst.last().unwrap(), &Some(2.0));
+        assert_eq!(curve(&[], 1.0).median[0], None);
         assert_eq!(curve(&[], 1.0).mean_std[0], None);
     }
 }

@@ -137,6 +137,9 @@ pub struct Meta {
     /// Worker threads (results do not depend on them).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub jobs: Option<usize>,
+    /// An experiment's thread time by part, summed over the runs that ran here (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_split: Option<gaittask::experiment::TimeSplit>,
 }
 
 impl RunFolder {

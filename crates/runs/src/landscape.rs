@@ -69,6 +69,7 @@ pub fn run(args: &LandscapeRequest) -> anyhow::Result<Written> {
             code_version: code_version(),
             wall_time_s: None,
             jobs: args.jobs,
+            time_split: None,
         },
     )?;
     folder.write_json_compact(Layout::LANDSCAPE, &landscape)?;

@@ -163,12 +163,14 @@ pub fn run(args: &ParetoRequest) -> anyhow::Result<Written> {
         })
         .unwrap_or_default();
     let (mut rows, mut start, mut wall, mut parts) = (Vec::new(), None, 0.0, Vec::new());
+    let mut split = gaittask::experiment::TimeSplit::default();
     for (c, &alpha) in configs.iter().zip(alphas) {
         eprintln!("alpha {alpha}:");
         let sub = RunFolder::create_new(&dir.join(format!("alpha-{alpha}")))?;
         set_up(c, &sub, true)?;
-        let (results, w) = execute(c, &sub, args.jobs)?;
-        wall += w;
+        let (results, elapsed) = execute(c, &sub, args.jobs)?;
+        wall += elapsed.wall_s;
+        split = split + elapsed.split.unwrap_or_default();
         parts.push(sub.path().to_path_buf());
         start = start.or_else(|| results.runs.first().and_then(|r| gait_point(&r.initial)));
         let points: Vec<GaitPoint> = results
@@ -200,6 +202,7 @@ pub fn run(args: &ParetoRequest) -> anyhow::Result<Written> {
             code_version: code_version(),
             wall_time_s: Some(wall),
             jobs: Some(args.jobs.unwrap_or_else(rayon::current_num_threads)),
+            time_split: Some(split),
         },
     )?;
     Ok(Written {

@@ -11,7 +11,7 @@ use gaittask::config::TerrainConfig;
 use gaittask::experiment::{ExperimentConfig, RunRecord, run_one};
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::{ExperimentRequest, prepare, summary_text, write_results};
+use crate::experiment::{Elapsed, ExperimentRequest, prepare, summary_text, write_results};
 use crate::folder::{Layout, RunFolder};
 
 /// An experiment's folder set up as `gaitlab experiment` sets it up (its lock held until
@@ -95,8 +95,13 @@ impl Prepared {
             self.folder.write(&Layout::checkpoint(r), text.as_bytes())?;
             parsed.push(record);
         }
-        let results = write_results(&self.config, &self.folder, parsed, wall_s, jobs)?;
-        summary_text(&self.config, &self.folder, &results, wall_s)
+        let elapsed = Elapsed {
+            wall_s,
+            jobs,
+            split: None,
+        };
+        let results = write_results(&self.config, &self.folder, parsed, &elapsed)?;
+        summary_text(&self.config, &self.folder, &results, &elapsed)
     }
 }
 

@@ -63,6 +63,7 @@ pub fn run(config: &SimulateConfig, out: Option<&Path>) -> anyhow::Result<Episod
                 code_version: code_version(),
                 wall_time_s: None,
                 jobs: None,
+                time_split: None,
             },
         )?;
     }

@@ -51,6 +51,8 @@ pub(super) struct Evaluator<'a> {
     pub(super) config: &'a ExperimentConfig,
     pub(super) world: &'a World,
     pub(super) last: RefCell<Option<(PolicyParams, Evaluation)>>,
+    /// The time its episodes took.
+    pub(super) watch: Stopwatch,
 }
 
 impl Evaluator<'_> {
@@ -61,7 +63,9 @@ impl Evaluator<'_> {
         {
             return Ok(e.clone());
         }
-        let e = evaluate(self.config, self.world, policy)?;
+        let e = self
+            .watch
+            .time(|| evaluate(self.config, self.world, policy))?;
         *self.last.borrow_mut() = Some((params, e.clone()));
         Ok(e)
     }

@@ -9,7 +9,7 @@
 //! run was interrupted and resumed.
 //!
 //! One file per part: [`config`], the run's [`record`], [`evaluate`] (deterministic
-//! evaluations), [`run`], the [`reference`] check, the [`summary`].
+//! evaluations), [`run`], the [`reference`] check, the [`summary`], the [`timing`].
 
 mod config;
 mod evaluate;
@@ -17,6 +17,7 @@ mod record;
 mod reference;
 mod run;
 mod summary;
+mod timing;
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -43,6 +44,8 @@ pub use record::*;
 pub use reference::*;
 pub use run::*;
 pub use summary::*;
+pub use timing::TimeSplit;
+use timing::{Stopwatch, Timed};
 
 #[cfg(test)]
 mod tests {

@@ -10,6 +10,8 @@ pub(super) struct RunObserver<'a, R, F: FnMut(&RunRecord<R>)> {
     pub(super) record: RunRecord<R>,
     pub(super) on_checkpoint: F,
     pub(super) error: Option<anyhow::Error>,
+    /// The checkpoints' time.
+    pub(super) checkpoints: Stopwatch,
 }
 
 impl<R, F: FnMut(&RunRecord<R>)> Judge for RunObserver<'_, R, F> {
@@ -45,7 +47,7 @@ impl<R: UpdateStats + Clone, F: FnMut(&RunRecord<R>)> Observer<crate::task::Step
         self.record.learner.push(r.clone());
         self.record.policy = policy.params();
         self.record.final_evaluation = Some(eval);
-        (self.on_checkpoint)(&self.record);
+        self.checkpoints.time(|| (self.on_checkpoint)(&self.record));
         true
     }
 }
@@ -60,10 +62,12 @@ pub enum RunEvent<'a, R = LearnerRecord> {
         /// Episodes the check simulates with the reference integrator at most.
         episodes: usize,
     },
+    /// The run ended (this session's part of it, for a resumed run): where its time went.
+    Timing(TimeSplit),
 }
 
 /// Runs (or, given its checkpoint, continues) run `r`; `on_event` hears of every update
-/// (with the record so far) and of the reference check's start.
+/// (with the record so far), of the reference check's start and of the run's time split.
 pub fn run_one(
     config: &ExperimentConfig,
     r: usize,
@@ -128,6 +132,7 @@ pub(super) fn run_with<L: Learner>(
         config,
         world: &world,
         last: RefCell::new(None),
+        watch: Stopwatch::default(),
     };
     let record = match checkpoint {
         // A failed run stays failed; a finished one is only continued to more updates.
@@ -161,27 +166,46 @@ pub(super) fn run_with<L: Learner>(
         },
     };
     let executor = executor(config);
-    let mut env = HexapodEnv::new(
-        Arc::clone(&world.model),
-        Arc::clone(&world.terrain),
-        config.task()?,
-        Starts::Random,
-    )?;
+    let episodes = Stopwatch::default();
+    let mut env = Timed {
+        env: HexapodEnv::new(
+            Arc::clone(&world.model),
+            Arc::clone(&world.terrain),
+            config.task()?,
+            Starts::Random,
+        )?,
+        watch: &episodes,
+    };
     let mut history = record.learner.clone();
     let mut observer = RunObserver {
         evaluator: &evaluator,
         record,
         on_checkpoint: |rec: &RunRecord<L::Record>| on_event(RunEvent::Checkpoint(rec)),
         error: None,
+        checkpoints: Stopwatch::default(),
     };
-    let outcome = executor.run(
-        learner,
-        &mut env,
-        &mut policy,
-        seed,
-        &mut history,
-        &mut observer,
-    );
+    let evaluated_before = evaluator.watch.seconds();
+    let updates = Stopwatch::default();
+    let outcome = updates.time(|| {
+        executor.run(
+            learner,
+            &mut env,
+            &mut policy,
+            seed,
+            &mut history,
+            &mut observer,
+        )
+    });
+    let mut split = TimeSplit {
+        simulation_s: episodes.seconds() + evaluator.watch.seconds(),
+        checkpoint_s: observer.checkpoints.seconds(),
+        ..TimeSplit::default()
+    };
+    split.learner_s = (updates.seconds()
+        - episodes.seconds()
+        - (evaluator.watch.seconds() - evaluated_before)
+        - split.checkpoint_s)
+        .max(0.0);
     let mut record = observer.record;
     record.stopped_by_return_criterion = matches!(outcome, Ok(Termination::ReturnConverged))
         && record.updates.len() < config.experiment.updates;
@@ -190,8 +214,12 @@ pub(super) fn run_with<L: Learner>(
         on_event(RunEvent::ReferenceCheck {
             episodes: 1 + config.experiment.reference_starts,
         });
-        record.reference_check = Some(reference_check(config, &world, &policy, seed)?);
+        let watch = Stopwatch::default();
+        record.reference_check =
+            Some(watch.time(|| reference_check(config, &world, &policy, seed))?);
+        split.verification_s = watch.seconds();
     }
+    on_event(RunEvent::Timing(split));
     on_event(RunEvent::Checkpoint(&record));
     Ok(record)
 }

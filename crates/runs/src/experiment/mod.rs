@@ -11,7 +11,7 @@ mod summary;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use gaittask::experiment::{ExperimentConfig, Results, RunStatus};
+use gaittask::experiment::{ExperimentConfig, Results, RunStatus, TimeSplit};
 use indicatif::{ProgressBar, ProgressStyle};
 
 pub use pool::run_pool;
@@ -22,6 +22,17 @@ pub use summary::summary_text;
 use crate::Written;
 use crate::control::Control;
 use crate::folder::RunFolder;
+
+/// How long an experiment took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Elapsed {
+    /// Wall time of its runs (s).
+    pub wall_s: f64,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Where the runs' time went, summed over them; none where they ran elsewhere (Ray).
+    pub split: Option<TimeSplit>,
+}
 
 /// What to run: a new experiment or the resume of one; every field but `config` optional
 /// over the configuration's.
@@ -60,9 +71,9 @@ pub fn run(request: &ExperimentRequest) -> anyhow::Result<Written> {
         );
     }
     let (config, folder, _lock) = prepare(request)?;
-    let (results, wall) = execute(&config, &folder, request.jobs)?;
+    let (results, elapsed) = execute(&config, &folder, request.jobs)?;
     Ok(Written {
-        text: summary_text(&config, &folder, &results, wall)?,
+        text: summary_text(&config, &folder, &results, &elapsed)?,
         folder: folder.path().to_path_buf(),
         parts: Vec::new(),
     })
@@ -70,12 +81,12 @@ pub fn run(request: &ExperimentRequest) -> anyhow::Result<Written> {
 
 /// Runs the experiment `config` in the folder set up for it (or continues it from its
 /// checkpoints), with a progress bar; writes results, tables, meta.json and the chosen runs'
-/// episodes. Returns the results and the wall time (s).
+/// episodes. Returns the results and how long the runs took.
 pub fn execute(
     config: &ExperimentConfig,
     folder: &RunFolder,
     jobs: Option<usize>,
-) -> anyhow::Result<(Results, f64)> {
+) -> anyhow::Result<(Results, Elapsed)> {
     // with an episode budget the bar counts the learner's episodes (the updates a budget
     // allows depend on the learner): as many as the updates allow, the budget at most
     let (per_run, unit) = match config.experiment.episode_budget {
@@ -103,12 +114,15 @@ pub fn execute(
         }
     );
     let started = Instant::now();
-    let records = run_pool(config, folder, jobs, &progress)?;
+    let (records, split) = run_pool(config, folder, jobs, &progress)?;
     progress.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
-    let jobs = jobs.unwrap_or_else(rayon::current_num_threads);
-    let results = write_results(config, folder, records, wall, jobs)?;
-    Ok((results, wall))
+    let elapsed = Elapsed {
+        wall_s: started.elapsed().as_secs_f64(),
+        jobs: jobs.unwrap_or_else(rayon::current_num_threads),
+        split: Some(split),
+    };
+    let results = write_results(config, folder, records, &elapsed)?;
+    Ok((results, elapsed))
 }
 
 /// The name of a run's status in tables and logs.

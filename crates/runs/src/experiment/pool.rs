@@ -6,7 +6,7 @@ use std::sync::Mutex;
 
 use anyhow::Context;
 use gaittask::experiment::{
-    ExperimentConfig, RunEvent, RunRecord, RunStatus, UpdateSummary, run_one,
+    ExperimentConfig, RunEvent, RunRecord, RunStatus, TimeSplit, UpdateSummary, run_one,
 };
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -15,13 +15,14 @@ use super::prepare::load_checkpoint;
 use super::status_name;
 use crate::folder::{Layout, RunFolder};
 
-/// Runs all runs of an experiment in parallel; returns the records in run order.
+/// Runs all runs of an experiment in parallel; returns the records in run order and where
+/// the runs' time went, summed.
 pub fn run_pool(
     config: &ExperimentConfig,
     folder: &RunFolder,
     jobs: Option<usize>,
     progress: &ProgressBar,
-) -> anyhow::Result<Vec<RunRecord>> {
+) -> anyhow::Result<(Vec<RunRecord>, TimeSplit)> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = jobs {
         pool = pool.num_threads(j);
@@ -29,7 +30,7 @@ pub fn run_pool(
     let pool = pool.build().context("thread pool")?;
     let dir = folder.path().to_path_buf();
     let episodes = Mutex::new(0usize);
-    pool.install(|| {
+    let runs: anyhow::Result<Vec<(RunRecord, TimeSplit)>> = pool.install(|| {
         (0..config.experiment.runs)
             .into_par_iter()
             .map(|r| {
@@ -42,7 +43,9 @@ pub fn run_pool(
                     progress.inc(c.updates.iter().map(step).sum());
                 }
                 let mut written: anyhow::Result<()> = Ok(());
+                let mut split = TimeSplit::default();
                 let record = run_one(config, r, checkpoint, |event| match event {
+                    RunEvent::Timing(t) => split = t,
                     RunEvent::ReferenceCheck { episodes } => {
                         let text = format!(
                             "run {r}: reference check, {episodes} episodes with the reference integrator"
@@ -82,8 +85,10 @@ pub fn run_pool(
                     }
                 })?;
                 written?;
-                Ok(record)
+                Ok((record, split))
             })
             .collect()
-    })
+    });
+    let (records, splits): (Vec<RunRecord>, Vec<TimeSplit>) = runs?.into_iter().unzip();
+    Ok((records, splits.into_iter().sum()))
 }

@@ -9,18 +9,17 @@ use gaittask::experiment::{
 };
 use gaittask::landscape::Landscape;
 
-use super::status_name;
+use super::{Elapsed, status_name};
 use crate::folder::{Layout, Meta, Recorded, RunFolder, RunKind, When, code_version};
 
 /// Writes what an experiment's finished runs `records` (in run order) leave in its folder:
-/// results, tables, meta.json (`wall` s on `jobs` workers) and the chosen runs' episodes: all
-/// that the report is drawn from (the caller writes it).
+/// results, tables, meta.json (with how long the runs took) and the chosen runs' episodes:
+/// all that the report is drawn from (the caller writes it).
 pub fn write_results(
     config: &ExperimentConfig,
     folder: &RunFolder,
     records: Vec<RunRecord>,
-    wall: f64,
-    jobs: usize,
+    elapsed: &Elapsed,
 ) -> anyhow::Result<Results> {
     let landscape = config
         .experiment
@@ -86,8 +85,9 @@ pub fn write_results(
             command: RunKind::Experiment,
             seed: Some(config.experiment.seed),
             code_version: code_version(),
-            wall_time_s: Some(wall),
-            jobs: Some(jobs),
+            wall_time_s: Some(elapsed.wall_s),
+            jobs: Some(elapsed.jobs),
+            time_split: elapsed.split,
         },
     )?;
     std::fs::create_dir_all(folder.path().join(Layout::EPISODES))?;

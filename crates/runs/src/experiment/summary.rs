@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use gaittask::experiment::{ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, Summary};
 use gaittask::thesis::{ThesisFigures, scale_warning};
 
+use super::Elapsed;
 use crate::folder::{Layout, RunFolder};
 
 /// A figure to four decimals, `n/a` for none.
@@ -24,7 +25,7 @@ pub fn summary_text(
     config: &ExperimentConfig,
     folder: &RunFolder,
     results: &Results,
-    wall: f64,
+    elapsed: &Elapsed,
 ) -> anyhow::Result<String> {
     let mut out = String::new();
     let s = &results.summary;
@@ -35,7 +36,7 @@ pub fn summary_text(
         folder.path().display(),
         s.runs,
         config.experiment.updates,
-        wall
+        elapsed.wall_s
     )?;
     writeln!(
         out,
@@ -44,6 +45,7 @@ pub fn summary_text(
     )?;
     outcome_lines(&mut out, s)?;
     reference_lines(&mut out, s, config.experiment.reference_band_m)?;
+    time_lines(&mut out, elapsed)?;
     gait_lines(&mut out, s)?;
     thesis_lines(&mut out, s, &config.thesis)?;
     writeln!(
@@ -106,6 +108,30 @@ fn reference_lines(out: &mut String, s: &Summary, band_m: f64) -> std::fmt::Resu
         )?;
     }
     Ok(())
+}
+
+/// Where the runs' time went.
+fn time_lines(out: &mut String, e: &Elapsed) -> std::fmt::Result {
+    let Some(t) = e.split else {
+        return Ok(());
+    };
+    let total = t.total_s();
+    let part = |s: f64| {
+        format!(
+            "{s:.0} s ({:.0}%)",
+            100.0 * s / total.max(f64::MIN_POSITIVE)
+        )
+    };
+    writeln!(
+        out,
+        "time               {:.0} s wall on {} threads; of the runs' {total:.0} thread-seconds: simulation {}, the learner's own work {}, verification {}, checkpoints {}",
+        e.wall_s,
+        e.jobs,
+        part(t.simulation_s),
+        part(t.learner_s),
+        part(t.verification_s),
+        part(t.checkpoint_s)
+    )
 }
 
 /// The steady gait before and after, and the safeguard's rejected steps.
