@@ -43,8 +43,9 @@ pub struct DriveOutput {
 
 impl DriveOutput {
     /// The drive of a leg at angle `phi` (rad), speed `phi_dot` (rad/s), tracking `r`.
-    /// `U = −K_d φ̇ − K_p sin(φ − φ_ref)` (Eq. 4-44), clipped; `τ = n K_t/R U − c φ̇`; with a
-    /// finite torque limit the voltage is clipped further to where `|τ|` is within it.
+    /// `U = −K_d φ̇ − K_p sin(φ − φ_ref)` (Eq. 4-44; with `pd.feed_forward` the reference's
+    /// rate fed forward, [`crate::Pd`]), clipped; `τ = n K_t/R U − c φ̇`; with a finite
+    /// torque limit the voltage is clipped further to where `|τ|` is within it.
     pub fn new(model: &Model, phi: f64, phi_dot: f64, r: LegRef) -> Self {
         let pd = Self::pd(model, phi, phi_dot, r);
         if r.torque_limit_nm < f64::INFINITY {
@@ -61,7 +62,11 @@ impl DriveOutput {
             return Self::default();
         }
         let (se, ce) = libm::sincos(phi - r.angle_rad);
-        let commanded = -p.pd.kd_v_s_per_rad * phi_dot - p.pd.kp_v_per_rad * se;
+        let mut commanded = -p.pd.kd_v_s_per_rad * phi_dot - p.pd.kp_v_per_rad * se;
+        if p.pd.feed_forward {
+            commanded +=
+                (p.pd.kd_v_s_per_rad + model.drive_damping / model.torque_per_volt) * r.rate_rad_s;
+        }
         let limit = p.motor.voltage_limit_v;
         let voltage = commanded.clamp(-limit, limit);
         let a = model.torque_per_volt;
@@ -134,6 +139,41 @@ mod tests {
         assert_eq!(far.stiffness, 0.0);
         // saturated: only the back-EMF damps
         assert!((far.damping + 324.0 * 0.0259 * 0.0259 / 0.611).abs() < 1e-12);
+    }
+
+    /// With the rate fed forward, a leg exactly on a moving reference is driven at it
+    /// without torque beyond what holds its speed: no tracking error is needed.
+    #[test]
+    fn feed_forward_holds_a_leg_on_its_moving_reference() {
+        let mut m = Model::zebro();
+        let r = LegRef {
+            angle_rad: 0.5,
+            rate_rad_s: 3.0,
+            ..LegRef::default()
+        };
+        let thesis = DriveOutput::new(&m, 0.5, 3.0, r);
+        assert!(
+            thesis.torque_nm < -1.0,
+            "the thesis's PD brakes the leg: {thesis:?}"
+        );
+        let mut p = *m.params();
+        p.pd.feed_forward = true;
+        m = Model::new(p).unwrap();
+        let ff = DriveOutput::new(&m, 0.5, 3.0, r);
+        assert!(ff.torque_nm.abs() < 1e-12, "{ff:?}");
+        // the feed-forward is a constant of the state: the law's derivatives are the PD's
+        let (a, c) = (m.torque_per_volt, m.drive_damping);
+        assert!((ff.damping - (-10.0 * a - c)).abs() < 1e-12);
+        assert!((ff.stiffness - (-300.0 * a)).abs() < 1e-12);
+        // at rest on a resting reference the two laws agree
+        let still = LegRef {
+            angle_rad: 0.2,
+            ..LegRef::default()
+        };
+        assert_eq!(DriveOutput::new(&m, 0.0, 0.0, still).voltage_v, {
+            let thesis = Model::zebro();
+            DriveOutput::new(&thesis, 0.0, 0.0, still).voltage_v
+        });
     }
 
     #[test]

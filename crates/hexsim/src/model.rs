@@ -168,7 +168,11 @@ impl Default for Contact {
 }
 
 /// The PD leg tracker (Eq. 4-44, Table 4-6):
-/// `U_i = −K_d φ̇_i − K_p sin(φ_i − φ_ref,i)`.
+/// `U_i = −K_d φ̇_i − K_p sin(φ_i − φ_ref,i)`; with `feed_forward` (beyond the thesis,
+/// docs/future-work.md) `U_i = −K_d (φ̇_i − φ̇_ref,i) − K_p sin(φ_i − φ_ref,i) + (c/a) φ̇_ref,i`,
+/// the reference's rate fed forward through the derivative term and the voltage that holds
+/// the drive at that rate without torque (`a` the torque per volt, `c` the drive's damping:
+/// back-EMF and friction), so that a leg following its reference needs no error to do so.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Pd {
@@ -176,6 +180,8 @@ pub struct Pd {
     pub kp_v_per_rad: f64,
     /// Derivative gain K_d (V s/rad) on the leg speed, Table 4-6.
     pub kd_v_s_per_rad: f64,
+    /// Feed the reference's rate forward (the thesis: no).
+    pub feed_forward: bool,
 }
 
 impl Default for Pd {
@@ -183,6 +189,7 @@ impl Default for Pd {
         Self {
             kp_v_per_rad: 300.0,
             kd_v_s_per_rad: 10.0,
+            feed_forward: false,
         }
     }
 }
