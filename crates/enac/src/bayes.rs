@@ -16,6 +16,10 @@
 //!   posterior mean among those the constraint's model predicts feasible by
 //!   `hand_over_sigmas` standard deviations (`μ_g ≥ k σ_g`): it never hands over a point it
 //!   predicts infeasible.
+//! - **Warm start.** Given the evaluations of a related task (`prior`: the nominal robot's,
+//!   for a changed one), a process is fitted to them and is the prior mean of the run's
+//!   processes, which then model only the difference from it (the residual); the run starts
+//!   at the prior's best feasible point instead of the design.
 //! - **State.** Every evaluation and the processes' hyperparameters are in the update's
 //!   record ([`BayesRecord`]); the next update refits nothing it need not, and a resumed run
 //!   continues bit for bit.
@@ -81,6 +85,11 @@ pub struct BayesConfig {
     /// A point is handed over only where the constraint's model predicts it feasible by
     /// this many standard deviations. Range [0, 5].
     pub hand_over_sigmas: f64,
+    /// Evaluations of a related task whose processes are the prior mean of the run's (a warm
+    /// start); empty: none. Set by the caller (gaittask's `[experiment.warm_start]`), not a
+    /// configuration key. At most 1000.
+    #[serde(skip)]
+    pub prior: Vec<Sample>,
 }
 
 impl Default for BayesConfig {
@@ -98,6 +107,7 @@ impl Default for BayesConfig {
             constraint_nugget: 1e-2,
             constraint_clip: 0.05,
             hand_over_sigmas: 1.0,
+            prior: Vec::new(),
         }
     }
 }
@@ -147,6 +157,12 @@ pub struct BayesRecord {
     pub handed_over: usize,
     /// The models' prediction there; none before the return's model exists.
     pub prediction: Option<Prediction>,
+    /// The prior processes' hyperparameters (a warm start; empty: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub prior_value_theta: Vec<f64>,
+    /// The same of the prior constraint's process.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub prior_constraint_theta: Vec<f64>,
 }
 
 impl UpdateStats for BayesRecord {
@@ -215,6 +231,19 @@ impl Bayes {
         }
         if !(c.constraint_clip > 0.0 && c.constraint_clip <= 1e6) {
             return Err(bad("constraint_clip", c.constraint_clip, "(0, 1e6]"));
+        }
+        if c.prior.len() > 1000
+            || c.prior.iter().any(|s| {
+                s.weights.len() != c.bounds.len()
+                    || !s.value.is_finite()
+                    || s.constraint.is_some_and(|g| !g.is_finite())
+            })
+        {
+            return Err(bad(
+                "prior",
+                c.prior.len(),
+                "at most 1000 finite evaluations, each of as many weights as bounds",
+            ));
         }
         if !(0.0..=5.0).contains(&c.hand_over_sigmas) {
             return Err(bad(
@@ -286,6 +315,22 @@ impl Bayes {
     }
 }
 
+impl Bayes {
+    /// A warm start's first point: the prior's best feasible evaluation within the box and
+    /// the known constraints (none without a prior, or without such an evaluation in it).
+    fn prior_best(&self) -> Option<Vec<f64>> {
+        self.config
+            .prior
+            .iter()
+            .filter(|s| {
+                let u = self.unit(&s.weights);
+                s.feasible() && self.allowed(&u) && u.iter().all(|x| (0.0..=1.0).contains(x))
+            })
+            .max_by(|a, b| a.value.total_cmp(&b.value))
+            .map(|s| s.weights.clone())
+    }
+}
+
 fn distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
@@ -302,49 +347,125 @@ fn normal_pdf_cdf(z: f64) -> (f64, f64) {
     )
 }
 
-/// The two processes over the run's samples (unit-cube inputs).
-struct Models {
+/// A process on the values, or, with a prior process, on their differences from its mean.
+struct Process<'a> {
+    prior: Option<&'a Gp>,
+    residual: Option<Gp>,
+}
+
+impl Process<'_> {
+    /// The posterior mean and standard deviation at each point: the prior's mean plus the
+    /// residual's, the residual's deviation (the prior's alone before the residual has a
+    /// model).
+    fn predict(&self, u: &[Vec<f64>]) -> Vec<(f64, f64)> {
+        match (self.prior, &self.residual) {
+            (Some(p), Some(r)) => p
+                .predict(u)
+                .into_iter()
+                .zip(r.predict(u))
+                .map(|((pm, _), (rm, rs))| (pm + rm, rs))
+                .collect(),
+            (Some(p), None) => p.predict(u),
+            (None, Some(r)) => r.predict(u),
+            (None, None) => vec![(f64::NAN, f64::INFINITY); u.len()],
+        }
+    }
+
+    /// The residual's hyperparameters (empty: no residual model).
+    fn theta(&self) -> Vec<f64> {
+        self.residual.as_ref().map_or_else(Vec::new, Gp::theta)
+    }
+}
+
+/// The processes on the return (of the feasible samples) and on the clipped constraint (of
+/// all) of `samples`, each on the differences from `prior`'s means where given, with the
+/// hyperparameters `thetas` kept where given.
+fn fit_pair(
+    learner: &Bayes,
+    samples: &[Sample],
+    thetas: (&[f64], &[f64]),
+    prior: (Option<&Gp>, Option<&Gp>),
+) -> (Option<Gp>, Option<Gp>) {
+    let keep = |t: &[f64]| (!t.is_empty()).then(|| t.to_vec());
+    let c = &learner.config;
+    let offset = |gp: Option<&Gp>, x: &[Vec<f64>]| {
+        gp.map_or_else(
+            || vec![0.0; x.len()],
+            |p| p.predict(x).iter().map(|m| m.0).collect(),
+        )
+    };
+    let feasible: Vec<&Sample> = samples.iter().filter(|s| s.feasible()).collect();
+    let x: Vec<Vec<f64>> = feasible.iter().map(|s| learner.unit(&s.weights)).collect();
+    let value = (feasible.len() >= 3)
+        .then(|| {
+            let y: Vec<f64> = feasible
+                .iter()
+                .zip(offset(prior.0, &x))
+                .map(|(s, m)| s.value - m)
+                .collect();
+            Gp::fit(&x, &y, c.value_nugget, keep(thetas.0).as_deref())
+        })
+        .flatten();
+    let x: Vec<Vec<f64>> = samples.iter().map(|s| learner.unit(&s.weights)).collect();
+    let clip = c.constraint_clip;
+    let g: Option<Vec<f64>> = samples
+        .iter()
+        .zip(offset(prior.1, &x))
+        .map(|(s, m)| s.constraint.map(|g| g.clamp(-clip, clip) - m))
+        .collect();
+    let constraint = g
+        .filter(|g| g.len() >= 3)
+        .and_then(|g| Gp::fit(&x, &g, c.constraint_nugget, keep(thetas.1).as_deref()));
+    (value, constraint)
+}
+
+/// A warm start's prior processes, over the prior's evaluations (none without a prior).
+struct Priors {
     value: Option<Gp>,
     constraint: Option<Gp>,
 }
 
-impl Models {
-    /// Fitted to `samples`, with the hyperparameters `thetas` kept where given.
-    fn fit(learner: &Bayes, samples: &[Sample], thetas: (&[f64], &[f64])) -> Self {
-        let keep = |t: &[f64]| (!t.is_empty()).then(|| t.to_vec());
-        let feasible: Vec<&Sample> = samples.iter().filter(|s| s.feasible()).collect();
-        let xs = |set: &[&Sample]| {
-            set.iter()
-                .map(|s| learner.unit(&s.weights))
-                .collect::<Vec<_>>()
+impl Priors {
+    /// Fitted to the learner's prior, with the hyperparameters `thetas` kept where given.
+    fn fit(learner: &Bayes, thetas: (&[f64], &[f64])) -> Self {
+        let (value, constraint) = match learner.config.prior.is_empty() {
+            true => (None, None),
+            false => fit_pair(learner, &learner.config.prior, thetas, (None, None)),
         };
-        let c = &learner.config;
-        let value = (feasible.len() >= 3)
-            .then(|| {
-                let y: Vec<f64> = feasible.iter().map(|s| s.value).collect();
-                Gp::fit(
-                    &xs(&feasible),
-                    &y,
-                    c.value_nugget,
-                    keep(thetas.0).as_deref(),
-                )
-            })
-            .flatten();
-        let all: Vec<&Sample> = samples.iter().collect();
-        let clip = c.constraint_clip;
-        let g: Option<Vec<f64>> = all
-            .iter()
-            .map(|s| s.constraint.map(|g| g.clamp(-clip, clip)))
-            .collect();
-        let constraint = g.filter(|g| g.len() >= 3).and_then(|g| {
-            Gp::fit(
-                &xs(&all),
-                &g,
-                c.constraint_nugget,
-                keep(thetas.1).as_deref(),
-            )
-        });
         Self { value, constraint }
+    }
+
+    /// Their hyperparameters, for the record.
+    fn thetas(&self) -> (Vec<f64>, Vec<f64>) {
+        let theta = |gp: &Option<Gp>| gp.as_ref().map_or_else(Vec::new, Gp::theta);
+        (theta(&self.value), theta(&self.constraint))
+    }
+}
+
+/// The two processes over the run's samples (unit-cube inputs).
+struct Models<'a> {
+    value: Option<Process<'a>>,
+    constraint: Option<Process<'a>>,
+}
+
+impl<'a> Models<'a> {
+    /// Fitted to `samples` (on the differences from `priors`' means), with the
+    /// hyperparameters `thetas` kept where given.
+    fn fit(
+        learner: &Bayes,
+        samples: &[Sample],
+        thetas: (&[f64], &[f64]),
+        priors: &'a Priors,
+    ) -> Self {
+        let prior = (priors.value.as_ref(), priors.constraint.as_ref());
+        let (value, constraint) = fit_pair(learner, samples, thetas, prior);
+        let process = |prior: Option<&'a Gp>, residual: Option<Gp>| {
+            (prior.is_some() || residual.is_some()).then_some(Process { prior, residual })
+        };
+        Self {
+            value: process(prior.0, value),
+            constraint: process(prior.1, constraint),
+        }
     }
 
     /// The probability that each point keeps the constraint, and its (mean, std).
@@ -485,14 +606,30 @@ impl Learner for Bayes {
         let thetas = previous.map_or((&[][..], &[][..]), |r| {
             (&r.value_theta[..], &r.constraint_theta[..])
         });
-        let start = self.unit(previous.map_or(policy.weights(), |r| &r.samples[0].weights));
-        let design = self.design(id.run_seed, &start);
+        let priors = Priors::fit(
+            self,
+            previous.map_or((&[][..], &[][..]), |r| {
+                (&r.prior_value_theta[..], &r.prior_constraint_theta[..])
+            }),
+        );
+        let first = previous.map_or_else(
+            || {
+                self.prior_best()
+                    .unwrap_or_else(|| policy.weights().to_vec())
+            },
+            |r| r.samples[0].weights.clone(),
+        );
+        let start = self.unit(&first);
+        let design = match self.config.prior.is_empty() {
+            true => self.design(id.run_seed, &start),
+            false => Vec::new(),
+        };
         let mut rng = noise(id);
         let (u, acquisition) = match samples.len() {
             0 => (start, None),
             k if k <= design.len() => (design[k - 1].clone(), None),
             _ => {
-                let models = Models::fit(self, &samples, thetas);
+                let models = Models::fit(self, &samples, thetas, &priors);
                 let (u, a) = self.propose(&models, &samples, &mut rng);
                 (u, Some(a))
             }
@@ -511,19 +648,25 @@ impl Learner for Bayes {
             value,
             constraint: out.record.constraint,
         });
-        let models = Models::fit(self, &samples, (&[], &[]));
+        let models = Models::fit(self, &samples, (&[], &[]), &priors);
         let (handed_over, prediction) = self.hand_over(&models, &samples);
         *policy = policy
             .with_weights(&samples[handed_over].weights)
             .expect("as many weights as bounds");
+        let (prior_value_theta, prior_constraint_theta) = priors.thetas();
         Ok(BayesRecord {
             episodes: vec![out.record],
-            value_theta: models.value.as_ref().map_or_else(Vec::new, Gp::theta),
-            constraint_theta: models.constraint.as_ref().map_or_else(Vec::new, Gp::theta),
+            value_theta: models.value.as_ref().map_or_else(Vec::new, Process::theta),
+            constraint_theta: models
+                .constraint
+                .as_ref()
+                .map_or_else(Vec::new, Process::theta),
             samples,
             acquisition,
             handed_over,
             prediction,
+            prior_value_theta,
+            prior_constraint_theta,
         })
     }
 }

@@ -33,16 +33,38 @@ fn optimum() -> [f64; 2] {
     [PEAK[0] / r, PEAK[1] / r]
 }
 
-/// One action per episode.
+/// The changed task of a warm start (a heavier robot, say): the return tilted, the disk
+/// smaller, so that the constrained optimum moves.
+fn changed_value(a: &[f64]) -> f64 {
+    value(a) - 0.3 * a[1]
+}
+fn changed_margin(a: &[f64]) -> f64 {
+    margin(a) - 0.1
+}
+
+/// The changed task's constrained optimum, by a fine search of the feasible disk.
+fn changed_optimum() -> f64 {
+    (0..=2000)
+        .map(|i| std::f64::consts::TAU * i as f64 / 2000.0)
+        .map(|t| {
+            let r = 0.9f64.sqrt();
+            changed_value(&[r * t.cos(), r * t.sin()])
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// One action per episode, of the task or of the changed one.
 struct Disk {
     rng: ChaCha8Rng,
     last: Option<f64>,
+    changed: bool,
 }
 
 fn disk() -> Disk {
     Disk {
         rng: ChaCha8Rng::seed_from_u64(0),
         last: None,
+        changed: false,
     }
 }
 
@@ -62,10 +84,14 @@ impl Environment for Disk {
     }
     fn step(&mut self, a: &DVector<f64>) -> Result<Transition<()>, Self::Error> {
         let noise: f64 = StandardNormal.sample(&mut self.rng);
-        self.last = Some(margin(a.as_slice()));
+        let (v, m) = match self.changed {
+            false => (value(a.as_slice()), margin(a.as_slice())),
+            true => (changed_value(a.as_slice()), changed_margin(a.as_slice())),
+        };
+        self.last = Some(m);
         Ok(Transition {
             observation: DVector::zeros(1),
-            reward: value(a.as_slice()) + NOISE * noise,
+            reward: v + NOISE * noise,
             terminated: true,
             truncated: false,
             info: (),
@@ -121,14 +147,93 @@ impl Observer<(), LearnerRecord> for Judge {}
 
 /// Runs updates `history.len()..updates` from `policy`.
 fn learn(policy: &mut GaussianPolicy, history: &mut Vec<LearnerRecord>, updates: usize) {
+    learn_with(config(), disk(), policy, history, updates);
+}
+
+fn learn_with(
+    config: LearnerConfig,
+    mut env: Disk,
+    policy: &mut GaussianPolicy,
+    history: &mut Vec<LearnerRecord>,
+    updates: usize,
+) {
     let executor = Executor {
         max_updates: updates,
         ..Executor::default()
     };
-    let learner = AnyLearner::new(config()).unwrap();
+    let learner = AnyLearner::new(config).unwrap();
     executor
-        .run(&learner, &mut disk(), policy, 11, history, &mut Judge)
+        .run(&learner, &mut env, policy, 11, history, &mut Judge)
         .unwrap();
+}
+
+/// The nominal task's evaluations on a 9 x 9 grid of the box, as a warm start's prior.
+fn nominal_prior() -> Vec<enac::Sample> {
+    let axis = |i: usize| -1.5 + 3.0 * i as f64 / 8.0;
+    (0..81)
+        .map(|k| [axis(k / 9), axis(k % 9)])
+        .filter(|a| a[1] <= a[0] - 0.02)
+        .map(|a| enac::Sample {
+            weights: a.to_vec(),
+            value: value(&a),
+            constraint: Some(margin(&a)),
+        })
+        .collect()
+}
+
+/// With the nominal task's evaluations as the prior, the changed task's optimum is found in
+/// a handful of episodes; a cold start, which spends its first nine on the design, is far
+/// from it then; and the warm run resumes bit for bit.
+#[test]
+fn a_warm_start_finds_the_changed_optimum_in_a_few_episodes() {
+    let warm = match config() {
+        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(BayesConfig {
+            prior: nominal_prior(),
+            ..b
+        }),
+        _ => unreachable!(),
+    };
+    let changed = || Disk {
+        changed: true,
+        ..disk()
+    };
+    let regret = |p: &GaussianPolicy| {
+        let w = p.weights();
+        assert!(
+            changed_margin(w) >= 0.0,
+            "{w:?} breaks the changed constraint"
+        );
+        changed_optimum() - changed_value(w)
+    };
+    let (mut p, mut history) = (policy(), Vec::new());
+    learn_with(warm.clone(), changed(), &mut p, &mut history, 6);
+    let (mut cold, mut cold_history) = (policy(), Vec::new());
+    learn_with(config(), changed(), &mut cold, &mut cold_history, 6);
+    eprintln!(
+        "after 6 episodes: warm {:?} regret {:.2e}, cold {:?} regret {:.2e}",
+        p.weights(),
+        regret(&p),
+        cold.weights(),
+        regret(&cold)
+    );
+    assert!(regret(&p) < 0.02, "warm: {:?}", p.weights());
+    assert!(
+        regret(&cold) > 10.0 * regret(&p),
+        "cold: {:?}",
+        cold.weights()
+    );
+    let records = records(&history);
+    assert!(!records[0].prior_value_theta.is_empty());
+    // the first episode is the prior's best feasible point
+    let first = &records[0].samples[0].weights;
+    assert!(margin(first) >= 0.0 && nominal_prior().iter().any(|s| &s.weights == first));
+    // a resume from the records gives the same bits
+    let (mut split, mut first_part) = (policy(), Vec::new());
+    learn_with(warm.clone(), changed(), &mut split, &mut first_part, 3);
+    let mut saved: Vec<LearnerRecord> =
+        serde_json::from_str(&serde_json::to_string(&first_part).unwrap()).unwrap();
+    learn_with(warm, changed(), &mut split, &mut saved, 6);
+    assert_eq!((p, history), (split, saved));
 }
 
 fn records(history: &[LearnerRecord]) -> Vec<&enac::BayesRecord> {

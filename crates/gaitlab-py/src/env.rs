@@ -98,6 +98,11 @@ fn environments(
     n: usize,
 ) -> PyResult<(Vec<HexapodEnv>, String)> {
     let config = load(config, overrides_json)?;
+    if config.policy.timing.is_some() {
+        return Err(PyValueError::new_err(
+            "policy.timing: the Gymnasium environments act with [phi_l, phi_t]; run a configuration that learns the timing with gaitlab.run_experiment or the command line",
+        ));
+    }
     let world = config.scenario.world().map_err(to_py_err)?;
     let settings = config.task().map_err(to_py_err)?;
     let envs = (0..n)

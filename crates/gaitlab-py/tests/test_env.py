@@ -2,6 +2,7 @@
 envs, frames, errors."""
 
 import math
+import pathlib
 import warnings
 
 import gymnasium as gym
@@ -12,6 +13,7 @@ from gymnasium.utils.env_checker import check_env
 import gaitlab
 
 SHORT = {"episode": {"duration_s": 2.4}}  # three samples at 1.25 Hz: quick episodes
+CONFIGS = pathlib.Path(__file__).resolve().parents[3] / "configs"
 
 
 def rollout(env, seed, actions):
@@ -233,6 +235,8 @@ def test_bad_configuration_and_actions_are_clear_errors():
         gaitlab.ZebroEnv(**{"episode.duration_s": float("nan")})
     with pytest.raises(OSError, match="no-such.toml"):
         gaitlab.ZebroEnv("no-such.toml")
+    with pytest.raises(ValueError, match="policy.timing"):
+        gaitlab.ZebroEnv(str(CONFIGS / "exp1-timing.toml"))
     env = gaitlab.ZebroEnv(**SHORT)
     with pytest.raises(RuntimeError, match="call reset"):
         env.step([0.4, -0.4])

@@ -6,7 +6,9 @@
 //!   the six leg angles and `φ` the gait phase as an angle, `2π · fraction` (Eq. 2-71). `φ̄` and
 //!   `φ` are the periodic states.
 //! - Action (Eq. 4-10): `[φ_l, φ_t]`, held until the next sample (zero-order hold); as in the
-//!   thesis both angles of every leg change whenever the policy acts.
+//!   thesis both angles of every leg change whenever the policy acts. With the timing
+//!   learned (`[policy.timing]`, beyond the thesis) `[φ_l, φ_t, τ_f, τ_Δ]`, the first
+//!   action's timing scheduling the whole episode's gait.
 //! - Reward (Section 4-1-3): a pure function ([`crate::reward`]) of the sample interval's
 //!   record ([`hexsim::Interval`]), its terms in the step's info.
 
@@ -118,6 +120,8 @@ pub struct TaskSettings {
     /// the reward's body-contact penalty as if the body had touched (`experiment.body_margin_m`;
     /// 0, the thesis's rule: only a touch is penalised). Range [0, 0.05].
     pub body_margin_m: f64,
+    /// The actions' third and fourth entries are the gait's τ_f and τ_Δ (`[policy.timing]`).
+    pub learn_timing: bool,
 }
 
 /// The `samples + 1` boundaries of an episode's sample intervals: `k / rate`, each inner one
@@ -142,10 +146,18 @@ fn sample_times(samples: usize, rate_hz: f64, duration_s: f64, jitter: f64, seed
 /// angles.
 /// The controller at the start of an episode, before the first action sets its angles.
 fn initial_controller(s: &TaskSettings) -> Controller {
-    let angles = ConstantPolicy::default()
+    Controller::new(
+        s.gait.clone(),
+        s.reference.generator(initial_angles(), N_LEGS),
+    )
+    .with_impact(s.impact)
+}
+
+/// The thesis's initial angles.
+fn initial_angles() -> EventAngles {
+    ConstantPolicy::default()
         .angles()
-        .expect("the default angles are valid");
-    Controller::new(s.gait.clone(), s.reference.generator(angles, N_LEGS)).with_impact(s.impact)
+        .expect("the default angles are valid")
 }
 
 /// Where the episodes of a [`HexapodEnv`] start.
@@ -263,6 +275,33 @@ impl HexapodEnv {
         self.measures.finish()
     }
 
+    /// At the episode's first action with the timing learned: the gait rescheduled with the
+    /// action's τ_f and τ_Δ (the state has not moved yet, so the episode starts in it);
+    /// false, and `[gait]`'s timing kept, where the gait cannot have that timing.
+    fn set_timing(&mut self, action: &DVector<f64>) -> bool {
+        let s = &self.settings;
+        let timing = gait::Timing {
+            flight_time_s: action[2],
+            double_stance_s: action[3],
+        };
+        let Ok(model) = gait::GaitModel::new(s.gait.initial.gait().clone(), timing) else {
+            return false;
+        };
+        let cycle_time_s = model.cycle_time_s();
+        let plan = GaitPlan {
+            initial: model,
+            ..s.gait.clone()
+        };
+        self.controller = Controller::new(plan, s.reference.generator(initial_angles(), N_LEGS))
+            .with_impact(s.impact);
+        if s.episode.start == crate::config::StartState::OnReference {
+            let refs = self.controller.references(self.state.t);
+            crate::episode::place_on_reference(&mut self.state, self.sim.model(), refs);
+        }
+        self.measures = Accumulator::new(self.sim.model(), &self.state, cycle_time_s);
+        true
+    }
+
     fn observe(&mut self) -> DVector<f64> {
         let s = &self.state;
         let (mut leg, mut leg_rate) = (0.0, 0.0);
@@ -294,7 +333,7 @@ impl Environment for HexapodEnv {
     }
 
     fn action_dim(&self) -> usize {
-        2
+        if self.settings.learn_timing { 4 } else { 2 }
     }
 
     fn reset(&mut self, seed: u64) -> Result<DVector<f64>, TaskError> {
@@ -327,6 +366,7 @@ impl Environment for HexapodEnv {
 
     fn step(&mut self, action: &DVector<f64>) -> Result<Transition<StepInfo>, TaskError> {
         let (phi_l, phi_t) = (action[0], action[1]);
+        let timing_kept = self.k > 0 || !self.settings.learn_timing || self.set_timing(action);
         let angles =
             EventAngles::unchecked(phi_l, phi_t).map_err(|_| TaskError::NonFiniteAction {
                 t_s: self.state.t,
@@ -393,7 +433,7 @@ impl Environment for HexapodEnv {
             mean_velocity: interval.mean_velocity(),
             mean_power: interval.mean_power(),
             body_touched: interval.body_touched,
-            constraint_violated: phi_t >= phi_l,
+            constraint_violated: phi_t >= phi_l || !timing_kept,
         };
         Ok(Transition {
             observation: self.observe(),

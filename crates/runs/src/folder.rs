@@ -47,6 +47,10 @@ impl Layout {
     pub const PARETO: &'static str = "pareto.json";
     /// The landscape an experiment is compared with, copied (and `gaitlab landscape`'s).
     pub const LANDSCAPE: &'static str = "landscape.json";
+    /// A warm start's prior: the related task's landscape, copied.
+    pub const PRIOR_LANDSCAPE: &'static str = "prior-landscape.json";
+    /// A warm-started experiment's cold counterpart (a folder).
+    pub const COLD: &'static str = "cold";
     /// `gaitlab landscape`: a row per policy of the grid.
     pub const LANDSCAPE_CSV: &'static str = "landscape.csv";
     /// The folder of the runs' checkpoints.

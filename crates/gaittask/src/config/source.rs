@@ -62,11 +62,12 @@ impl ConfigSource {
     /// The configuration as `T`, naming the source in every error. A key that `T` does not
     /// know is an error: at the top level and in each of `flattened`, the sections whose
     /// fields are gathered from more than one type (serde's `deny_unknown_fields` does not
-    /// work across `flatten`), it is checked against the keys of `T::default()`; every other
-    /// section checks its own.
+    /// work across `flatten`), it is checked against the keys of `T::default()` and the
+    /// section's optional keys (none by default, so absent from it); every other section
+    /// checks its own.
     pub fn parse<T: DeserializeOwned + Serialize + Default>(
         &self,
-        flattened: &[&str],
+        flattened: &[(&str, &[&str])],
     ) -> anyhow::Result<T> {
         let origin = &self.origin;
         let known = toml::Table::try_from(T::default()).context("the default configuration")?;
@@ -85,11 +86,15 @@ impl ConfigSource {
             Ok(())
         };
         check(&self.table, &known, "")?;
-        for section in flattened {
+        for (section, optional) in flattened {
             if let (Some(toml::Value::Table(given)), Some(toml::Value::Table(known))) =
                 (self.table.get(*section), known.get(*section))
             {
-                check(given, known, &format!("{section}."))?;
+                let mut known = known.clone();
+                for key in *optional {
+                    known.insert((*key).into(), toml::Value::Table(toml::Table::new()));
+                }
+                check(given, &known, &format!("{section}."))?;
             }
         }
         serde_path_to_error::deserialize(self.table.clone()).map_err(|e| {

@@ -51,6 +51,15 @@ pub struct ExperimentSection {
     /// the configuration's folder): the summary reports the fraction of its best feasible
     /// return reached, and the report draws the runs' paths over it.
     pub landscape: Option<PathBuf>,
+    /// The best feasible return known for a task no landscape covers (the 4-D timing task:
+    /// docs/learning.md), counted as the optimum instead of a landscape's; range (0, 1e6],
+    /// not beside `landscape`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best_return: Option<f64>,
+    /// A warm start of Bayesian optimisation from a related task's landscape (the nominal
+    /// robot's, for a changed one; beyond the thesis): docs/learning.md, "Warm start".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<WarmStart>,
     /// The most learner episodes a run may use (the deterministic evaluations apart): no
     /// update starts once they are spent; `gaitlab compare` gives every learner the same.
     /// Range 1..=10000000; none: `updates` alone limits a run.
@@ -75,6 +84,8 @@ impl Default for ExperimentSection {
             body_margin_m: 0.0,
             return_criterion: None,
             landscape: None,
+            best_return: None,
+            warm_start: None,
             episode_budget: None,
             simulated_budget_s: None,
         }
@@ -98,6 +109,47 @@ pub struct PolicyConfig {
     /// Floor of σ after each update (σ must not reach zero: the policy gradient's
     /// `1/σ` terms would blow up); default 10% of 0.02; range (0, min σ].
     pub sigma_floor: f64,
+    /// The gait's timing learned too (beyond the thesis, whose Section 4-1 fixes it): the
+    /// policy's third and fourth actions are τ_f and τ_Δ, starting at `[gait]`'s; none: the
+    /// thesis's two actions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timing: Option<TimingPolicy>,
+}
+
+/// `[experiment.warm_start]`: Bayesian optimisation starts from the evaluations of a related
+/// task's landscape, whose processes are the prior mean of the run's
+/// ([`enac::BayesConfig::prior`]); the points of a grid coarsened to at most
+/// [`PRIOR_POINTS`] and the landscape's best.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WarmStart {
+    /// The related task's landscape (`gaitlab landscape`'s landscape.json, relative to the
+    /// configuration's folder), of the same two angles and body margin.
+    pub landscape: PathBuf,
+    /// Also run the same experiment cold (without the prior) into the folder's `cold/`, and
+    /// print both.
+    #[serde(default = "yes")]
+    pub against_cold: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The most grid points a warm start's prior takes from its landscape (a process over more
+/// would cost the learner more than the episodes it saves).
+pub const PRIOR_POINTS: usize = 150;
+
+/// The policy's timing actions (`[policy.timing]`): each episode's first action sets the
+/// flight time τ_f and the double stance time τ_Δ of the whole episode (the gait is
+/// scheduled from it), so that a constant policy has one timing; the later actions' timing
+/// is not used. A timing the gait cannot have (τ_f ≤ 0, no ground time) counts as a
+/// forbidden action, as φ_t ≥ φ_l does, and the episode keeps `[gait]`'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimingPolicy {
+    /// Standard deviations σ_τf, σ_τΔ of the timing actions; range (0, 1] s.
+    pub sigma: [f64; 2],
 }
 
 impl PolicyConfig {
@@ -114,7 +166,18 @@ impl PolicyConfig {
                 self.sigma
             );
         }
-        let least = self.sigma[0].min(self.sigma[1]);
+        if let Some(t) = &self.timing {
+            anyhow::ensure!(
+                t.sigma.iter().all(|&s| s > 0.0 && s <= 1.0),
+                "policy.timing.sigma = {:?}: expected two standard deviations in (0, 1] s",
+                t.sigma
+            );
+        }
+        let least = self
+            .sigma
+            .iter()
+            .chain(self.timing.iter().flat_map(|t| &t.sigma))
+            .fold(f64::INFINITY, |a, &b| a.min(b));
         anyhow::ensure!(
             self.sigma_floor > 0.0 && self.sigma_floor <= least,
             "policy.sigma_floor = {:?}: expected a floor in (0, {least}] rad, at most the smallest sigma",
@@ -132,7 +195,15 @@ impl Default for PolicyConfig {
             sigma: [0.02, 0.02],
             learn_sigma: true,
             sigma_floor: 0.002,
+            timing: None,
         }
+    }
+}
+
+impl PolicyConfig {
+    /// The number of actions: the two angles, and the timing's two where it is learned.
+    pub fn actions(&self) -> usize {
+        if self.timing.is_some() { 4 } else { 2 }
     }
 }
 
@@ -173,13 +244,18 @@ impl ExperimentConfig {
 
     /// The configuration of `source`, its relative paths resolved.
     pub fn from_source(source: &ConfigSource) -> anyhow::Result<Self> {
-        let mut c: Self = source.parse(&["policy"])?;
+        let mut c: Self = source.parse(&[("policy", &["timing"])])?;
         let base = source.base();
         c.scenario.resolve_paths(base);
-        if let Some(l) = c.experiment.landscape.as_mut()
-            && l.is_relative()
+        for l in c
+            .experiment
+            .landscape
+            .iter_mut()
+            .chain(c.experiment.warm_start.iter_mut().map(|w| &mut w.landscape))
         {
-            *l = base.join(&*l);
+            if l.is_relative() {
+                *l = base.join(&*l);
+            }
         }
         Ok(c)
     }
@@ -239,6 +315,12 @@ impl ExperimentConfig {
                 "experiment.episode_budget = {b}: expected 1..=10000000 episodes per run"
             );
         }
+        if let Some(b) = self.experiment.best_return {
+            anyhow::ensure!(
+                b > 0.0 && b <= 1e6 && self.experiment.landscape.is_none(),
+                "experiment.best_return = {b:?}: expected a return in (0, 1e6], and no landscape beside it (the landscape's best is the optimum then)"
+            );
+        }
         if let Some(b) = self.experiment.simulated_budget_s {
             anyhow::ensure!(
                 b > 0.0 && b <= MAX_SIMULATED_S,
@@ -251,6 +333,17 @@ impl ExperimentConfig {
         }
         self.reward.validate()?;
         self.policy.validate()?;
+        anyhow::ensure!(
+            self.experiment.warm_start.is_none()
+                || (matches!(self.learner, LearnerConfig::Bayes(_))
+                    && self.policy.timing.is_none()
+                    && FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim() == 1),
+            "experiment.warm_start: expected [learner] kind = \"bayes\" over the two constant angles (a landscape's), no [policy.timing]"
+        );
+        anyhow::ensure!(
+            self.policy.timing.is_none() || self.scenario.gait.switches.is_empty(),
+            "policy.timing: the learned timing is the first gait's; expected no [[gait.switches]] beside it"
+        );
         let (episodes, simulated_s) = self.work();
         anyhow::ensure!(
             simulated_s <= MAX_SIMULATED_S,
@@ -275,13 +368,15 @@ impl ExperimentConfig {
 
     /// A learner's search box, where it has one, fits the policy's mean weights.
     fn check_dimension(&self, field: &str, learner: &LearnerConfig) -> anyhow::Result<()> {
-        let weights = 2 * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
+        let actions = self.policy.actions();
+        let weights =
+            actions * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
         if let LearnerConfig::Bayes(b) = learner {
             anyhow::ensure!(
                 b.bounds.len() == weights,
-                "{field}.bounds = {:?}: expected {weights} [low, high] pairs, one per mean weight of the policy (policy.features: {} per action)",
+                "{field}.bounds = {:?}: expected {weights} [low, high] pairs, one per mean weight of the policy (policy.features: {} per action, {actions} actions)",
                 b.bounds,
-                weights / 2
+                weights / actions
             );
         }
         Ok(())
@@ -302,7 +397,8 @@ impl ExperimentConfig {
     /// update that crosses it), and the trial episodes of its safeguard per update.
     fn learner_work(&self) -> (f64, usize) {
         // (the features are checked before: validate)
-        let weights = 2 * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
+        let weights = self.policy.actions()
+            * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
         let (learner, trials) = self.learner.episodes_per_update(weights);
         let updates = self.experiment.updates as f64;
         let episodes = match self.experiment.episode_budget {
@@ -351,6 +447,7 @@ impl ExperimentConfig {
             integrator: self.scenario.integrator,
             episode: e.clone(),
             body_margin_m: self.experiment.body_margin_m,
+            learn_timing: self.policy.timing.is_some(),
         })
     }
 
@@ -358,14 +455,14 @@ impl ExperimentConfig {
     pub fn initial_policy(&self) -> anyhow::Result<GaussianPolicy> {
         let p = &self.policy;
         let features = FeatureMap::new(p.features, &STATE_NAMES, &PERIODIC);
-        GaussianPolicy::new(
-            features,
-            &[p.initial.phi_l, p.initial.phi_t],
-            &p.sigma,
-            p.learn_sigma,
-            p.sigma_floor,
-        )
-        .map_err(|e| anyhow::anyhow!("policy: {e}"))
+        let (mut means, mut sigma) = (vec![p.initial.phi_l, p.initial.phi_t], p.sigma.to_vec());
+        if let Some(t) = &p.timing {
+            let g = &self.scenario.gait;
+            means.extend([g.flight_time_s, g.double_stance_s]);
+            sigma.extend(t.sigma);
+        }
+        GaussianPolicy::new(features, &means, &sigma, p.learn_sigma, p.sigma_floor)
+            .map_err(|e| anyhow::anyhow!("policy: {e}"))
     }
 
     /// The seed of run `r`.

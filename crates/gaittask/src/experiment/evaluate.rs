@@ -42,6 +42,9 @@ pub fn evaluate_from(
         min_body_clearance_m: m.min_body_clearance,
         constraint_violations: out.infos.iter().filter(|i| i.constraint_violated).count(),
         actions: out.actions.iter().map(|a| [a[0], a[1]]).collect(),
+        timing: (config.policy.timing.is_some())
+            .then(|| out.actions.first().map(|a| [a[2], a[3]]))
+            .flatten(),
     })
 }
 

@@ -9,7 +9,8 @@
 //! run was interrupted and resumed.
 //!
 //! One file per part: [`config`], the run's [`record`], [`evaluate`] (deterministic
-//! evaluations), [`run`], the [`reference`] check, the [`summary`], the [`timing`].
+//! evaluations), [`run`], the [`reference`] check, the [`summary`], the [`timing`], a
+//! [`warm`] start's prior.
 
 mod config;
 mod evaluate;
@@ -18,6 +19,7 @@ mod reference;
 mod run;
 mod summary;
 mod timing;
+mod warm;
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -46,6 +48,7 @@ pub use run::*;
 pub use summary::*;
 pub use timing::TimeSplit;
 use timing::{Stopwatch, Timed};
+pub use warm::prior_samples;
 
 #[cfg(test)]
 mod tests {
@@ -63,6 +66,7 @@ mod tests {
             min_body_clearance_m: 0.05,
             constraint_violations: 0,
             actions: Vec::new(),
+            timing: None,
         }
     }
 

@@ -77,6 +77,10 @@ pub struct Evaluation {
     pub constraint_violations: usize,
     /// The actions (φ_l, φ_t) of the episode.
     pub actions: Vec<[f64; 2]>,
+    /// The gait's timing (τ_f, τ_Δ) the episode's first action set, where the policy
+    /// learns it (`[policy.timing]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<[f64; 2]>,
 }
 
 /// A run's record; also its checkpoint. `R` is the learner's update record.

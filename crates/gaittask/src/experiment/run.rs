@@ -74,8 +74,7 @@ pub fn run_one(
     checkpoint: Option<RunRecord>,
     on_event: impl FnMut(RunEvent<'_>),
 ) -> anyhow::Result<RunRecord> {
-    let learner =
-        AnyLearner::new(config.learner.clone()).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
+    let learner = config.run_learner()?;
     run_with(&learner, config, r, checkpoint, on_event)
 }
 

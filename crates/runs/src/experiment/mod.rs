@@ -3,6 +3,7 @@
 //! its runs in parallel from their checkpoints ([`execute`]), what they leave in the folder
 //! ([`write_results`]) and the summary next to the thesis's figures ([`summary_text`]).
 
+mod cold;
 mod pool;
 mod prepare;
 mod results;
@@ -72,10 +73,22 @@ pub fn run(request: &ExperimentRequest) -> anyhow::Result<Written> {
     }
     let (config, folder, _lock) = prepare(request)?;
     let (results, elapsed) = execute(&config, &folder, request.jobs)?;
+    let mut text = summary_text(&config, &folder, &results, &elapsed)?;
+    let mut parts = Vec::new();
+    if config
+        .experiment
+        .warm_start
+        .as_ref()
+        .is_some_and(|w| w.against_cold)
+    {
+        let (cold, dir) = cold::run_cold(&config, &folder, request.jobs)?;
+        text.push_str(&cold::comparison_text(&results.summary, &cold.summary)?);
+        parts.push(dir);
+    }
     Ok(Written {
-        text: summary_text(&config, &folder, &results, &elapsed)?,
+        text,
         folder: folder.path().to_path_buf(),
-        parts: Vec::new(),
+        parts,
     })
 }
 

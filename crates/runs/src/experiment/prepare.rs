@@ -55,9 +55,13 @@ fn differing_sections(
                 .with_context(|| format!("terrain.file: reading {}", file.display()))?;
             *file = PathBuf::from(text);
         }
-        if let Some(l) = &c.experiment.landscape {
-            let text = serde_json::to_string(&Landscape::load(l)?)?;
-            c.experiment.landscape = Some(PathBuf::from(text));
+        for l in c
+            .experiment
+            .landscape
+            .iter_mut()
+            .chain(c.experiment.warm_start.iter_mut().map(|w| &mut w.landscape))
+        {
+            *l = PathBuf::from(serde_json::to_string(&Landscape::load(l)?)?);
         }
         toml::Table::try_from(c).context("the configuration as a table")
     };
@@ -171,8 +175,8 @@ pub fn prepare(args: &ExperimentRequest) -> anyhow::Result<(ExperimentConfig, Ru
 }
 
 /// Makes `folder` stand alone for `config`: the checkpoints' folder, the ground profile and
-/// (with `copy_landscape`) the landscape copied into it, and its config.toml naming the
-/// copies.
+/// (with `copy_landscape`) the landscape and a warm start's prior landscape copied into it,
+/// and its config.toml naming the copies.
 pub fn set_up(
     config: &ExperimentConfig,
     folder: &RunFolder,
@@ -188,6 +192,15 @@ pub fn set_up(
     }
     if config.experiment.landscape.is_some() {
         saved.experiment.landscape = Some(PathBuf::from(Layout::LANDSCAPE));
+    }
+    if let (Some(w), Some(kept)) = (
+        &config.experiment.warm_start,
+        &mut saved.experiment.warm_start,
+    ) {
+        if copy_landscape {
+            folder.write_json_compact(Layout::PRIOR_LANDSCAPE, &Landscape::load(&w.landscape)?)?;
+        }
+        kept.landscape = PathBuf::from(Layout::PRIOR_LANDSCAPE);
     }
     folder.write_toml(Layout::CONFIG, &saved)?;
     Ok(())

@@ -34,7 +34,8 @@ pub fn write_results(
             landscape_best_return: landscape
                 .as_ref()
                 .and_then(|l| l.best.as_ref())
-                .and_then(|b| b.average_return),
+                .and_then(|b| b.average_return)
+                .or(config.experiment.best_return),
         },
     );
     let results = Results {

@@ -4,7 +4,9 @@
 
 use std::fmt::Write as _;
 
-use gaittask::experiment::{ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, Summary};
+use gaittask::experiment::{
+    ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunStatus, Summary,
+};
 use gaittask::thesis::{ThesisFigures, scale_warning};
 
 use super::Elapsed;
@@ -43,7 +45,8 @@ pub fn summary_text(
         "runs               {} valid, {} discarded (phi_t >= phi_l), {} failed",
         s.valid, s.discarded, s.failed
     )?;
-    outcome_lines(&mut out, s)?;
+    outcome_lines(&mut out, s, config.experiment.best_return.is_some())?;
+    timing_lines(&mut out, results)?;
     reference_lines(&mut out, s, config.experiment.reference_band_m)?;
     time_lines(&mut out, elapsed)?;
     gait_lines(&mut out, s)?;
@@ -56,8 +59,9 @@ pub fn summary_text(
     Ok(out)
 }
 
-/// The policy handed over and how close the runs came to the best feasible return.
-fn outcome_lines(out: &mut String, s: &Summary) -> std::fmt::Result {
+/// The policy handed over and how close the runs came to the best feasible return (a
+/// landscape's, or the configuration's `best_return` where `known`).
+fn outcome_lines(out: &mut String, s: &Summary, known: bool) -> std::fmt::Result {
     writeln!(
         out,
         "deterministic      {} -> {} ({}), the policy itself from the nominal start",
@@ -66,13 +70,43 @@ fn outcome_lines(out: &mut String, s: &Summary) -> std::fmt::Result {
         percent(s.deterministic_improvement)
     )?;
     if let (Some(best), Some(f)) = (s.landscape_best_return, s.fraction_of_optimum) {
+        let (label, what) = match known {
+            true => (
+                "best known        ",
+                "experiment.best_return, from a long search",
+            ),
+            false => ("landscape optimum ", "best feasible constant policy"),
+        };
         writeln!(
             out,
-            "landscape optimum  {best:.4} (best feasible constant policy); the runs reach {:.1}% of it",
+            "{label} {best:.4} ({what}); the runs reach {:.1}% of it",
             100.0 * f
         )?;
     }
     share_lines(out, s)
+}
+
+/// The learned timing of the valid runs' handed-over policies, where the policy learns it.
+fn timing_lines(out: &mut String, results: &Results) -> std::fmt::Result {
+    let mut timings: Vec<[f64; 2]> = results
+        .runs
+        .iter()
+        .filter(|r| r.status == RunStatus::Valid)
+        .filter_map(|r| r.final_evaluation.as_ref().and_then(|e| e.timing))
+        .collect();
+    if timings.is_empty() {
+        return Ok(());
+    }
+    let median_of = |i: usize, t: &mut Vec<[f64; 2]>| {
+        t.sort_by(|a, b| a[i].total_cmp(&b[i]));
+        let n = t.len();
+        0.5 * (t[(n - 1) / 2][i] + t[n / 2][i])
+    };
+    let (f, d) = (median_of(0, &mut timings), median_of(1, &mut timings));
+    writeln!(
+        out,
+        "learned timing     tau_f {f:.3} s, tau_Delta {d:.3} s (the medians over the valid runs' handed-over policies)"
+    )
 }
 
 /// The reference check's verdicts (`band_m`: the clearance above which a random start is
