@@ -9,7 +9,9 @@ that breaks phi_t <= phi_l - 0.02 is not simulated and returns the penalty, -1 (
 given the constraint as a cheap one instead, so it never proposes such a point). After 15,
 30 and 60 evaluations the peer's incumbent (the point of its best observed return) is judged
 as gaitlab judges a handed-over policy: its deterministic return from the nominal start, as
-a share of the landscape's best feasible return (configs/landscape/exp1-flat.json).
+a share of the landscape's best feasible return (configs/landscape/exp1-flat.json). Seed s
+gives evaluation k the random start of update k of the main job's run s (seed 1), so that
+each peer starts its episodes where gaitlab's Bayesian optimisation does.
 
     python crates/gaitlab-py/bench/bench_peers.py [--seeds 10] [--budget 60] [--peers egor,skopt,tpe]
 """
@@ -37,16 +39,17 @@ def allowed(x) -> bool:
 class Task:
     """Counts evaluations and keeps them in order: `(x, return)`."""
 
-    def __init__(self, seed: int):
+    def __init__(self, seed: int, budget: int):
         self.env = gaitlab.ZebroEnv(CONFIG)
-        self.seed = seed
+        # the starts of the main job's run `seed` (experiment seed 1), update by update
+        self.starts = gaitlab._gaitlab.bayes_episode_seeds(1, seed, 2 * budget)
         self.history: list[tuple[list[float], float]] = []
 
     def __call__(self, x) -> float:
         x = [float(v) for v in x]
         value = PENALTY
         if allowed(x):
-            self.env.reset(options={"episode_seed": 1_000_003 * self.seed + len(self.history)})
+            self.env.reset(options={"episode_seed": self.starts[len(self.history)]})
             total, done = 0.0, False
             while not done:
                 _, reward, terminated, truncated, _ = self.env.step(x)
@@ -118,7 +121,7 @@ def main() -> None:
     for name in args.peers.split(","):
         shares, walls = [], []
         for seed in range(args.seeds):
-            task = Task(seed)
+            task = Task(seed, args.budget)
             start = time.perf_counter()
             PEERS[name](task, args.budget, seed)
             walls.append(time.perf_counter() - start)

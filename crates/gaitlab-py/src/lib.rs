@@ -282,6 +282,13 @@ fn run_portable(py: Python<'_>, portable: &str, r: usize) -> PyResult<String> {
         .map_err(to_py_err)
 }
 
+/// The start seeds of the first `updates` episodes of Bayesian optimisation's run `run` in an
+/// experiment of seed `seed` (for a peer given the same starts: bench/bench_peers.py).
+#[pyfunction]
+fn bayes_episode_seeds(seed: u64, run: usize, updates: usize) -> Vec<u64> {
+    gaittask::experiment::bayes_episode_seeds(seed, run, updates)
+}
+
 /// The file of the configuration registered as `name` (`Zebro-v0`, `ZebroRough-v0`), or
 /// `None`.
 #[pyfunction]
@@ -298,6 +305,7 @@ fn _gaitlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(maxplus_op, m)?)?;
     m.add_function(wrap_pyfunction!(experiment, m)?)?;
     m.add_function(wrap_pyfunction!(run_portable, m)?)?;
+    m.add_function(wrap_pyfunction!(bayes_episode_seeds, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_config, m)?)?;
     m.add_class::<PreparedExperiment>()?;
     m.add_class::<env::Task>()?;

@@ -207,6 +207,23 @@ impl PolicyConfig {
     }
 }
 
+/// The seed of run `r` of an experiment of seed `experiment_seed`: every draw of the run
+/// derives from it.
+pub fn run_seed(experiment_seed: u64, r: usize) -> u64 {
+    episode_seed(experiment_seed, r as u64, u64::MAX)
+}
+
+/// The start seeds of the first `updates` episodes Bayesian optimisation runs in run `r` of
+/// an experiment of seed `experiment_seed` (one episode an update, from the start of seed
+/// index 0: crates/enac/src/bayes.rs), so that another optimiser can be given the same starts
+/// (crates/gaitlab-py/bench/bench_peers.py).
+pub fn bayes_episode_seeds(experiment_seed: u64, r: usize, updates: usize) -> Vec<u64> {
+    let run = run_seed(experiment_seed, r);
+    (0..updates as u64)
+        .map(|u| episode_seed(run, u, 0))
+        .collect()
+}
+
 /// The most simulated time an experiment may ask for (s): about twelve days at 1000 times
 /// real time.
 pub const MAX_SIMULATED_S: f64 = 1e9;
@@ -467,6 +484,6 @@ impl ExperimentConfig {
 
     /// The seed of run `r`.
     pub fn run_seed(&self, r: usize) -> u64 {
-        episode_seed(self.experiment.seed, r as u64, u64::MAX)
+        run_seed(self.experiment.seed, r)
     }
 }
