@@ -146,11 +146,13 @@ fn sample_times(samples: usize, rate_hz: f64, duration_s: f64, jitter: f64, seed
 /// angles.
 /// The controller at the start of an episode, before the first action sets its angles.
 fn initial_controller(s: &TaskSettings) -> Controller {
-    Controller::new(
-        s.gait.clone(),
-        s.reference.generator(initial_angles(), N_LEGS),
-    )
-    .with_impact(s.impact)
+    controller(s, s.gait.clone())
+}
+
+/// The controller of `plan` with the settings' reference generator (at the thesis's initial
+/// angles) and impact-aware tracking.
+fn controller(s: &TaskSettings, plan: GaitPlan) -> Controller {
+    Controller::new(plan, s.reference.generator(initial_angles(), N_LEGS)).with_impact(s.impact)
 }
 
 /// The thesis's initial angles.
@@ -292,8 +294,7 @@ impl HexapodEnv {
             initial: model,
             ..s.gait.clone()
         };
-        self.controller = Controller::new(plan, s.reference.generator(initial_angles(), N_LEGS))
-            .with_impact(s.impact);
+        self.controller = controller(s, plan);
         if s.episode.start == crate::config::StartState::OnReference {
             let refs = self.controller.references(self.state.t);
             crate::episode::place_on_reference(&mut self.state, self.sim.model(), refs);

@@ -205,6 +205,11 @@ impl PolicyConfig {
     pub fn actions(&self) -> usize {
         if self.timing.is_some() { 4 } else { 2 }
     }
+
+    /// The features of each action.
+    pub fn features_per_action(&self) -> usize {
+        FeatureMap::new(self.features, &STATE_NAMES, &PERIODIC).dim()
+    }
 }
 
 /// The seed of run `r` of an experiment of seed `experiment_seed`: every draw of the run
@@ -354,7 +359,7 @@ impl ExperimentConfig {
             self.experiment.warm_start.is_none()
                 || (matches!(self.learner, LearnerConfig::Bayes(_))
                     && self.policy.timing.is_none()
-                    && FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim() == 1),
+                    && self.policy.features_per_action() == 1),
             "experiment.warm_start: expected [learner] kind = \"bayes\" over the two constant angles (a landscape's), no [policy.timing]"
         );
         anyhow::ensure!(
@@ -386,8 +391,7 @@ impl ExperimentConfig {
     /// A learner's search box, where it has one, fits the policy's mean weights.
     fn check_dimension(&self, field: &str, learner: &LearnerConfig) -> anyhow::Result<()> {
         let actions = self.policy.actions();
-        let weights =
-            actions * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
+        let weights = actions * self.policy.features_per_action();
         if let LearnerConfig::Bayes(b) = learner {
             anyhow::ensure!(
                 b.bounds.len() == weights,
@@ -414,8 +418,7 @@ impl ExperimentConfig {
     /// update that crosses it), and the trial episodes of its safeguard per update.
     fn learner_work(&self) -> (f64, usize) {
         // (the features are checked before: validate)
-        let weights = self.policy.actions()
-            * FeatureMap::new(self.policy.features, &STATE_NAMES, &PERIODIC).dim();
+        let weights = self.policy.actions() * self.policy.features_per_action();
         let (learner, trials) = self.learner.episodes_per_update(weights);
         let updates = self.experiment.updates as f64;
         let episodes = match self.experiment.episode_budget {

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use gaittask::experiment::{ExperimentConfig, Results, Summary};
 
+use super::summary::shares_text;
 use super::{execute, set_up};
 use crate::folder::{Layout, RunFolder};
 
@@ -40,20 +41,15 @@ pub(super) fn run_cold(
 pub(super) fn comparison_text(warm: &Summary, cold: &Summary) -> anyhow::Result<String> {
     let mut out = String::new();
     let line = |s: &Summary| {
-        let shares: Vec<String> = s
-            .episodes_to_share
-            .iter()
-            .map(|r| format!("{:.0}%: {}", 100.0 * r.share, r.text(s.valid)))
-            .collect();
         let of = |f: Option<f64>| f.map_or("n/a".into(), |f| format!("{:.1}%", 100.0 * f));
         let end = s
             .final_deterministic_return
             .map_or("n/a".into(), |r| format!("{r:.4}"));
-        match shares.is_empty() {
+        match s.episodes_to_share.is_empty() {
             true => format!("deterministic return {end}"),
             false => format!(
                 "deterministic return {end}; episodes to {}; median {}, worst run {} of the optimum",
-                shares.join(", "),
+                shares_text(s),
                 of(s.median_fraction_of_optimum),
                 of(s.worst_fraction_of_optimum)
             ),

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use gaittask::experiment::{
     ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunStatus, Summary,
 };
+use gaittask::share::median;
 use gaittask::thesis::{ThesisFigures, scale_warning};
 
 use super::Elapsed;
@@ -88,21 +89,20 @@ fn outcome_lines(out: &mut String, s: &Summary, known: bool) -> std::fmt::Result
 
 /// The learned timing of the valid runs' handed-over policies, where the policy learns it.
 fn timing_lines(out: &mut String, results: &Results) -> std::fmt::Result {
-    let mut timings: Vec<[f64; 2]> = results
+    let timings: Vec<[f64; 2]> = results
         .runs
         .iter()
         .filter(|r| r.status == RunStatus::Valid)
         .filter_map(|r| r.final_evaluation.as_ref().and_then(|e| e.timing))
         .collect();
-    if timings.is_empty() {
-        return Ok(());
-    }
-    let median_of = |i: usize, t: &mut Vec<[f64; 2]>| {
-        t.sort_by(|a, b| a[i].total_cmp(&b[i]));
-        let n = t.len();
-        0.5 * (t[(n - 1) / 2][i] + t[n / 2][i])
+    let median_of = |i: usize| {
+        let mut v: Vec<f64> = timings.iter().map(|t| t[i]).collect();
+        v.sort_by(f64::total_cmp);
+        median(&v)
     };
-    let (f, d) = (median_of(0, &mut timings), median_of(1, &mut timings));
+    let (Some(f), Some(d)) = (median_of(0), median_of(1)) else {
+        return Ok(());
+    };
     writeln!(
         out,
         "learned timing     tau_f {f:.3} s, tau_Delta {d:.3} s (the medians over the valid runs' handed-over policies)"
@@ -267,18 +267,23 @@ fn share_lines(out: &mut String, s: &Summary) -> std::fmt::Result {
         )?;
     }
     if !s.episodes_to_share.is_empty() {
-        let shares: Vec<String> = s
-            .episodes_to_share
-            .iter()
-            .map(|r| format!("{:.0}%: {}", 100.0 * r.share, r.text(s.valid)))
-            .collect();
         writeln!(
             out,
             "episodes to share  {} (median episodes, runs reaching it)",
-            shares.join(", ")
+            shares_text(s)
         )?;
     }
     Ok(())
+}
+
+/// The episodes to each share of the optimum: `90%: 12.5 (30/30), 95%: …`.
+pub(super) fn shares_text(s: &Summary) -> String {
+    let shares: Vec<String> = s
+        .episodes_to_share
+        .iter()
+        .map(|r| format!("{:.0}%: {}", 100.0 * r.share, r.text(s.valid)))
+        .collect();
+    shares.join(", ")
 }
 
 /// An integrator as the summary names it: "RK4 at 10 us", "the adaptive scheme at 1.5e-5".
