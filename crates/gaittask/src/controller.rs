@@ -11,6 +11,9 @@ use gait::{
 };
 use hexsim::{LegRef, N_LEGS};
 
+use crate::landing::Landing;
+use crate::transition::CommonStance;
+
 /// The gaits of an episode: the first, the switches `(from time, gait)` in time order, and
 /// whether actual touchdowns are fed back.
 #[derive(Debug, Clone)]
@@ -25,6 +28,12 @@ pub struct GaitPlan {
     /// then counts as landed, a lift-off is no longer held, so that a leg that cannot reach
     /// the ground (over a dip, or the body held too high) or leave it does not stop the gait.
     pub max_delay_s: f64,
+    /// Through each switch's transition the legs on the ground turn at one common rate
+    /// ([`CommonStance`]); false: each stance is the generator's (Eq. 2-72).
+    pub common_stance_rate: bool,
+    /// Each leg's event angles shift by where its tip last met the ground ([`Landing`]), so
+    /// that it lands on schedule; false: the generator's angles.
+    pub land_on_schedule: bool,
 }
 
 impl GaitPlan {
@@ -50,6 +59,10 @@ impl GaitPlan {
             scheduler
                 .switch(gait.clone(), k)
                 .expect("the plan's gaits have the robot's legs");
+            // the stances a switch's transition can overlap end by the cycle after it
+            scheduler
+                .extend_to_cycle(k + 1)
+                .expect("a valid gait model");
         }
         scheduler
     }
@@ -61,14 +74,17 @@ impl GaitPlan {
             switches: Vec::new(),
             feedback: false,
             max_delay_s: 0.5,
+            common_stance_rate: false,
+            land_on_schedule: false,
         }
     }
 }
 
 /// Impact-aware tracking (the thesis's Chapter 6: "applying e.g. zero-torque control can
 /// prevent large spikes"): from the moment a leg's tip touches the ground its drive's
-/// torque is held within `limit_nm` for `hold_s`, then the limit rises linearly to
-/// `full_nm` over `ramp_s`, after which the PD acts alone again.
+/// torque is held within `limit_nm` for `hold_s`, or until the tip's normal force first
+/// reaches `end_force_n` if that is sooner (the leg then carries the body), then the limit
+/// rises linearly to `full_nm` over `ramp_s`, after which the PD acts alone again.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImpactWindow {
     /// How long the limit holds after touchdown (s).
@@ -79,12 +95,15 @@ pub struct ImpactWindow {
     pub ramp_s: f64,
     /// Where the rise ends (N m): the drive's stall torque at its voltage limit.
     pub full_nm: f64,
+    /// The normal force that ends the hold (N); ∞: the hold lasts `hold_s`.
+    pub end_force_n: f64,
 }
 
 impl ImpactWindow {
-    /// The torque limit `since_s` after a touchdown.
-    fn limit(&self, since_s: f64) -> f64 {
-        let rising = since_s - self.hold_s;
+    /// The torque limit `since_s` after a touchdown whose tip was first loaded to
+    /// `end_force_n` `loaded_s` after it (∞: not yet).
+    fn limit(&self, since_s: f64, loaded_s: f64) -> f64 {
+        let rising = since_s - self.hold_s.min(loaded_s);
         if rising < 0.0 {
             self.limit_nm
         } else if rising < self.ramp_s {
@@ -200,6 +219,13 @@ pub struct Controller<R: ReferenceGenerator = AnyReference> {
     impact: Option<ImpactWindow>,
     /// The legs' touchdowns, from contact.
     touchdowns: Touchdowns,
+    /// With impact-aware tracking: how long after its last touchdown each leg's normal force
+    /// first reached the window's `end_force_n` (∞: not yet).
+    loaded_s: [f64; N_LEGS],
+    /// The common stance rate through switches, when on and the plan switches.
+    common_stance: Option<CommonStance>,
+    /// The legs' shifts that land them on schedule, when on.
+    landing: Option<Landing>,
 }
 
 impl<R: ReferenceGenerator> Controller<R> {
@@ -208,6 +234,8 @@ impl<R: ReferenceGenerator> Controller<R> {
     pub fn new(plan: GaitPlan, reference: R) -> Self {
         let (feedback, max_delay_s) = (plan.feedback, plan.max_delay_s);
         let scheduler = plan.open_loop();
+        let common_stance = (plan.common_stance_rate && !plan.switches.is_empty())
+            .then(|| CommonStance::new(&scheduler));
         let scheduled_until_s = scheduler
             .cycle(scheduler.last_cycle())
             .expect("the last cycle is scheduled")
@@ -225,6 +253,9 @@ impl<R: ReferenceGenerator> Controller<R> {
             max_delay_s,
             impact: None,
             touchdowns: Touchdowns::default(),
+            loaded_s: [f64::INFINITY; N_LEGS],
+            common_stance,
+            landing: plan.land_on_schedule.then(Landing::default),
         }
     }
 
@@ -242,14 +273,67 @@ impl<R: ReferenceGenerator> Controller<R> {
         self.reference.retarget(angles, t_s, &phases);
     }
 
-    /// Tells the controller which legs touch the ground at `t_s` (after each step): with
-    /// impact-aware tracking it notes each touchdown, with feedback on it tells the
-    /// schedule.
-    pub fn observe_contacts(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
-        if self.impact.is_some() {
-            self.touchdowns.observe(t_s, in_contact);
+    /// Tells the controller which legs touch the ground at `t_s` (after each step) and the
+    /// tips' normal forces (N): with impact-aware tracking it notes each touchdown and when
+    /// the tip is loaded, with feedback on it tells the schedule.
+    pub fn observe_contacts(
+        &mut self,
+        t_s: f64,
+        in_contact: [bool; N_LEGS],
+        normal_n: [f64; N_LEGS],
+    ) {
+        if self.impact.is_none() && self.landing.is_none() {
+            self.feed_back(t_s, in_contact);
+            return;
+        }
+        let before: [f64; N_LEGS] = std::array::from_fn(|leg| self.touchdowns.last_s(leg));
+        self.touchdowns.observe(t_s, in_contact);
+        let landed: [bool; N_LEGS] =
+            std::array::from_fn(|leg| self.touchdowns.last_s(leg) != before[leg]);
+        if let Some(w) = self.impact {
+            for (leg, loaded) in self.loaded_s.iter_mut().enumerate() {
+                if landed[leg] {
+                    *loaded = f64::INFINITY;
+                }
+                if loaded.is_infinite() && in_contact[leg] && normal_n[leg] >= w.end_force_n {
+                    *loaded = t_s - self.touchdowns.last_s(leg);
+                }
+            }
+        }
+        if self.landing.is_some() && landed.contains(&true) {
+            self.shift_landings(t_s, landed);
         }
         self.feed_back(t_s, in_contact);
+    }
+
+    /// Tells [`Landing`] where the references of the legs that have just `landed` stood.
+    fn shift_landings(&mut self, t_s: f64, landed: [bool; N_LEGS]) {
+        let refs = self.references(t_s);
+        for leg in (0..N_LEGS).filter(|&leg| landed[leg]) {
+            let phase = self.leg_phase(leg, t_s);
+            let flight_cycle = match phase.kind {
+                PhaseKind::Flight => phase.cycle,
+                // a late landing, not a tip that lost the ground mid-stance and found it again
+                PhaseKind::Stance if phase.progress(t_s) < 0.5 => phase.cycle - 1,
+                PhaseKind::Stance => continue,
+            };
+            let Ok(events) = self.scheduler.cycle(flight_cycle) else {
+                continue;
+            };
+            let flight = LegPhase {
+                kind: PhaseKind::Flight,
+                cycle: flight_cycle,
+                start_s: events.liftoff[leg],
+                end_s: events.touchdown[leg],
+            };
+            let end_rad = self
+                .reference
+                .reference(leg, &flight, flight.end_s)
+                .angle_rad;
+            if let Some(landing) = &mut self.landing {
+                landing.touched_down(leg, flight_cycle, end_rad, refs[leg].angle_rad);
+            }
+        }
     }
 
     /// With feedback on: a leg still in the air after its scheduled touchdown delays that
@@ -373,6 +457,15 @@ impl<R: ReferenceGenerator> Controller<R> {
             rate_rad_s: 0.0,
         }; N_LEGS];
         self.reference.references(&phases, t_s, &mut generated);
+        if let Some(common) = &self.common_stance {
+            common.apply(
+                &self.scheduler,
+                &self.reference,
+                &phases,
+                t_s,
+                &mut generated,
+            );
+        }
         for (r, g) in refs.iter_mut().zip(&generated) {
             *r = LegRef {
                 angle_rad: g.angle_rad,
@@ -381,6 +474,12 @@ impl<R: ReferenceGenerator> Controller<R> {
             };
         }
         // the options' work only where they are on
+        if let Some(landing) = &self.landing {
+            for (leg, r) in refs.iter_mut().enumerate() {
+                r.angle_rad += landing.shift(leg, &phases[leg], t_s);
+                r.rate_rad_s += landing.rate(leg, &phases[leg]);
+            }
+        }
         if self.landed.is_some() {
             for (leg, r) in refs.iter_mut().enumerate() {
                 if let Some(late) = self.late[leg] {
@@ -390,7 +489,8 @@ impl<R: ReferenceGenerator> Controller<R> {
         }
         if let Some(w) = self.impact {
             for (leg, r) in refs.iter_mut().enumerate() {
-                r.torque_limit_nm = w.limit(t_s - self.touchdowns.last_s(leg));
+                let since_s = t_s - self.touchdowns.last_s(leg);
+                r.torque_limit_nm = w.limit(since_s, self.loaded_s[leg]);
             }
         }
     }
@@ -449,17 +549,58 @@ mod tests {
         t.observe(0.01, air);
         t.observe(0.2, ground);
         assert_eq!(t.last_s(3), 0.2);
-        let w = ImpactWindow {
+        let w = window(f64::INFINITY);
+        let unloaded = f64::INFINITY;
+        assert_eq!(w.limit(0.0, unloaded), 2.0);
+        assert_eq!(w.limit(0.05, unloaded), 2.0);
+        assert!((w.limit(0.085, unloaded) - 10.0).abs() < 1e-9);
+        assert_eq!(w.limit(0.2, unloaded), f64::INFINITY);
+        assert_eq!(w.limit(f64::INFINITY, unloaded), f64::INFINITY);
+    }
+
+    fn window(end_force_n: f64) -> ImpactWindow {
+        ImpactWindow {
             hold_s: 0.06,
             limit_nm: 2.0,
             ramp_s: 0.05,
             full_nm: 18.0,
-        };
-        assert_eq!(w.limit(0.0), 2.0);
-        assert_eq!(w.limit(0.05), 2.0);
-        assert!((w.limit(0.085) - 10.0).abs() < 1e-9);
-        assert_eq!(w.limit(0.2), f64::INFINITY);
-        assert_eq!(w.limit(f64::INFINITY), f64::INFINITY);
+            end_force_n,
+        }
+    }
+
+    /// Leg 1's torque limit at `t_s`, its tip in the air from 0.1 s and back on the ground
+    /// from 0.7 s with a normal force rising 3 N per ms; the other legs stand throughout.
+    fn limit_after_landing(end_force_n: f64, t_s: f64) -> f64 {
+        let mut c = Controller::new(GaitPlan::fixed(gait("tripod")), reference())
+            .with_impact(Some(window(end_force_n)));
+        let mut k = 0;
+        while 0.001 * k as f64 <= t_s {
+            let t = 0.001 * k as f64;
+            let landed = t >= 0.7;
+            let mut contact = [true; N_LEGS];
+            contact[0] = t < 0.1 || landed;
+            let mut force = [100.0; N_LEGS];
+            force[0] = if landed { 3000.0 * (t - 0.7) } else { 0.0 };
+            c.observe_contacts(t, contact, force);
+            k += 1;
+        }
+        c.references(t_s)[0].torque_limit_nm
+    }
+
+    #[test]
+    fn the_impact_window_ends_on_the_contact_force_threshold() {
+        // 30 N is reached 10 ms after the touchdown: the hold ends there, not after 60 ms
+        assert_eq!(limit_after_landing(30.0, 0.705), 2.0);
+        let rising = limit_after_landing(30.0, 0.735);
+        assert!(
+            (rising - (2.0 + 16.0 * 0.025 / 0.05)).abs() < 0.4,
+            "{rising}"
+        );
+        assert_eq!(limit_after_landing(30.0, 0.765), f64::INFINITY);
+        // without a threshold the hold lasts its 60 ms
+        assert_eq!(limit_after_landing(f64::INFINITY, 0.735), 2.0);
+        let rising = limit_after_landing(f64::INFINITY, 0.785);
+        assert!((rising - 10.0).abs() < 0.4, "{rising}");
     }
 
     #[test]
@@ -512,7 +653,7 @@ mod tests {
                 let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
                 if leg == 0 { leg_1(t, stance) } else { stance }
             });
-            c.observe_contacts(t, contact);
+            c.observe_contacts(t, contact, [0.0; N_LEGS]);
         }
         c
     }
@@ -520,6 +661,46 @@ mod tests {
     /// Leg 1 stays in the air until `landing_s`.
     fn with_leg_1_held(feedback: bool, landing_s: f64) -> Controller<LinearReference> {
         with_leg_1(feedback, |t, stance| stance && t >= landing_s)
+    }
+
+    #[test]
+    fn a_late_landing_shifts_the_next_touchdown_angle_by_the_reference_s_lead() {
+        // leg 1 lands 0.1 s after its scheduled touchdown (0.6 s), when its stance reference
+        // (0.8 rad/s) stood 0.08 rad past φ_t: its next flight ends 0.08 rad later, at 2.2 s
+        // (1 ms before: 0.08 less a thousandth of it), and the stance after keeps the shift
+        let run = |land_on_schedule: bool| {
+            let mut c = Controller::new(
+                GaitPlan {
+                    land_on_schedule,
+                    ..GaitPlan::fixed(gait("tripod"))
+                },
+                reference(),
+            );
+            let mut flight_end = None;
+            for k in 0..2300 {
+                let t = 0.001 * k as f64;
+                if k == 2199 {
+                    flight_end = Some(c.references(t)[0]);
+                }
+                c.references(t);
+                let contact = std::array::from_fn(|leg| {
+                    let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
+                    stance && (leg != 0 || !(0.1..0.7).contains(&t))
+                });
+                c.observe_contacts(t, contact, [0.0; N_LEGS]);
+            }
+            [flight_end.unwrap(), c.references(2.5)[0]]
+        };
+        let (shifted, thesis) = (run(true), run(false));
+        for (s, t) in shifted.iter().zip(&thesis) {
+            assert!(
+                (s.angle_rad - t.angle_rad - 0.08).abs() < 2e-3,
+                "{s:?} {t:?}"
+            );
+        }
+        // the flight's rate carries the shift, the stance's is the generator's
+        assert!(shifted[0].rate_rad_s > thesis[0].rate_rad_s);
+        assert_eq!(shifted[1].rate_rad_s, thesis[1].rate_rad_s);
     }
 
     #[test]

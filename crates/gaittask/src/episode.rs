@@ -88,7 +88,8 @@ pub fn drive<R: ReferenceGenerator>(
         let before = state.clone();
         let report = sim.step(state, t_end, |t, out| controller.references_into(t, out))?;
         observe(&before, &report, state)?;
-        controller.observe_contacts(state.t, state.anchors.map(|a| a.is_some()));
+        let normal_n = report.contact_forces.map(|f| f.y);
+        controller.observe_contacts(state.t, state.anchors.map(|a| a.is_some()), normal_n);
     }
     Ok(())
 }
@@ -295,6 +296,36 @@ impl ContactLog {
             .find(|&&(t, c)| c == contact && t >= from_s && t < to_s)
             .map(|&(t, _)| t)
     }
+
+    /// The last change of `leg` to `contact` in `(from_s, to_s]`.
+    fn last(&self, leg: usize, contact: bool, from_s: f64, to_s: f64) -> Option<f64> {
+        self.changes[leg]
+            .iter()
+            .rev()
+            .find(|&&(t, c)| c == contact && t > from_s && t <= to_s)
+            .map(|&(t, _)| t)
+    }
+
+    /// Whether `leg` is in contact at `t_s` (after the changes at it).
+    fn at(&self, leg: usize, t_s: f64) -> bool {
+        self.changes[leg]
+            .iter()
+            .rev()
+            .find(|&&(t, _)| t <= t_s)
+            .is_none_or(|&(_, c)| c)
+    }
+
+    /// The actual lift-off of a flight scheduled `[l, t)` after a touchdown scheduled at
+    /// `landed_s`: where the tip is already off the ground at `l` (an unloaded leg leaves it
+    /// early), the loss of contact that began that time in the air, after `landed_s`;
+    /// otherwise the first loss of contact in `[l, t)`.
+    fn liftoff(&self, leg: usize, landed_s: f64, l: f64, t: f64) -> Option<f64> {
+        if self.at(leg, l) {
+            self.first(leg, false, l, t)
+        } else {
+            self.last(leg, false, landed_s, l)
+        }
+    }
 }
 
 /// The columns of `events.csv`.
@@ -313,10 +344,10 @@ pub const EVENT_COLUMNS: [&str; 9] = [
 /// `events.csv`: for every cycle that starts before `until_s` and every leg, the lift-off
 /// and touchdown as the open-loop schedule `planned` had them, as the schedule that ran
 /// (`scheduled`: with feedback, delayed by the legs' actual touchdowns) commanded them, and
-/// as contact saw them (`contacts`): the actual lift-off is the first loss of contact from a
-/// double stance before the scheduled one (τ_Δ of the cycle's gait) until the scheduled
-/// touchdown, the actual touchdown the first contact from the scheduled lift-off until the
-/// next one; empty where there was none. `gait` is 0 for `[gait]`, `i` for the `i`-th of
+/// as contact saw them (`contacts`): the actual lift-off is the loss of contact that the tip
+/// is in the air from at the scheduled lift-off (after the scheduled touchdown before it), or
+/// else the first loss of contact until the scheduled touchdown, the actual touchdown the first
+/// contact from the scheduled lift-off until the next one; empty where there was none. `gait` is 0 for `[gait]`, `i` for the `i`-th of
 /// `[[gait.switches]]`.
 pub fn event_table(
     mut planned: Scheduler,
@@ -331,22 +362,20 @@ pub fn event_table(
     let time = |t: Option<f64>| t.map_or(String::new(), |t| format!("{t:.6}"));
     let mut k = scheduled.first_cycle() + 1;
     while k < scheduled.last_cycle() {
-        let (Ok(plan), Ok(ran), Ok(next), Ok(model)) = (
-            planned.cycle(k),
-            scheduled.cycle(k),
-            scheduled.cycle(k + 1),
-            scheduled.model_of(k),
-        ) else {
+        let (Ok(plan), Ok(ran), Ok(next)) =
+            (planned.cycle(k), scheduled.cycle(k), scheduled.cycle(k + 1))
+        else {
             break;
         };
         if ran.first_liftoff() >= until_s {
             break;
         }
-        let double_stance = model.timing().double_stance_s;
+        let before = scheduled.cycle(k - 1).ok();
         let gait = scheduled.model_index(k).expect("a scheduled cycle");
         for leg in 0..N_LEGS {
             let (l, t) = (ran.liftoff[leg], ran.touchdown[leg]);
-            let lifted = contacts.first(leg, false, l - double_stance, t);
+            let landed_s = before.map_or(f64::NEG_INFINITY, |b| b.touchdown[leg]);
+            let lifted = contacts.liftoff(leg, landed_s, l, t);
             let landed = contacts.first(leg, true, l, next.liftoff[leg]);
             writeln!(
                 csv,

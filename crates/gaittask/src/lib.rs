@@ -10,7 +10,8 @@
 //! - [`reward`]: the rewards (Eq. 4-17, 4-21, 4-22), pure functions of a sample interval;
 //! - [`experiment`]: independent learning runs, their records and summary (Chapter 5);
 //! - [`landscape`]: the return of every constant policy of a grid;
-//! - [`share`]: when runs first reach a share of the landscape's best.
+//! - [`share`]: when runs first reach a share of the landscape's best;
+//! - [`transition`]: gait switches whose stance legs turn at one rate.
 //!
 //! The `gaitlab` crate adds the command line, the run folders and the reports.
 
@@ -19,10 +20,12 @@ pub mod controller;
 pub mod episode;
 pub mod experiment;
 pub mod fields;
+pub mod landing;
 pub mod landscape;
 pub mod reward;
 pub mod share;
 pub mod task;
 pub mod thesis;
+pub mod transition;
 
 pub use episode::{EpisodeSummary, simulate};

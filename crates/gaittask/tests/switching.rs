@@ -24,10 +24,12 @@ proptest! {
         first in 1.0f64..3.0,
         gap in 6.0f64..8.0,
         feedback in any::<bool>(),
+        common_stance_rate in any::<bool>(),
     ) {
         let mut c = SimulateConfig::default();
         c.scenario.gait.switches = vec![switch(first, "tetrapod"), switch(first + gap, "wave")];
         c.scenario.gait.feedback = feedback;
+        c.scenario.gait.common_stance_rate = common_stance_rate;
         c.scenario.episode.start = StartState::OnReference;
         c.scenario.episode.duration_s = 30.0;
         c.validate().unwrap();

@@ -30,6 +30,10 @@ pub struct ImpactConfig {
     /// How long the limit then takes to rise linearly to the stall torque at the voltage
     /// limit (s); range [0, 1].
     pub ramp_s: f64,
+    /// The hold ends early, as soon as the tip's normal force reaches this (N), so that a
+    /// landing leg takes its share of the body's weight; 0 (default): the hold lasts `hold_s`
+    /// whatever the force. Range [0, 1000].
+    pub end_force_n: f64,
 }
 
 impl Default for ImpactConfig {
@@ -39,6 +43,7 @@ impl Default for ImpactConfig {
             hold_s: 0.06,
             torque_limit_nm: 2.0,
             ramp_s: 0.05,
+            end_force_n: 0.0,
         }
     }
 }
@@ -53,7 +58,13 @@ impl ImpactConfig {
             0.0..=100.0,
             "a torque (N m)",
         )?;
-        check_range("impact.ramp_s", self.ramp_s, 0.0..=1.0, "a time (s)")
+        check_range("impact.ramp_s", self.ramp_s, 0.0..=1.0, "a time (s)")?;
+        check_range(
+            "impact.end_force_n",
+            self.end_force_n,
+            0.0..=1000.0,
+            "a force (N)",
+        )
     }
 
     /// The controller's window on `model`'s drives, when on.
@@ -63,6 +74,11 @@ impl ImpactConfig {
             limit_nm: self.torque_limit_nm,
             ramp_s: self.ramp_s,
             full_nm: model.drive_torque(model.params().motor.voltage_limit_v, 0.0),
+            end_force_n: if self.end_force_n > 0.0 {
+                self.end_force_n
+            } else {
+                f64::INFINITY
+            },
         })
     }
 }

@@ -27,6 +27,16 @@ pub struct GaitConfig {
     /// With feedback, the longest an event is waited for (s); range (0, 10]. A leg that has
     /// not landed by then counts as landed, a lift-off is no longer held.
     pub feedback_max_delay_s: f64,
+    /// Through each switch's transition every leg on the ground turns at one common rate,
+    /// blended from the old gait's stance rate to the new one's (`gaittask::transition`), so
+    /// that the anchored legs do not fight. Off by default: Eq. 2-72's stances, each at its
+    /// own length. No effect without `switches`.
+    pub common_stance_rate: bool,
+    /// Each leg's lift-off and touchdown angles shift by how far its reference had gone past
+    /// the touchdown angle when its tip last met the ground (`gaittask::landing`), so that
+    /// it lands on schedule and feedback has no late touchdown to wait for on even ground.
+    /// Off by default: the thesis's angles.
+    pub land_on_schedule: bool,
 }
 
 impl Default for GaitConfig {
@@ -38,6 +48,8 @@ impl Default for GaitConfig {
             switches: Vec::new(),
             feedback: false,
             feedback_max_delay_s: 0.5,
+            common_stance_rate: false,
+            land_on_schedule: false,
         }
     }
 }
@@ -109,6 +121,8 @@ impl GaitConfig {
             switches,
             feedback: self.feedback,
             max_delay_s: self.feedback_max_delay_s,
+            common_stance_rate: self.common_stance_rate,
+            land_on_schedule: self.land_on_schedule,
         })
     }
 }
