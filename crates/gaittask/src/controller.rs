@@ -12,6 +12,8 @@ use gait::{
 use hexsim::{LegRef, N_LEGS};
 
 use crate::landing::Landing;
+pub use crate::terrain_rule::TerrainRule;
+use crate::terrain_rule::TerrainSwitcher;
 use crate::transition::CommonStance;
 
 /// The gaits of an episode: the first, the switches `(from time, gait)` in time order, and
@@ -34,6 +36,8 @@ pub struct GaitPlan {
     /// Each leg's event angles shift by where its tip last met the ground ([`Landing`]), so
     /// that it lands on schedule; false: the generator's angles.
     pub land_on_schedule: bool,
+    /// Switching decided by the ground ahead ([`TerrainRule`]); None: only `switches`.
+    pub terrain_rule: Option<TerrainRule>,
 }
 
 impl GaitPlan {
@@ -76,6 +80,7 @@ impl GaitPlan {
             max_delay_s: 0.5,
             common_stance_rate: false,
             land_on_schedule: false,
+            terrain_rule: None,
         }
     }
 }
@@ -226,6 +231,8 @@ pub struct Controller<R: ReferenceGenerator = AnyReference> {
     common_stance: Option<CommonStance>,
     /// The legs' shifts that land them on schedule, when on.
     landing: Option<Landing>,
+    /// The terrain rule's state, when the plan has one.
+    terrain: Option<TerrainSwitcher>,
 }
 
 impl<R: ReferenceGenerator> Controller<R> {
@@ -234,8 +241,9 @@ impl<R: ReferenceGenerator> Controller<R> {
     pub fn new(plan: GaitPlan, reference: R) -> Self {
         let (feedback, max_delay_s) = (plan.feedback, plan.max_delay_s);
         let scheduler = plan.open_loop();
-        let common_stance = (plan.common_stance_rate && !plan.switches.is_empty())
-            .then(|| CommonStance::new(&scheduler));
+        let common_stance = (plan.common_stance_rate
+            && (!plan.switches.is_empty() || plan.terrain_rule.is_some()))
+        .then(|| CommonStance::new(&scheduler));
         let scheduled_until_s = scheduler
             .cycle(scheduler.last_cycle())
             .expect("the last cycle is scheduled")
@@ -256,6 +264,9 @@ impl<R: ReferenceGenerator> Controller<R> {
             loaded_s: [f64::INFINITY; N_LEGS],
             common_stance,
             landing: plan.land_on_schedule.then(Landing::default),
+            terrain: plan
+                .terrain_rule
+                .map(|rule| TerrainSwitcher::new(rule, plan.initial.clone())),
         }
     }
 
@@ -408,6 +419,45 @@ impl<R: ReferenceGenerator> Controller<R> {
             self.scheduled_until_s = f64::NEG_INFINITY;
             self.extend(t_s);
         }
+    }
+
+    /// Tells the controller where the body's centre is (`x_m`, m) at `t_s` (after each step):
+    /// with a terrain rule, a change of the ground ahead switches the gait from the first
+    /// cycle that has not begun.
+    pub fn observe_position(&mut self, t_s: f64, x_m: f64) {
+        let Some(terrain) = &mut self.terrain else {
+            return;
+        };
+        let Some(gait) = terrain.decide(&self.scheduler, t_s, x_m) else {
+            return;
+        };
+        self.extend(t_s);
+        let mut k = self.scheduler.first_cycle() + 1;
+        while self
+            .scheduler
+            .cycle(k)
+            .map_or(true, |c| c.first_liftoff() <= t_s)
+        {
+            self.scheduler
+                .extend_to_cycle(k + 1)
+                .expect("a valid gait model");
+            k += 1;
+        }
+        self.scheduler
+            .switch(gait, k)
+            .expect("the rule's gaits have the robot's legs");
+        self.scheduler
+            .extend_to_cycle(k + 1)
+            .expect("a valid gait model");
+        if let Some(t) = &mut self.terrain {
+            t.switched_at(k);
+        }
+        if self.common_stance.is_some() {
+            self.common_stance = Some(CommonStance::new(&self.scheduler));
+        }
+        self.phases = [None; N_LEGS];
+        self.scheduled_until_s = f64::NEG_INFINITY;
+        self.extend(t_s);
     }
 
     /// The schedule.

@@ -90,6 +90,7 @@ pub fn drive<R: ReferenceGenerator>(
         observe(&before, &report, state)?;
         let normal_n = report.contact_forces.map(|f| f.y);
         controller.observe_contacts(state.t, state.anchors.map(|a| a.is_some()), normal_n);
+        controller.observe_position(state.t, state.q[0]);
     }
     Ok(())
 }
@@ -455,13 +456,13 @@ pub fn simulate(
     record: bool,
 ) -> anyhow::Result<(EpisodeSummary, Option<RecordedEpisode>)> {
     let model = Arc::new(config.scenario.model()?);
-    let terrain = config.scenario.terrain.build()?;
+    let terrain = Arc::new(config.scenario.terrain.build()?);
     let cycle_time = config.scenario.gait.model()?.cycle_time_s();
-    let mut controller = config.controller()?;
+    let mut controller = config.controller(&terrain)?;
     let changes = config.changes()?;
     let mut sim = Simulator::new(
         Arc::clone(&model),
-        Arc::new(terrain),
+        Arc::clone(&terrain),
         config.scenario.integrator,
     )
     .context("integrator")?;

@@ -25,6 +25,7 @@ pub mod landscape;
 pub mod reward;
 pub mod share;
 pub mod task;
+pub mod terrain_rule;
 pub mod thesis;
 pub mod transition;
 

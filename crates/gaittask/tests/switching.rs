@@ -34,7 +34,7 @@ proptest! {
         c.scenario.episode.duration_s = 30.0;
         c.validate().unwrap();
         let world = c.scenario.world().unwrap();
-        let mut controller = c.controller().unwrap();
+        let mut controller = c.controller(&world.terrain).unwrap();
         let mut sim =
             hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
         let e = &c.scenario.episode;
@@ -72,4 +72,72 @@ proptest! {
         let wave_most = most(liftoff(wave + 1), 30.0);
         prop_assert!(wave_most == 1 || (feedback && wave_most == 0), "{} in the air", wave_most);
     }
+}
+
+/// configs/terrain-switching.toml, `duration_s` long.
+fn terrain_switching(duration_s: f64) -> SimulateConfig {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../configs/terrain-switching.toml");
+    let mut c = SimulateConfig::load(&path).unwrap();
+    c.scenario.episode.duration_s = duration_s;
+    c
+}
+
+#[test]
+fn the_ground_ahead_switches_to_the_tetrapod_and_back() {
+    let c = terrain_switching(50.0);
+    c.validate().unwrap();
+    let world = c.scenario.world().unwrap();
+    let mut controller = c.controller(&world.terrain).unwrap();
+    let mut sim =
+        hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
+    let e = &c.scenario.episode;
+    let mut state = gaittask::episode::initial_state(e, None, sim.model(), &mut controller);
+    let mut x_at = Vec::new();
+    gaittask::episode::run(
+        &mut sim,
+        &mut controller,
+        &mut state,
+        50.0,
+        1.6,
+        &[],
+        |_, r, s| x_at.push((r.t_s, s.q[0])),
+    )
+    .unwrap();
+    let s = controller.scheduler();
+    let x = |t: f64| x_at[x_at.partition_point(|&(ti, _)| ti < t).min(x_at.len() - 1)].1;
+    // every cycle's gait is the tetrapod (three sets) exactly where the ground within 0.3 m
+    // ahead was rough when its cycle was scheduled: before 0.7 m tripod, past 3.0 m tripod
+    let mut seen = Vec::new();
+    for k in 0..s.last_cycle() {
+        s.check_cycle(k, 1e-9).unwrap();
+        let sets = s.model_of(k).unwrap().gait().n_sets();
+        let at = x(s.cycle(k).unwrap().first_liftoff());
+        if !(0.6..=3.1).contains(&at) {
+            assert_eq!(sets, 2, "cycle {k} at x = {at:.2} m");
+        }
+        if seen.last() != Some(&sets) {
+            seen.push(sets);
+        }
+    }
+    assert_eq!(
+        seen,
+        [2, 3, 2],
+        "tripod, tetrapod on the rough stretch, tripod"
+    );
+}
+
+#[test]
+fn the_ground_s_rule_is_checked() {
+    let mut c = terrain_switching(10.0);
+    c.scenario.gait.switches = vec![switch(3.0, "wave")];
+    let e = c.validate().unwrap_err();
+    assert!(format!("{e:#}").contains("gait.terrain_switch"), "{e:#}");
+    let mut c = terrain_switching(10.0);
+    c.scenario.gait.terrain_switch.as_mut().unwrap().ahead_m = 0.0;
+    let e = c.validate().unwrap_err();
+    assert!(
+        format!("{e:#}").contains("gait.terrain_switch.ahead_m = 0"),
+        "{e:#}"
+    );
 }

@@ -179,7 +179,7 @@ fn friction_limits_the_tangential_force_and_only_dissipates() {
     c.policy.phi_t = -0.1;
     c.scenario.robot.contact.friction = Some(0.6);
     let world = c.scenario.world().unwrap();
-    let mut controller = c.controller().unwrap();
+    let mut controller = c.controller(&world.terrain).unwrap();
     let mut sim =
         hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
     let mut state = gaittask::episode::start_state(0.15, 0.04, None);

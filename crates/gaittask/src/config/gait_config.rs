@@ -2,6 +2,7 @@
 //! feedback; each changes the scheduler's model (thesis Section 2-2-2).
 
 use super::*;
+use crate::terrain_rule::TerrainRule;
 
 /// The gait: leg sets and timing (Table 5-1), the gait changes within an episode, and whether
 /// the scheduler hears of the legs' actual touchdowns.
@@ -37,6 +38,28 @@ pub struct GaitConfig {
     /// it lands on schedule and feedback has no late touchdown to wait for on even ground.
     /// Off by default: the thesis's angles.
     pub land_on_schedule: bool,
+    /// Switching decided by the ground: the gait changes to this one while the ground ahead
+    /// is rough and back to `gait` where it is not (`[gait.terrain_switch]`; absent: no such
+    /// rule). Not beside `switches`; `gaitlab simulate` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain_switch: Option<TerrainSwitch>,
+}
+
+/// `[gait.terrain_switch]`: the gait for rough ground and what rough is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainSwitch {
+    /// The gait on rough ground, as `gait.gait`.
+    pub gait: String,
+    /// Its flight time τ_f (s).
+    pub flight_time_s: f64,
+    /// Its double stance time τ_Δ (s).
+    pub double_stance_s: f64,
+    /// The ground from the body's centre to `ahead_m` in front of it is rough where its
+    /// highest and lowest points differ by more than this (m); range (0, 1].
+    pub roughness_m: f64,
+    /// How far ahead of the body's centre the ground is looked at (m); range (0, 5].
+    pub ahead_m: f64,
 }
 
 impl Default for GaitConfig {
@@ -50,6 +73,7 @@ impl Default for GaitConfig {
             feedback_max_delay_s: 0.5,
             common_stance_rate: false,
             land_on_schedule: false,
+            terrain_switch: None,
         }
     }
 }
@@ -123,6 +147,40 @@ impl GaitConfig {
             max_delay_s: self.feedback_max_delay_s,
             common_stance_rate: self.common_stance_rate,
             land_on_schedule: self.land_on_schedule,
+            terrain_rule: None,
         })
+    }
+
+    /// The plan with the terrain rule on `terrain`, where `[gait.terrain_switch]` has one.
+    pub fn plan_on(&self, terrain: &Arc<Terrain>) -> anyhow::Result<GaitPlan> {
+        let mut plan = self.plan()?;
+        let Some(rule) = &self.terrain_switch else {
+            return Ok(plan);
+        };
+        if !self.switches.is_empty() {
+            bail!(
+                "gait.terrain_switch: expected no [[gait.switches]] beside it (one rule decides the gait)"
+            );
+        }
+        for (field, value, most) in [
+            ("roughness_m", rule.roughness_m, 1.0),
+            ("ahead_m", rule.ahead_m, 5.0),
+        ] {
+            if !(value > 0.0 && value <= most) {
+                bail!("gait.terrain_switch.{field} = {value}: expected a length in (0, {most}] m");
+            }
+        }
+        plan.terrain_rule = Some(TerrainRule {
+            rough: gait_model(
+                "gait.terrain_switch",
+                &rule.gait,
+                rule.flight_time_s,
+                rule.double_stance_s,
+            )?,
+            terrain: Arc::clone(terrain),
+            roughness_m: rule.roughness_m,
+            ahead_m: rule.ahead_m,
+        });
+        Ok(plan)
     }
 }

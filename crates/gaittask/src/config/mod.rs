@@ -54,9 +54,8 @@ impl Scenario {
     /// Checks every section.
     pub fn validate(&self) -> anyhow::Result<()> {
         self.model()?;
-        self.gait.plan()?;
         self.impact.validate()?;
-        self.terrain.build()?;
+        self.gait.plan_on(&Arc::new(self.terrain.build()?))?;
         self.episode.validate()?;
         self.integrator.validate().context("integrator")?;
         Ok(())

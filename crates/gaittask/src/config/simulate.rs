@@ -99,12 +99,15 @@ impl SimulateConfig {
         Ok(changes)
     }
 
-    /// The gait controller of the episode: the plan, the reference generator, the angles.
-    pub fn controller(&self) -> anyhow::Result<Controller> {
+    /// The gait controller of the episode on `terrain` (the world's): the plan, the
+    /// reference generator, the angles.
+    pub fn controller(&self, terrain: &Arc<Terrain>) -> anyhow::Result<Controller> {
         let reference =
             (self.scenario.reference.kind).generator(self.policy.angles()?, hexsim::N_LEGS);
-        Ok(Controller::new(self.scenario.gait.plan()?, reference)
-            .with_impact(self.scenario.impact()?))
+        Ok(
+            Controller::new(self.scenario.gait.plan_on(terrain)?, reference)
+                .with_impact(self.scenario.impact()?),
+        )
     }
 
     /// The same with another integrator.

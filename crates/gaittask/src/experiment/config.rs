@@ -363,6 +363,10 @@ impl ExperimentConfig {
             "experiment.warm_start: expected [learner] kind = \"bayes\" over the two constant angles (a landscape's), no [policy.timing]"
         );
         anyhow::ensure!(
+            self.scenario.gait.terrain_switch.is_none(),
+            "gait.terrain_switch: the ground's switching is for gaitlab simulate; expected none in an experiment"
+        );
+        anyhow::ensure!(
             self.policy.timing.is_none() || self.scenario.gait.switches.is_empty(),
             "policy.timing: the learned timing is the first gait's; expected no [[gait.switches]] beside it"
         );
