@@ -1,7 +1,10 @@
 //! Charts: lines, bands, points and marked blocks on one or two axes, drawn with plotters
 //! into SVG (and PNG), the font embedded so that no system font is needed.
 
-use super::*;
+use plotters::prelude::*;
+use runs::RunFolder;
+
+use crate::html::figures_html;
 
 /// One line of a chart; without a colour it takes the next of the palette.
 pub(crate) struct Series {

@@ -2,7 +2,16 @@
 //! (states, angles, the policy's parameters labelled by feature, thesis Figure 5-8) with
 //! the animations side by side.
 
-use super::*;
+use std::fmt::Write as _;
+
+use gaittask::experiment::{ExperimentConfig, Results, RunRecord, STATE_FEATURES};
+use gaittask::task::STATE_UNITS;
+use hexsim::Model;
+use runs::{Layout, Recorded, RunFolder, When};
+
+use crate::chart::{Figure, Series, draw_figures};
+use crate::episode::{animation_html, clip_start_transient, tip_paths};
+use crate::table::Table;
 
 /// Adds `figure`, saved as `name` with caption `title`, to `figs`.
 fn put(figs: &mut Vec<Figure>, name: String, title: String, figure: Figure) -> anyhow::Result<()> {
@@ -317,4 +326,20 @@ pub(crate) fn before_after_html(
         )?;
     }
     Ok(html)
+}
+
+/// Why run `r` is shown before and after (Section 5-2-2's choice).
+fn why_chosen(results: &Results, r: usize) -> String {
+    let best = results.summary.best_run == Some(r);
+    let closest = gaittask::experiment::chosen_runs(&results.runs, &results.summary)
+        .first()
+        .is_some_and(|&c| c == r);
+    match (closest, best) {
+        (true, true) => "The run closest to the mean over runs, and the best run.".into(),
+        (true, false) => {
+            "The valid run whose final mean return is closest to the mean over the runs.".into()
+        }
+        (false, true) => "The best run: the largest improvement of its mean return.".into(),
+        (false, false) => "A run recorded before and after.".into(),
+    }
 }

@@ -3,9 +3,11 @@
 //! episodes and against simulated hours, and the median and the worst run's share of the
 //! landscape's optimum against episodes, drawn from compare.json.
 
+use crate::chart::{COLORS, Figure, Series, draw_figures};
+use crate::html::{html_escape, page};
+
 use std::fmt::Write as _;
 
-use super::{COLORS, Figure, Series, draw_figures, html_escape, page};
 use runs::compare::{Comparison, Curve};
 use runs::{Layout, RunFolder};
 

@@ -2,7 +2,20 @@
 //! the reference and actual angle of leg 1 (thesis Figure 4-6), its voltage (Figure 5-12f),
 //! the path of its tip (Figure 5-12e), the gait diagram, and the animation of the robot.
 
-use super::*;
+use std::fmt::Write as _;
+
+use anyhow::Context;
+use gait::ReferenceKind;
+use gaittask::EpisodeSummary;
+use gaittask::config::SimulateConfig;
+use gaittask::episode::Q_COLUMNS;
+use hexsim::{LegKinematics, Model, N_LEGS, Vec9};
+use plotters::style::RGBColor;
+use runs::{Layout, RunFolder};
+
+use crate::chart::{Blocks, COLORS, Figure, Series, draw_figures, range};
+use crate::html::{ERRORS_HTML, html_escape, page};
+use crate::table::Table;
 
 /// The paths of leg 1's tip (x, z) over trajectory tables, one series each under its label,
 /// and the ground under them (Figure 5-12e).

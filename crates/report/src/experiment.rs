@@ -2,7 +2,17 @@
 //! update (thesis Figure 5-3), every run's returns (Figure 5-4), the landscape with the runs'
 //! paths, and the summary next to the thesis's figures.
 
-use super::*;
+use std::fmt::Write as _;
+
+use anyhow::Context;
+use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus, STATE_FEATURES};
+use plotters::style::{BLACK, RGBColor};
+use runs::{Layout, RunFolder};
+
+use crate::chart::{Figure, Series, draw_figures};
+use crate::chosen::before_after_html;
+use crate::html::{ERRORS_HTML, figures_html, html_escape, page};
+use crate::landscape;
 
 /// A run's colour by its final mean return against the mean ± standard deviation over runs.
 pub(crate) fn outcome_color(run: &RunRecord, mean: Option<f64>, std: Option<f64>) -> RGBColor {
@@ -272,20 +282,4 @@ pub(crate) fn rejected_steps_html(runs: &[RunRecord]) -> anyhow::Result<String> 
     Ok(format!(
         "<h2>Steps the safeguard rejected</h2><p>Each was halved and tried again (the update is undone after the last halving); the step size multiplies the learner's gradient.</p><table><tr><th>run</th><th>update</th><th>step size</th><th>why</th></tr>{rows}</table>\n"
     ))
-}
-
-/// Why run `r` is shown before and after (Section 5-2-2's choice).
-pub(crate) fn why_chosen(results: &Results, r: usize) -> String {
-    let best = results.summary.best_run == Some(r);
-    let closest = gaittask::experiment::chosen_runs(&results.runs, &results.summary)
-        .first()
-        .is_some_and(|&c| c == r);
-    match (closest, best) {
-        (true, true) => "The run closest to the mean over runs, and the best run.".into(),
-        (true, false) => {
-            "The valid run whose final mean return is closest to the mean over the runs.".into()
-        }
-        (false, true) => "The best run: the largest improvement of its mean return.".into(),
-        (false, false) => "A run recorded before and after.".into(),
-    }
 }

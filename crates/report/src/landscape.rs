@@ -2,10 +2,12 @@
 //! [`Landscape`], the body-contact region and φ_t ≥ φ_l marked, the best feasible point
 //! circled, and the paths that learning runs took over it.
 
+use crate::chart::{COLORS, register_font, tick_format};
+use crate::html::{figures_html, html_escape, page};
+
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
-use super::{COLORS, figures_html, html_escape, page, register_font, tick_format};
 use gaittask::landscape::{Landscape, Point};
 use runs::{Layout, RunFolder};
 

@@ -21,28 +21,11 @@ mod experiment;
 mod html;
 mod landscape;
 mod pareto;
+mod table;
 
-use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Context;
-use hexsim::LegKinematics;
-use hexsim::{Model, N_LEGS, Vec9};
-use plotters::prelude::*;
-
-use gait::ReferenceKind;
-use gaittask::EpisodeSummary;
-use gaittask::config::SimulateConfig;
-use gaittask::episode::Q_COLUMNS;
-use gaittask::experiment::{ExperimentConfig, Results, RunRecord, RunStatus, STATE_FEATURES};
-use gaittask::task::STATE_UNITS;
-use runs::{Layout, Recorded, RunFolder, RunKind, When};
-
-use chart::*;
-use chosen::*;
-use episode::*;
-use experiment::*;
-use html::*;
+use runs::{Layout, RunFolder, RunKind};
 
 /// Draws (or redraws) the report of a run folder, by the kind of run its meta.json records.
 /// Figures are SVG, and also PNG with `png`.
@@ -51,8 +34,8 @@ pub fn write_report(dir: &Path, png: bool) -> anyhow::Result<()> {
     match folder.kind()? {
         RunKind::Compare => compare::compare_report(&folder, png),
         RunKind::Pareto => pareto::pareto_report(&folder, png),
-        RunKind::Experiment => experiment_report(&folder, png),
-        RunKind::Simulate => simulate_report(&folder, png),
+        RunKind::Experiment => experiment::experiment_report(&folder, png),
+        RunKind::Simulate => episode::simulate_report(&folder, png),
         RunKind::Landscape => landscape::landscape_report(&folder, png),
     }
 }

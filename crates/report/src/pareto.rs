@@ -2,11 +2,13 @@
 //! the mean a large one) against the landscape's feasible constant policies (grey), in
 //! velocity against steady power and against cost of transport, drawn from pareto.json.
 
+use crate::chart::{COLORS, Cloud, Figure, draw_figures};
+use crate::html::{html_escape, page};
+
 use std::fmt::Write as _;
 
 use plotters::style::RGBColor;
 
-use super::{COLORS, Cloud, Figure, draw_figures, html_escape, page};
 use runs::pareto::{GaitPoint, Pareto};
 use runs::{Layout, RunFolder};
 

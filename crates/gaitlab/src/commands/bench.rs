@@ -211,7 +211,15 @@ fn timed(config: &SimulateConfig, repeats: usize) -> anyhow::Result<(f64, f64, M
     Ok((walls[walls.len() / 2], walls[0], last.expect("repeats > 0")))
 }
 
-/// Runs `gaitlab bench`.
+impl BenchArgs {
+    /// `--verdicts` asked for, and none of the modes that come before it (`--task`,
+    /// `--cases`, `--set`): `commands::verdicts` runs it.
+    pub fn verdicts_only(&self) -> bool {
+        self.verdicts && self.task.is_none() && !self.cases && !self.set
+    }
+}
+
+/// Runs `gaitlab bench` (but `--verdicts`: [`BenchArgs::verdicts_only`]).
 pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     if let Some(path) = &args.task {
         return run_task(path, args.episodes, args.json);
@@ -221,9 +229,6 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     }
     if args.set {
         return run_set(args);
-    }
-    if args.verdicts {
-        return crate::commands::verdicts::run(args);
     }
     let config = SimulateConfig::default().with_integrator(integrator(args));
     config.scenario.integrator.validate()?;

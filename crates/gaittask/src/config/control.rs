@@ -1,6 +1,12 @@
 //! The controller's future-work options (thesis Section 6-2): `[reference]` and `[impact]`.
 
-use super::*;
+use crate::config::episode::check_range;
+
+use gait::ReferenceKind;
+use hexsim::Model;
+use serde::{Deserialize, Serialize};
+
+use crate::controller::ImpactWindow;
 
 /// The continuous-time scheduler (`[reference]`): how the event angles become each leg's
 /// reference angle (Eq. 2-72, and the thesis's Chapter 6).

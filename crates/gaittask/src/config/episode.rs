@@ -1,7 +1,8 @@
 //! `[episode]`: the length, sampling, start state and its randomisation (Tables 5-2..5-4),
 //! each range checked.
 
-use super::*;
+use anyhow::bail;
+use serde::{Deserialize, Serialize};
 
 /// One episode's settings (Tables 5-3, 5-4), for `simulate` and the experiments alike.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,7 +1,14 @@
 //! `[gait]`: the leg sets and timing (Table 5-1), the gait changes within an episode, event
 //! feedback; each changes the scheduler's model (thesis Section 2-2-2).
 
-use super::*;
+use std::sync::Arc;
+
+use anyhow::{Context, bail};
+use gait::{Gait, GaitModel, Timing};
+use hexsim::Terrain;
+use serde::{Deserialize, Serialize};
+
+use crate::controller::GaitPlan;
 use crate::terrain_rule::TerrainRule;
 
 /// The gait: leg sets and timing (Table 5-1), the gait changes within an episode, and whether

@@ -6,93 +6,18 @@
 mod control;
 mod episode;
 mod gait_config;
+mod scenario;
 mod simulate;
 mod source;
 mod terrain;
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
-
-use anyhow::{Context, bail};
-use gait::{EventAngles, Gait, GaitModel, ReferenceKind, Timing};
-
-use crate::controller::{Controller, GaitPlan, ImpactWindow};
-use hexsim::{Integrator, Model, ModelParams, Profile, Terrain};
-use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
-
 pub use control::*;
 pub use episode::*;
 pub use gait_config::*;
+pub use scenario::{Scenario, World};
 pub use simulate::*;
 pub use source::*;
 pub use terrain::*;
-
-/// What an episode happens in: the robot, the gait, the ground, the episode's settings and
-/// the integrator — the part `simulate` and the experiments share, each section validated
-/// once, here.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Scenario {
-    /// The robot (Tables 4-2..4-6).
-    pub robot: ModelParams,
-    /// The gait (Table 5-1).
-    pub gait: GaitConfig,
-    /// The reference generator.
-    pub reference: ReferenceConfig,
-    /// Impact-aware tracking.
-    pub impact: ImpactConfig,
-    /// The ground.
-    pub terrain: TerrainConfig,
-    /// The episode.
-    pub episode: EpisodeConfig,
-    /// The integrator.
-    pub integrator: Integrator,
-}
-
-impl Scenario {
-    /// Checks every section.
-    pub fn validate(&self) -> anyhow::Result<()> {
-        self.model()?;
-        self.impact.validate()?;
-        self.gait.plan_on(&Arc::new(self.terrain.build()?))?;
-        self.episode.validate()?;
-        self.integrator.validate().context("integrator")?;
-        Ok(())
-    }
-
-    /// The robot model.
-    pub fn model(&self) -> anyhow::Result<Model> {
-        Model::new(self.robot).context("robot")
-    }
-
-    /// Impact-aware tracking on the robot's drives, when on.
-    pub fn impact(&self) -> anyhow::Result<Option<ImpactWindow>> {
-        Ok(self.impact.window(&self.model()?))
-    }
-
-    /// The robot and the ground, built once and shared by the simulators of every episode.
-    pub fn world(&self) -> anyhow::Result<World> {
-        Ok(World {
-            model: Arc::new(self.model()?),
-            terrain: Arc::new(self.terrain.build()?),
-        })
-    }
-
-    /// Makes its relative paths relative to `base` (the configuration's folder).
-    pub fn resolve_paths(&mut self, base: &Path) {
-        self.terrain.resolve_paths(base);
-    }
-}
-
-/// The immutable parts of a scenario that the simulators share: the robot and the ground.
-#[derive(Debug, Clone)]
-pub struct World {
-    /// The robot.
-    pub model: Arc<Model>,
-    /// The ground.
-    pub terrain: Arc<Terrain>,
-}
 
 #[cfg(test)]
 mod tests {

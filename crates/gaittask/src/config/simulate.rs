@@ -1,7 +1,18 @@
 //! `simulate`'s configuration: the scenario, a constant policy (Section 5-1) and its changes
 //! within the episode.
 
-use super::*;
+use crate::config::scenario::Scenario;
+use crate::config::source::ConfigSource;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{Context, bail};
+use gait::EventAngles;
+use hexsim::{Integrator, Terrain};
+use serde::{Deserialize, Serialize};
+
+use crate::controller::Controller;
 
 /// A constant policy: the lift-off and touchdown angles; the default is Section 5-1's
 /// initial policy. (Its section's unknown keys are found by [`ConfigSource::parse`].)

@@ -2,7 +2,11 @@
 //! keys as errors that name them (also across serde's `flatten`) and every other error with
 //! the path of the field it is about.
 
-use super::*;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 /// Where a configuration comes from: the table of a TOML file or text (empty: the defaults),
 /// with overrides merged on top (the Python package's keyword arguments), the name its errors

@@ -1,6 +1,10 @@
 //! `[terrain]`: flat ground, a profile from a CSV file, a staircase or seeded rough ground.
 
-use super::*;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use hexsim::{Profile, Terrain};
+use serde::{Deserialize, Serialize};
 
 /// The ground.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

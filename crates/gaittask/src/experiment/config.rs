@@ -1,7 +1,26 @@
 //! An experiment's configuration: `[experiment]` (runs, updates, budgets, seed, checks),
 //! the scenario, `[reward]`, `[policy]`, `[learner]`, `[[learners]]` and `[thesis]`.
 
-use super::*;
+use std::path::{Path, PathBuf};
+
+use enac::LearnerConfig;
+use enac::{AnyLearner, FeatureConfig, FeatureMap, GaussianPolicy, ReturnCriterion, episode_seed};
+use hexsim::Integrator;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{ConfigSource, ConstantPolicy, Scenario};
+use crate::reward::RewardConfig;
+use crate::task::{PERIODIC, STATE_NAMES, TaskSettings};
+use crate::thesis::ThesisFigures;
+
+/// The default reference integrator of `ReferenceCheck`: RK4 at 10 µs.
+pub const REFERENCE_INTEGRATOR: Integrator = Integrator::Rk4 { dt_s: 1e-5 };
+
+/// The default number of random starts of `ReferenceCheck`.
+pub const DEFAULT_REFERENCE_STARTS: usize = 10;
+
+/// The default `experiment.reference_band_m` (m).
+pub const DEFAULT_REFERENCE_BAND_M: f64 = 0.008;
 
 /// The task's state names and periodicity, for labelling features.
 pub const STATE_FEATURES: ([&str; 8], [bool; 8]) = (STATE_NAMES, PERIODIC);

@@ -1,7 +1,17 @@
 //! Deterministic evaluations: a policy's mean action from the nominal start (the handed-over
 //! policy's return), and an episode recorded for the report.
 
-use super::*;
+use crate::experiment::config::ExperimentConfig;
+use crate::experiment::record::Evaluation;
+use crate::experiment::timing::Stopwatch;
+
+use std::cell::RefCell;
+use std::sync::Arc;
+
+use enac::{GaussianPolicy, PolicyParams, Verdict};
+
+use crate::config::World;
+use crate::task::{HexapodEnv, STATE_NAMES, Starts};
 
 /// Evaluates the deterministic policy from the nominal start (Table 5-3).
 pub fn evaluate(

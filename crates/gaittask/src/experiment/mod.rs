@@ -21,24 +21,7 @@ mod summary;
 mod timing;
 mod warm;
 
-use std::cell::RefCell;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
-
-use anyhow::Context;
-use enac::{
-    AnyLearner, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Judge, Learner, Observer,
-    PolicyParams, ReturnCriterion, Termination, UpdateStats, Verdict, episode_seed,
-};
 pub use enac::{LearnerConfig, LearnerRecord};
-use hexsim::Integrator;
-use serde::{Deserialize, Serialize};
-
-use crate::config::{ConfigSource, ConstantPolicy, Scenario, World};
-use crate::reward::RewardConfig;
-use crate::share::{ShareReached, median};
-use crate::task::{HexapodEnv, PERIODIC, STATE_NAMES, Starts, TaskSettings};
-use crate::thesis::ThesisFigures;
 
 pub use config::*;
 pub use evaluate::*;
@@ -47,12 +30,12 @@ pub use reference::*;
 pub use run::*;
 pub use summary::*;
 pub use timing::TimeSplit;
-use timing::{Stopwatch, Timed};
 pub use warm::prior_samples;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use enac::PolicyParams;
 
     fn evaluation(average_return: f64) -> Evaluation {
         Evaluation {

@@ -2,7 +2,24 @@
 //! evaluation after each update shared with the safeguard's judgement, checkpoints, the
 //! validity checks and the reference check.
 
-use super::*;
+use crate::experiment::config::ExperimentConfig;
+use crate::experiment::evaluate::Evaluator;
+use crate::experiment::record::RunRecord;
+use crate::experiment::record::RunStatus;
+use crate::experiment::record::UpdateSummary;
+use crate::experiment::reference::reference_check;
+use crate::experiment::timing::Stopwatch;
+use crate::experiment::timing::TimeSplit;
+use crate::experiment::timing::Timed;
+
+use std::cell::RefCell;
+use std::sync::Arc;
+
+use anyhow::Context;
+use enac::LearnerRecord;
+use enac::{Executor, GaussianPolicy, Judge, Learner, Observer, Termination, UpdateStats, Verdict};
+
+use crate::task::{HexapodEnv, Starts};
 
 /// Observer of one run: evaluation, records, checkpoint, progress.
 pub(super) struct RunObserver<'a, R, F: FnMut(&RunRecord<R>)> {

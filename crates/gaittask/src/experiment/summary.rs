@@ -1,7 +1,17 @@
 //! The summary of an experiment's runs (thesis Section 5-2-2 and beyond: median and worst
 //! run, episodes to shares of the optimum, the reference check's verdicts) and its results.
 
-use super::*;
+use crate::experiment::record::Evaluation;
+use crate::experiment::record::ReferenceCheck;
+use crate::experiment::record::RunRecord;
+use crate::experiment::record::RunStatus;
+use crate::experiment::record::UpdateSummary;
+
+use hexsim::Integrator;
+use serde::{Deserialize, Serialize};
+
+use crate::share::{ShareReached, median};
+use crate::thesis::ThesisFigures;
 
 /// Mean and standard deviation of the returns after each update over the valid runs, and the
 /// other figures of Section 5-2-2.

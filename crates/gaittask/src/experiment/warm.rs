@@ -2,7 +2,13 @@
 //! landscape as evaluations for Bayesian optimisation's prior processes — the return of each
 //! grid point, and its body clearance above this experiment's margin as the constraint.
 
-use super::*;
+use crate::experiment::config::ExperimentConfig;
+use crate::experiment::config::PRIOR_POINTS;
+
+use anyhow::Context;
+use enac::AnyLearner;
+use enac::LearnerConfig;
+
 use crate::landscape::Landscape;
 
 /// The evaluations of `landscape` that a prior takes: its grid coarsened by the smallest

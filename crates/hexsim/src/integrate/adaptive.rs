@@ -1,7 +1,27 @@
 //! The adaptive scheme's controller (module docs of `integrate`, docs/simulator.md): Euler
 //! paths of one, two and three sub-steps, the extrapolation, the error norm and the step size.
 
-use super::*;
+use super::audit::StepReport;
+use super::check::SimError;
+use super::evaluation::StateEval;
+use super::evaluation::evaluate_into;
+use super::evaluation::regime;
+use super::events::EVENT_RESOLUTION_S;
+use super::events::Event;
+use super::events::Located;
+use super::events::MAX_EVENT_SPLITS;
+use super::implicit::implicit_step;
+use super::scene::Scene;
+use super::settings::Levels;
+use super::settings::MIN_ADAPTIVE_DT_S;
+use super::settings::Tolerance;
+use super::settings::VELOCITY_ERROR_SCALE_S;
+use crate::drive::LegRef;
+use crate::kinematics::legs_into;
+use crate::model::N_LEGS;
+use crate::state::SimState;
+use crate::state::Vec9;
+use crate::state::phi;
 
 /// The adaptive scheme's error norm: the largest coordinate difference (m, rad) or
 /// velocity difference times [`VELOCITY_ERROR_SCALE_S`].

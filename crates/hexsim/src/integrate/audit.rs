@@ -1,7 +1,16 @@
 //! What a step reports: the measures at its start and the energy flows that the energy audit
 //! checks (docs/simulator.md, "The energy audit").
 
-use super::*;
+use super::evaluation::StateEval;
+use super::scene::Scene;
+use crate::dynamics::potential_energy_from;
+use crate::kinematics::body_corners;
+use crate::model::N_LEGS;
+use crate::state::SimState;
+use crate::state::Vec9;
+use crate::state::Z;
+use crate::state::phi;
+use nalgebra::Vector2;
 
 /// What happened during one step, evaluated at its start.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,7 +1,15 @@
 //! Failures: the simulation's errors and the blow-up check of a state (docs/simulator.md, "The
 //! energy audit", says what a blow-up looks like).
 
-use super::*;
+use crate::model::Model;
+use crate::model::N_LEGS;
+use crate::state::BETA;
+use crate::state::SimState;
+use crate::state::X;
+use crate::state::Z;
+use crate::state::phi;
+use nalgebra::Vector2;
+use thiserror::Error;
 
 /// A simulation that failed instead of returning a wrong result.
 #[derive(Debug, Clone, PartialEq, Error)]

@@ -1,7 +1,10 @@
 //! The ground contact's force laws (thesis Eq. 2-36..2-38): the tangential and normal
 //! spring-dampers, the friction limit, and each contact's start and end.
 
-use super::*;
+use super::scene::Scene;
+use crate::kinematics::LegKinematics;
+use crate::model::N_LEGS;
+use crate::state::SimState;
 
 /// A contact's tangential spring-damper force before any friction limit (N), Eq. 2-36: the
 /// tip at `x` moving at `vx`, anchored at `x0`.

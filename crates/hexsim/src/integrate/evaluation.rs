@@ -1,7 +1,25 @@
 //! One evaluation of the equations of motion (thesis Eq. 2-31): kinematics, mass matrix,
 //! drives and contact forces at a `(t, q, q̇)`, and the piecewise regime it is in.
 
-use super::*;
+use super::contact::raw_normal_force;
+use super::contact::tangential_force;
+use super::scene::Scene;
+use crate::arrowhead::Arrowhead;
+use crate::drive::DriveOutput;
+use crate::drive::LegRef;
+use crate::dynamics::add_point_force;
+use crate::dynamics::mass_matrix_into;
+use crate::dynamics::passive_forces;
+use crate::kinematics::LegKinematics;
+use crate::kinematics::legs_into;
+use crate::model::Model;
+use crate::model::N_LEGS;
+use crate::state::BETA;
+use crate::state::SimState;
+use crate::state::Vec9;
+use crate::state::phi;
+use crate::terrain::Terrain;
+use nalgebra::Vector2;
 
 /// Forces, mass matrix and outputs at one `(t, q, q̇)`: the simulator's scratch space,
 /// filled in place at every (sub-)step.

@@ -1,7 +1,22 @@
 //! Event location for the adaptive scheme: which events may happen within a step
 //! (touchdown, lift-off, normal-force and slip switches, the body's touch) and where.
 
-use super::*;
+use super::check::SimError;
+use super::contact::raw_normal_force;
+use super::contact::tangential_force;
+use super::evaluation::StateEval;
+use super::implicit::implicit_step;
+use super::scene::Scene;
+use crate::kinematics::LegKinematics;
+use crate::kinematics::body_corners;
+use crate::model::N_LEGS;
+use crate::state::BETA;
+use crate::state::SimState;
+use crate::state::Vec9;
+use crate::state::X;
+use crate::state::Z;
+use crate::state::phi;
+use nalgebra::Vector2;
 
 /// An event located within a step: where a tip touches down or lifts off, its normal force
 /// or its slip switches, or the body first reaches the ground.
@@ -290,5 +305,34 @@ impl Scene<'_> {
             h: b,
             end: at_b,
         }))
+    }
+}
+
+impl Scene<'_> {
+    /// The value whose sign change is `event` at a point of the step: positive before the
+    /// event, zero or negative from it on. `kin(i)` gives leg `i`'s kinematics there and
+    /// `body()` the body's clearance; only the one the event needs is asked for.
+    #[inline(always)]
+    pub(super) fn crossing(
+        &self,
+        event: Event,
+        anchors: &[Option<f64>; N_LEGS],
+        kin: &mut impl FnMut(usize) -> LegKinematics,
+        body: impl FnOnce() -> f64,
+    ) -> f64 {
+        match event {
+            Event::Touchdown(i) => self.gap(&kin(i)),
+            Event::LiftOff(i) => self.model.params().contact.release_gap_m - self.gap(&kin(i)),
+            Event::Normal { leg, on } => {
+                let f = self.raw_normal_force(&kin(leg));
+                if on { f } else { -f }
+            }
+            Event::Slip { leg, sticking } => {
+                let k = kin(leg);
+                let margin = self.friction_margin(&k, anchors[leg].unwrap_or(k.tip.x));
+                if sticking { margin } else { -margin }
+            }
+            Event::Body => body(),
+        }
     }
 }

@@ -1,7 +1,17 @@
-//! The fixed-step linearly-implicit Euler scheme (module docs of `integrate`): one step, and
-//! the step split at a tip's ground crossing.
+//! The linearly-implicit Euler step (module docs of `integrate`): one step of a given length,
+//! which the fixed-step scheme (`fixed`), the event location (`events`) and the adaptive
+//! scheme (`adaptive`) take.
 
-use super::*;
+use super::check::SimError;
+use super::evaluation::StateEval;
+use crate::arrowhead::Arrowhead;
+use crate::dynamics::add_point_force;
+use crate::model::Model;
+use crate::model::N_LEGS;
+use crate::state::SimState;
+use crate::state::Vec9;
+use crate::state::phi;
+use nalgebra::Vector3;
 
 /// Shortest sub-step an event may split off (s); a crossing closer than this starts the
 /// contact at once.
@@ -58,100 +68,4 @@ pub(super) fn implicit_step(
     let dv = lhs.solve(&rhs).ok_or(SimError::Singular { t_s: state.t })?;
     let v = state.v + dv;
     Ok((state.q + h * v, v))
-}
-
-impl Scene<'_> {
-    pub(super) fn implicit_with_events(
-        &self,
-        state: &mut SimState,
-        dt: f64,
-        refs: &mut impl FnMut(f64, &mut [LegRef; N_LEGS]),
-        e: &mut StateEval,
-    ) -> Result<StepReport, SimError> {
-        let mut held = [None; N_LEGS];
-        self.eval(state, refs, e, &held);
-        let mut report = self.report(state, e, dt);
-        let end = state.t + dt;
-        let mut remaining = dt;
-        let enabled = self.model.params().contact.enabled;
-        let l = self.model.params().legs.length_m;
-        loop {
-            report.substeps += 1;
-            let h = if impacting(e, &state.anchors) {
-                remaining.min(dt / IMPACT_REFINEMENT as f64)
-            } else {
-                remaining
-            };
-            let (q1, v1) = implicit_step(self.model, state, e, h)?;
-            // The earliest new touchdown within the step, as a fraction of it.
-            let mut earliest: Option<(usize, f64)> = None;
-            if enabled && report.substeps < MAX_SUBSTEPS {
-                for i in (0..N_LEGS).filter(|&i| state.anchors[i].is_none()) {
-                    let k = &e.kin[i];
-                    let g0 = self.gap(k);
-                    // The tip at the end of the step, to first order in h: exact enough to
-                    // find the crossing, which is then located by interpolation.
-                    let vel = Vector2::new(v1[X], v1[Z])
-                        + k.beta_jacobian(l) * v1[BETA]
-                        + k.leg_jacobian(l) * v1[phi(i)];
-                    let tip = k.tip + h * vel;
-                    let g1 = tip.y - self.terrain.height(tip.x);
-                    if g0 > 0.0 && g1 <= 0.0 {
-                        let s = g0 / (g0 - g1);
-                        if earliest.is_none_or(|(_, best)| s < best) {
-                            earliest = Some((i, s));
-                        }
-                    }
-                }
-            }
-            match earliest {
-                None => {
-                    (state.q, state.v) = (q1, v1);
-                    state.t += h;
-                    remaining -= h;
-                }
-                Some((leg, s)) => {
-                    let sub = s * h;
-                    if sub >= MIN_SUBSTEP_S {
-                        (state.q, state.v) = implicit_step(self.model, state, e, sub)?;
-                        state.t += sub;
-                        remaining -= sub;
-                    }
-                    held[leg] = Some(true);
-                }
-            }
-            if remaining <= MIN_SUBSTEP_S {
-                state.t = end;
-                return Ok(report);
-            }
-            self.eval(state, refs, e, &held);
-        }
-    }
-
-    /// The value whose sign change is `event` at a point of the step: positive before the
-    /// event, zero or negative from it on. `kin(i)` gives leg `i`'s kinematics there and
-    /// `body()` the body's clearance; only the one the event needs is asked for.
-    #[inline(always)]
-    pub(super) fn crossing(
-        &self,
-        event: Event,
-        anchors: &[Option<f64>; N_LEGS],
-        kin: &mut impl FnMut(usize) -> LegKinematics,
-        body: impl FnOnce() -> f64,
-    ) -> f64 {
-        match event {
-            Event::Touchdown(i) => self.gap(&kin(i)),
-            Event::LiftOff(i) => self.model.params().contact.release_gap_m - self.gap(&kin(i)),
-            Event::Normal { leg, on } => {
-                let f = self.raw_normal_force(&kin(leg));
-                if on { f } else { -f }
-            }
-            Event::Slip { leg, sticking } => {
-                let k = kin(leg);
-                let margin = self.friction_margin(&k, anchors[leg].unwrap_or(k.tip.x));
-                if sticking { margin } else { -margin }
-            }
-            Event::Body => body(),
-        }
-    }
 }

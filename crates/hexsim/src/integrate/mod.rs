@@ -45,10 +45,12 @@
 //! begins when the tip reaches the ground and ends when it is above it, or
 //! [`crate::Contact::release_gap_m`] above it where a configuration sets that deviation.
 //!
-//! **The stages**, a file each: [`settings`], the [`evaluation`] of the equations of motion,
-//! the [`contact`] force laws, the schemes ([`implicit`], [`adaptive`], [`rk4`]), the
-//! adaptive scheme's [`events`], what a step reports for the energy [`audit`], and the
-//! blow-up [`check`].
+//! **The stages**, a file each: [`settings`], the [`scene`] a step works on, the
+//! [`evaluation`] of the equations of motion, the [`contact`] force laws, the linearly-implicit
+//! step ([`implicit`]) and the schemes built on it ([`fixed`], [`adaptive`]) or beside it
+//! ([`rk4`]), the [`events`] they locate, what a step reports for the energy [`audit`], and
+//! the blow-up [`check`]. Each imports only the stages before it (no module imports one that
+//! imports it); this file is the facade.
 
 mod adaptive;
 mod audit;
@@ -56,28 +58,22 @@ mod check;
 mod contact;
 mod evaluation;
 mod events;
+mod fixed;
 mod implicit;
 mod rk4;
+mod scene;
 mod settings;
 
 use std::sync::Arc;
 
-use nalgebra::{SVector, Vector2, Vector3};
-use serde::{Deserialize, Serialize};
-use thiserror::Error;
-
-use crate::arrowhead::Arrowhead;
-use crate::drive::{DriveOutput, LegRef};
-use crate::dynamics::{add_point_force, mass_matrix_into, passive_forces, potential_energy_from};
-use crate::kinematics::{LegKinematics, body_corners, legs_into};
-use crate::state::{BETA, NQ, SimState, Vec9, X, Z, phi};
+use crate::drive::LegRef;
+use crate::state::SimState;
 use crate::{Model, N_LEGS, Terrain};
 
-use contact::*;
-use evaluation::*;
-use events::*;
-use implicit::*;
-use settings::*;
+use evaluation::StateEval;
+use implicit::MIN_SUBSTEP_S;
+use scene::Scene;
+use settings::{Levels, Tolerance};
 
 pub use audit::StepReport;
 pub use check::{SimError, check};
@@ -205,17 +201,12 @@ impl Simulator {
     }
 }
 
-/// The immutable parts a step works with.
-#[derive(Clone, Copy)]
-struct Scene<'a> {
-    model: &'a Model,
-    terrain: &'a Terrain,
-}
-
 #[cfg(test)]
 mod tests {
     use super::rk4::rk4_step;
     use super::*;
+    use crate::kinematics::LegKinematics;
+    use crate::state::{BETA, Vec9, X, Z, phi};
     use nalgebra::Vector2 as V2;
 
     #[test]

@@ -1,7 +1,18 @@
 //! Classical RK4, the reference scheme: a step of any ODE, and the robot's step with the same
 //! contact law as the other schemes.
 
-use super::*;
+use super::audit::StepReport;
+use super::check::SimError;
+use super::evaluation::StateEval;
+use super::evaluation::evaluate_into;
+use super::scene::Scene;
+use crate::drive::LegRef;
+use crate::kinematics::legs_into;
+use crate::model::N_LEGS;
+use crate::state::NQ;
+use crate::state::SimState;
+use crate::state::Vec9;
+use nalgebra::SVector;
 
 /// One classical RK4 step of `ẋ = f(t, x)` for any dimension, `k1 = f(t, x)` given (the
 /// caller has it from the step's start).

@@ -1,7 +1,9 @@
 //! The integrator's settings (`[integrator]`): the scheme, its step or tolerance, and the
 //! adaptive scheme's levels.
 
-use super::*;
+use super::check::SimError;
+use serde::Deserialize;
+use serde::Serialize;
 
 /// The integration scheme and its step (`[integrator] scheme = …`; without `scheme`, the
 /// adaptive one).
