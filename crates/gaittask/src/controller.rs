@@ -562,11 +562,12 @@ impl<R: ReferenceGenerator> Controller<R> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use gait::{Gait, LinearReference, Timing};
 
-    fn gait(name: &str) -> GaitModel {
+    /// The named gait at the thesis's timing (τ_f = 0.6 s, τ_Δ = 0.2 s).
+    pub(crate) fn gait(name: &str) -> GaitModel {
         GaitModel::new(
             Gait::from_name_or_notation(name, N_LEGS).unwrap(),
             Timing {

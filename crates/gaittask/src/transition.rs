@@ -261,21 +261,11 @@ impl CommonStance {
 
 #[cfg(test)]
 mod tests {
-    use gait::{EventAngles, Gait, GaitModel, LinearReference, Timing};
+    use gait::{EventAngles, LinearReference};
     use hexsim::N_LEGS;
 
+    use crate::controller::tests::gait;
     use crate::controller::{Controller, GaitPlan};
-
-    fn gait(name: &str) -> GaitModel {
-        GaitModel::new(
-            Gait::from_name_or_notation(name, N_LEGS).unwrap(),
-            Timing {
-                flight_time_s: 0.6,
-                double_stance_s: 0.2,
-            },
-        )
-        .unwrap()
-    }
 
     /// Tripod, tetrapod from 3 s, wave from 10 s (configs/gait-switching.toml's first two).
     fn controller(common_stance_rate: bool) -> Controller<LinearReference> {
