@@ -415,6 +415,9 @@ impl<R: ReferenceGenerator> Controller<R> {
         }
         self.landed = Some(landed);
         if delayed {
+            if let Some(common) = &mut self.common_stance {
+                common.refresh(&self.scheduler);
+            }
             self.phases = [None; N_LEGS];
             self.scheduled_until_s = f64::NEG_INFINITY;
             self.extend(t_s);

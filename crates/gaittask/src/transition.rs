@@ -124,6 +124,8 @@ fn pieces(stances: &[LegPhase], from_s: f64, to_s: f64) -> Vec<(f64, f64)> {
 pub struct CommonStance {
     /// The cycles from which a new gait applies, in order.
     switch_cycles: Vec<i64>,
+    /// Their windows as the schedule has them ([`CommonStance::refresh`]).
+    windows: Vec<Window>,
 }
 
 impl CommonStance {
@@ -135,11 +137,22 @@ impl CommonStance {
                     != scheduler.model_index(k - 1).expect("scheduled")
             })
             .collect();
-        Self { switch_cycles }
+        let mut common = Self {
+            switch_cycles,
+            windows: Vec::new(),
+        };
+        common.refresh(scheduler);
+        common
     }
 
-    /// The windows as the schedule has them now (feedback may have delayed their events);
-    /// a window never begins before the one before it ends.
+    /// Takes the windows again from `scheduler` after feedback delayed its events (its later
+    /// cycles change nothing: the windows' cycles are scheduled from the start).
+    pub fn refresh(&mut self, scheduler: &Scheduler) {
+        self.windows = self.windows(scheduler);
+    }
+
+    /// The windows as the schedule has them now; a window never begins before the one
+    /// before it ends.
     fn windows(&self, scheduler: &Scheduler) -> Vec<Window> {
         let n = scheduler.n_legs();
         let mut windows: Vec<Window> = Vec::with_capacity(self.switch_cycles.len());
@@ -213,7 +226,7 @@ impl CommonStance {
         t_s: f64,
         out: &mut [Reference],
     ) {
-        let windows = self.windows(scheduler);
+        let windows = &self.windows;
         let overlaps = |p: &LegPhase| {
             windows
                 .iter()
@@ -221,7 +234,7 @@ impl CommonStance {
         };
         let excess = |leg: usize, stance: &LegPhase| {
             let (_, span) = Self::span(generator, leg, stance);
-            span * (Self::turns(&windows, stance.start_s, stance.end_s) - 1.0)
+            span * (Self::turns(windows, stance.start_s, stance.end_s) - 1.0)
         };
         for (leg, (phase, r)) in phases.iter().zip(out.iter_mut()).enumerate() {
             match phase.kind {
@@ -229,8 +242,8 @@ impl CommonStance {
                     let (start, span) = Self::span(generator, leg, phase);
                     *r = Reference {
                         angle_rad: start - TOUCHDOWN_SHARE * excess(leg, phase)
-                            + span * Self::turns(&windows, phase.start_s, t_s),
-                        rate_rad_s: span * Self::rate(&windows, t_s),
+                            + span * Self::turns(windows, phase.start_s, t_s),
+                        rate_rad_s: span * Self::rate(windows, t_s),
                     };
                 }
                 PhaseKind::Flight => {
