@@ -16,6 +16,32 @@ fn switch(at_s: f64, gait: &str) -> GaitSwitch {
     }
 }
 
+/// Runs `c`'s whole episode through the simulator, calling `observe(report, after)` after
+/// every step; returns the controller, whose schedule ran.
+fn run_episode(
+    c: &SimulateConfig,
+    mut observe: impl FnMut(&hexsim::StepReport, &hexsim::SimState),
+) -> gaittask::controller::Controller {
+    c.validate().unwrap();
+    let world = c.scenario.world().unwrap();
+    let mut controller = c.controller(&world.terrain).unwrap();
+    let mut sim =
+        hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
+    let e = &c.scenario.episode;
+    let mut state = gaittask::episode::initial_state(e, None, sim.model(), &mut controller);
+    gaittask::episode::run(
+        &mut sim,
+        &mut controller,
+        &mut state,
+        e.duration_s,
+        1.6,
+        &[],
+        |_, r, s| observe(r, s),
+    )
+    .unwrap();
+    controller
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 6, failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -32,15 +58,7 @@ proptest! {
         c.scenario.gait.common_stance_rate = common_stance_rate;
         c.scenario.episode.start = StartState::OnReference;
         c.scenario.episode.duration_s = 30.0;
-        c.validate().unwrap();
-        let world = c.scenario.world().unwrap();
-        let mut controller = c.controller(&world.terrain).unwrap();
-        let mut sim =
-            hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
-        let e = &c.scenario.episode;
-        let mut state = gaittask::episode::initial_state(e, None, sim.model(), &mut controller);
-        gaittask::episode::run(&mut sim, &mut controller, &mut state, 30.0, 1.6, &[], |_, _, _| {})
-            .unwrap();
+        let controller = run_episode(&c, |_, _| {});
         let s = controller.scheduler();
         for k in 0..s.last_cycle() {
             prop_assert!(s.check_cycle(k, 1e-9).is_ok(), "{:?}", s.check_cycle(k, 1e-9));
@@ -86,24 +104,8 @@ fn terrain_switching(duration_s: f64) -> SimulateConfig {
 #[test]
 fn the_ground_ahead_switches_to_the_tetrapod_and_back() {
     let c = terrain_switching(50.0);
-    c.validate().unwrap();
-    let world = c.scenario.world().unwrap();
-    let mut controller = c.controller(&world.terrain).unwrap();
-    let mut sim =
-        hexsim::Simulator::new(world.model, world.terrain, c.scenario.integrator).unwrap();
-    let e = &c.scenario.episode;
-    let mut state = gaittask::episode::initial_state(e, None, sim.model(), &mut controller);
     let mut x_at = Vec::new();
-    gaittask::episode::run(
-        &mut sim,
-        &mut controller,
-        &mut state,
-        50.0,
-        1.6,
-        &[],
-        |_, r, s| x_at.push((r.t_s, s.q[0])),
-    )
-    .unwrap();
+    let controller = run_episode(&c, |r, s| x_at.push((r.t_s, s.q[0])));
     let s = controller.scheduler();
     let x = |t: f64| x_at[x_at.partition_point(|&(ti, _)| ti < t).min(x_at.len() - 1)].1;
     // every cycle's gait is the tetrapod (three sets) exactly where the ground within 0.3 m
