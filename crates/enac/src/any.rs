@@ -79,9 +79,9 @@ impl LearnerConfig {
     pub fn episodes_per_update(&self, n_weights: usize) -> (usize, usize) {
         let trials = |g: Option<crate::Safeguard>| g.map_or(0, |g| g.max_backtracks + 1);
         match self {
-            Self::Enac(c) => (c.max_episodes, trials(c.safeguard)),
-            Self::Vpg(c) => (c.episodes, trials(c.safeguard)),
-            Self::Fd(c) => (c.perturbations + 1, trials(c.safeguard)),
+            Self::Enac(c) => (c.max_episodes, trials(c.steps.safeguard)),
+            Self::Vpg(c) => (c.episodes, trials(c.steps.safeguard)),
+            Self::Fd(c) => (c.perturbations + 1, trials(c.steps.safeguard)),
             Self::Pgpe(c) => (2 * c.pairs, 0),
             Self::Cmaes(c) => (c.population(n_weights), 0),
             Self::Ars(c) => (2 * c.directions, 0),

@@ -16,10 +16,10 @@
 //! asks for. By default the angle criterion is only consulted once there are more episodes
 //! than unknowns, so that `w` is a determined estimate.
 //!
-//! **The step.** [`StepRule::Fixed`] is the thesis's `α_a w`; [`StepRule::NormalizedKl`]
-//! scales `w` to a fixed divergence between successive policies; [`StepRule::TrustRegion`]
+//! **The step.** [`StepRule::Fixed`](crate::StepRule::Fixed) is the thesis's `α_a w`; [`StepRule::NormalizedKl`](crate::StepRule::NormalizedKl)
+//! scales `w` to a fixed divergence between successive policies; [`StepRule::TrustRegion`](crate::StepRule::TrustRegion)
 //! to a fixed RMS change of the deterministic action on the visited states (docs/learning.md
-//! says why the thesis's step does not move the policy). A [`Safeguard`] checks every step
+//! says why the thesis's step does not move the policy). A [`Safeguard`](crate::Safeguard) checks every step
 //! (a backtracking line search in [`Enac`]'s update).
 //!
 //! **The thesis's estimator** (its listing): [`Baseline::RunningMean`], the pseudo-inverse
@@ -29,10 +29,10 @@
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId, UpdateStats};
-use crate::step::{Direction, RejectedStep, Safeguard, StepRule, StepSettings};
+use crate::step::{Direction, RejectedStep, StepSettings};
 use crate::{Environment, GaussianPolicy, episode_seed};
 
 /// The return setting (Section 3-1).
@@ -82,8 +82,6 @@ pub enum Baseline {
 pub struct EnacConfig {
     /// The return setting.
     pub setting: Setting,
-    /// Learning rate of the actor α_a (Table 5-4: 0.025).
-    pub learning_rate: f64,
     /// Threshold ε_w on the angle between gradient estimates (degrees; Table 5-2: 10°).
     pub angle_threshold_deg: f64,
     /// Horizon τ_w of the angle criterion (episodes; Table 5-2: 4).
@@ -95,29 +93,32 @@ pub struct EnacConfig {
     pub max_episodes: usize,
     /// The regression.
     pub regression: Regression,
-    /// The step along `w`.
-    pub step: StepRule,
     /// The baseline of the average-reward setting.
     pub baseline: Baseline,
-    /// The check of every step (none: the thesis).
-    pub safeguard: Option<Safeguard>,
+    /// The step along `w`: `learning_rate` (the actor's α_a, Table 5-4: 0.025), `step` (the
+    /// thesis: the fixed rule) and the check of every step `safeguard` (none: the thesis).
+    #[serde(flatten, deserialize_with = "enac_steps")]
+    pub steps: StepSettings,
 }
 
 impl Default for EnacConfig {
     fn default() -> Self {
         Self {
             setting: Setting::AverageReward,
-            learning_rate: 0.025,
             angle_threshold_deg: 10.0,
             angle_horizon: 4,
             min_episodes: None,
             max_episodes: 200,
             regression: Regression::PseudoInverse,
-            step: StepRule::Fixed,
             baseline: Baseline::PreviousUpdate,
-            safeguard: None,
+            steps: StepSettings::THESIS,
         }
     }
+}
+
+/// The step's fields as given, the others [`EnacConfig`]'s default.
+fn enac_steps<'de, D: Deserializer<'de>>(d: D) -> Result<StepSettings, D::Error> {
+    StepSettings::read_over(d, EnacConfig::default().steps)
 }
 
 /// One episode's summary.
@@ -326,7 +327,7 @@ impl Enac {
         {
             return bad("setting.gamma", &gamma, "(0, 1]");
         }
-        self_steps(c).validate(true)?;
+        c.steps.validate(true)?;
         if let Regression::Ridge { lambda } = c.regression
             && !(lambda.is_finite() && lambda > 0.0)
         {
@@ -464,26 +465,13 @@ impl Enac {
             direction,
         })
     }
-
-    /// The step rule, its learning rate and the safeguard.
-    pub fn steps(&self) -> StepSettings {
-        self_steps(&self.config)
-    }
-}
-
-fn self_steps(c: &EnacConfig) -> StepSettings {
-    StepSettings {
-        learning_rate: c.learning_rate,
-        step: c.step,
-        safeguard: c.safeguard,
-    }
 }
 
 impl Learner for Enac {
     type Record = UpdateRecord;
 
     /// One eNAC update: the estimate (the baseline is the previous update's average reward
-    /// per step), the step rule's step along `w`, and, with a [`Safeguard`], the line search
+    /// per step), the step rule's step along `w`, and, with a [`Safeguard`](crate::Safeguard), the line search
     /// that takes the first acceptable step (the trust region's δ carried in the records).
     fn update<E: Environment>(
         &self,
@@ -499,7 +487,7 @@ impl Learner for Enac {
             observer.on_episode(update, e, out);
         })?;
         let mut record = estimate.record;
-        self.steps().take(
+        self.config.steps.take(
             policy,
             &estimate.direction,
             &mut record,

@@ -8,11 +8,11 @@
 //! step is one of the [`StepRule`]s with the optional [`Safeguard`], as for eNAC.
 
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::explore::{episode_return, mirrored_pair, noise, normal};
 use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId};
-use crate::step::{Direction, Safeguard, StepRule, StepSettings};
+use crate::step::{Direction, StepSettings};
 use crate::vpg::{check_episodes, check_setting};
 use crate::{Environment, GaussianPolicy, Setting, UpdateRecord};
 
@@ -27,12 +27,10 @@ pub struct FdConfig {
     pub perturbations: usize,
     /// Perturbation size in units of the policy's σ. Range (0, 100].
     pub scale: f64,
-    /// The fixed rule's α.
-    pub learning_rate: f64,
-    /// The step along the gradient.
-    pub step: StepRule,
-    /// The line search.
-    pub safeguard: Option<Safeguard>,
+    /// The step along the gradient: `learning_rate` (the fixed rule's α), `step` and the
+    /// line search `safeguard`.
+    #[serde(flatten, deserialize_with = "fd_steps")]
+    pub steps: StepSettings,
 }
 
 impl Default for FdConfig {
@@ -42,9 +40,7 @@ impl Default for FdConfig {
             setting: Setting::AverageReward,
             perturbations: 3,
             scale: 1.0,
-            learning_rate: 0.025,
-            step: StepRule::TrustRegion { delta_rad: 0.1 },
-            safeguard: Some(Safeguard::default()),
+            steps: StepSettings::trust_region(),
         }
     }
 }
@@ -64,7 +60,7 @@ impl FiniteDifference {
         })?;
         check_setting(config.setting)?;
         check_scale("scale", config.scale)?;
-        steps(&config).validate(false)?;
+        config.steps.validate(false)?;
         Ok(Self { config })
     }
 }
@@ -81,12 +77,9 @@ pub(crate) fn check_scale(field: &'static str, value: f64) -> Result<(), ConfigE
     })
 }
 
-fn steps(c: &FdConfig) -> StepSettings {
-    StepSettings {
-        learning_rate: c.learning_rate,
-        step: c.step,
-        safeguard: c.safeguard,
-    }
+/// The step's fields as given, the others [`FdConfig`]'s default.
+fn fd_steps<'de, D: Deserializer<'de>>(d: D) -> Result<StepSettings, D::Error> {
+    StepSettings::read_over(d, FdConfig::default().steps)
 }
 
 impl Learner for FiniteDifference {
@@ -142,9 +135,10 @@ impl Learner for FiniteDifference {
         };
         record.gradient = direction.w.iter().copied().collect();
         record.mean_reward = total / (2 * c.perturbations) as f64;
-        steps(c).take(policy, &direction, &mut record, previous, &mut |p| {
-            observer.judge(p)
-        });
+        c.steps
+            .take(policy, &direction, &mut record, previous, &mut |p| {
+                observer.judge(p)
+            });
         Ok(record)
     }
 }

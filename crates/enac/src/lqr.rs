@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::{
     Enac, EnacConfig, Environment, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer,
-    Safeguard, Setting, StepRule, Transition, UpdateRecord, Verdict, run_episode,
+    Safeguard, Setting, StepRule, StepSettings, Transition, UpdateRecord, Verdict, run_episode,
 };
 
 /// The regulator (Q = 0.9, R = 0.1, A = B = 1).
@@ -153,7 +153,10 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
     let config = match step {
         LqrStep::Thesis => EnacConfig {
             setting: Setting::Discounted { gamma: GAMMA },
-            learning_rate: 0.5,
+            steps: StepSettings {
+                learning_rate: 0.5,
+                ..StepSettings::THESIS
+            },
             min_episodes: Some(100),
             ..EnacConfig::default()
         },
@@ -161,11 +164,14 @@ pub fn learn(step: LqrStep, updates: usize, seed: u64) -> LqrResult {
             setting: Setting::Discounted { gamma: GAMMA },
             min_episodes: Some(10),
             max_episodes: 10,
-            step: StepRule::TrustRegion { delta_rad: 0.2 },
-            safeguard: Some(Safeguard {
-                noise_factor: 0.0,
-                ..Safeguard::default()
-            }),
+            steps: StepSettings {
+                step: StepRule::TrustRegion { delta_rad: 0.2 },
+                safeguard: Some(Safeguard {
+                    noise_factor: 0.0,
+                    ..Safeguard::default()
+                }),
+                ..StepSettings::THESIS
+            },
             ..EnacConfig::default()
         },
     };

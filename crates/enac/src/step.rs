@@ -4,7 +4,7 @@
 //! the direction they estimate (docs/learning.md).
 
 use nalgebra::DVector;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::learner::{ConfigError, Verdict};
 use crate::{EpisodeRecord, GaussianPolicy, UpdateRecord};
@@ -92,10 +92,11 @@ pub struct Direction {
 }
 
 /// The settings of a gradient learner's step: the rule, the fixed rule's learning rate and
-/// the optional safeguard.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// the optional safeguard. Each gradient learner's settings embed it flattened (its three
+/// fields are the learner's own in a configuration) and read it with [`Self::read_over`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StepSettings {
-    /// The fixed rule's factor α.
+    /// The fixed rule's factor α (Table 5-4: α_a = 0.025). Positive.
     pub learning_rate: f64,
     /// The rule.
     pub step: StepRule,
@@ -103,7 +104,47 @@ pub struct StepSettings {
     pub safeguard: Option<Safeguard>,
 }
 
+/// The fields of [`StepSettings`] a configuration gives.
+#[derive(Deserialize)]
+struct GivenSteps {
+    learning_rate: Option<f64>,
+    step: Option<StepRule>,
+    safeguard: Option<Safeguard>,
+}
+
 impl StepSettings {
+    /// The thesis's step: the fixed rule of α_a = 0.025 (Table 5-4), no safeguard.
+    pub const THESIS: Self = Self {
+        learning_rate: 0.025,
+        step: StepRule::Fixed,
+        safeguard: None,
+    };
+
+    /// gaitlab's step: the trust region of δ = 0.1 rad with the default safeguard.
+    pub fn trust_region() -> Self {
+        Self {
+            step: StepRule::TrustRegion { delta_rad: 0.1 },
+            safeguard: Some(Safeguard::default()),
+            ..Self::THESIS
+        }
+    }
+
+    /// Reads the fields a configuration gives and takes the others from `default`: a
+    /// learner's settings embed the step as `#[serde(flatten, deserialize_with = …)]`, since
+    /// serde fills a flattened field from its own type's default, not the container's, and a
+    /// learner's default step is its own.
+    pub fn read_over<'de, D: Deserializer<'de>>(
+        deserializer: D,
+        default: Self,
+    ) -> Result<Self, D::Error> {
+        let given = GivenSteps::deserialize(deserializer)?;
+        Ok(Self {
+            learning_rate: given.learning_rate.unwrap_or(default.learning_rate),
+            step: given.step.unwrap_or(default.step),
+            safeguard: given.safeguard.or(default.safeguard),
+        })
+    }
+
     /// Checks the ranges; `has_fisher` says whether the learner can take the KL-normalized
     /// step.
     pub fn validate(&self, has_fisher: bool) -> Result<(), ConfigError> {
@@ -283,4 +324,66 @@ fn line_search(
     record.step_size = 0.0;
     record.evaluation = Some(current);
     record.next_delta_rad = delta.map(|d| 0.5 * d);
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{EnacConfig, FdConfig, LearnerConfig, Safeguard, StepRule, StepSettings};
+
+    fn read(json: &str) -> Result<LearnerConfig, serde_json::Error> {
+        serde_json::from_str(json)
+    }
+
+    #[test]
+    fn each_learner_keeps_its_own_default_step() {
+        let LearnerConfig::Enac(e) = read(r#"{"kind": "enac"}"#).unwrap() else {
+            panic!("enac")
+        };
+        assert_eq!(e.steps, StepSettings::THESIS);
+        let LearnerConfig::Vpg(v) = read(r#"{"kind": "vpg"}"#).unwrap() else {
+            panic!("vpg")
+        };
+        assert_eq!(v.steps, StepSettings::trust_region());
+    }
+
+    #[test]
+    fn given_step_fields_replace_only_themselves() {
+        let c = read(r#"{"kind": "fd", "learning_rate": 0.5, "scale": 2.0}"#).unwrap();
+        let LearnerConfig::Fd(f) = c else {
+            panic!("fd")
+        };
+        assert_eq!(f.steps.learning_rate, 0.5);
+        assert_eq!(f.steps.step, FdConfig::default().steps.step);
+        assert_eq!(f.scale, 2.0);
+        let c = read(r#"{"kind": "enac", "safeguard": {"grow": 2.0}}"#).unwrap();
+        let LearnerConfig::Enac(e) = c else {
+            panic!("enac")
+        };
+        assert_eq!(e.steps.step, StepRule::Fixed);
+        let grow = Safeguard {
+            grow: 2.0,
+            ..Safeguard::default()
+        };
+        assert_eq!(e.steps.safeguard, Some(grow));
+    }
+
+    #[test]
+    fn unknown_fields_are_still_refused() {
+        let e = read(r#"{"kind": "vpg", "learning_rat": 0.5}"#).unwrap_err();
+        assert!(e.to_string().contains("learning_rat"), "{e}");
+        let e = read(r#"{"kind": "enac", "step": {"kind": "trust_region", "delta": 1}}"#);
+        let e = e.unwrap_err();
+        assert!(e.to_string().contains("delta"), "{e}");
+    }
+
+    #[test]
+    fn written_settings_read_back_the_same() {
+        let c = EnacConfig {
+            steps: StepSettings::trust_region(),
+            ..EnacConfig::default()
+        };
+        let text = serde_json::to_string(&LearnerConfig::Enac(c)).unwrap();
+        assert!(text.contains(r#""learning_rate":0.025"#), "{text}");
+        assert_eq!(read(&text).unwrap(), LearnerConfig::Enac(c));
+    }
 }

@@ -6,11 +6,11 @@
 //! eNAC, so that the two differ only in the direction (vanilla against natural).
 
 use nalgebra::DVector;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::explore::episode;
 use crate::learner::{ConfigError, LearnError, Learner, Observer, UpdateId};
-use crate::step::{Direction, Safeguard, StepRule, StepSettings};
+use crate::step::{Direction, StepSettings};
 use crate::{Environment, GaussianPolicy, Setting, UpdateRecord};
 
 /// REINFORCE's settings.
@@ -21,12 +21,10 @@ pub struct VpgConfig {
     pub setting: Setting,
     /// Episodes per update. Range 2..=100000.
     pub episodes: usize,
-    /// The fixed rule's α.
-    pub learning_rate: f64,
-    /// The step along the gradient.
-    pub step: StepRule,
-    /// The line search.
-    pub safeguard: Option<Safeguard>,
+    /// The step along the gradient: `learning_rate` (the fixed rule's α), `step` and the
+    /// line search `safeguard`.
+    #[serde(flatten, deserialize_with = "vpg_steps")]
+    pub steps: StepSettings,
 }
 
 impl Default for VpgConfig {
@@ -36,9 +34,7 @@ impl Default for VpgConfig {
         Self {
             setting: Setting::AverageReward,
             episodes: 10,
-            learning_rate: 0.025,
-            step: StepRule::TrustRegion { delta_rad: 0.1 },
-            safeguard: Some(Safeguard::default()),
+            steps: StepSettings::trust_region(),
         }
     }
 }
@@ -54,17 +50,14 @@ impl Vpg {
     pub fn new(config: VpgConfig) -> Result<Self, ConfigError> {
         check_episodes(config.episodes, 2)?;
         check_setting(config.setting)?;
-        steps(&config).validate(true)?;
+        config.steps.validate(true)?;
         Ok(Self { config })
     }
 }
 
-fn steps(c: &VpgConfig) -> StepSettings {
-    StepSettings {
-        learning_rate: c.learning_rate,
-        step: c.step,
-        safeguard: c.safeguard,
-    }
+/// The step's fields as given, the others [`VpgConfig`]'s default.
+fn vpg_steps<'de, D: Deserializer<'de>>(d: D) -> Result<StepSettings, D::Error> {
+    StepSettings::read_over(d, VpgConfig::default().steps)
 }
 
 /// Checks an episodes-per-update setting: `least..=100000`.
@@ -148,9 +141,10 @@ impl Learner for Vpg {
         record.gradient = direction.w.iter().copied().collect();
         record.baseline_value = baseline.mean();
         record.mean_reward = reward_sum / steps_taken.max(1) as f64;
-        steps(c).take(policy, &direction, &mut record, previous, &mut |p| {
-            observer.judge(p)
-        });
+        c.steps
+            .take(policy, &direction, &mut record, previous, &mut |p| {
+                observer.judge(p)
+            });
         Ok(record)
     }
 }

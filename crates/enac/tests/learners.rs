@@ -7,7 +7,7 @@ use enac::lqr::{self, Lqr};
 use enac::{
     AnyLearner, ArsConfig, CmaesConfig, EnacConfig, Environment, Executor, FdConfig, FeatureConfig,
     FeatureMap, GaussianPolicy, LearnerConfig, LearnerRecord, Observer, PgpeConfig, Safeguard,
-    Setting, StepRule, Transition, Verdict, VpgConfig, run_episode,
+    Setting, StepRule, StepSettings, Transition, Verdict, VpgConfig, run_episode,
 };
 use nalgebra::DVector;
 use rand::SeedableRng;
@@ -110,28 +110,28 @@ fn configs(setting: Setting, delta: f64, fd_scale: f64) -> Vec<LearnerConfig> {
         noise_factor: 0.0,
         ..Safeguard::default()
     });
-    let step = StepRule::TrustRegion { delta_rad: delta };
+    let steps = StepSettings {
+        step: StepRule::TrustRegion { delta_rad: delta },
+        safeguard: guard,
+        ..StepSettings::THESIS
+    };
     vec![
         LearnerConfig::Enac(EnacConfig {
             setting,
             min_episodes: Some(10),
             max_episodes: 10,
-            step,
-            safeguard: guard,
+            steps,
             ..EnacConfig::default()
         }),
         LearnerConfig::Vpg(VpgConfig {
             setting,
             episodes: 10,
-            step,
-            safeguard: guard,
-            ..VpgConfig::default()
+            steps,
         }),
         LearnerConfig::Fd(FdConfig {
             setting,
             scale: fd_scale,
-            step,
-            safeguard: guard,
+            steps,
             ..FdConfig::default()
         }),
         // (the defaults are Experiment 1's; these problems want smaller exploration)

@@ -3,7 +3,8 @@
 
 use enac::{
     Enac, EnacConfig, Environment, Executor, FeatureConfig, FeatureMap, GaussianPolicy, Observer,
-    ReturnCriterion, Safeguard, StepRule, Termination, Transition, UpdateRecord, Verdict,
+    ReturnCriterion, Safeguard, StepRule, StepSettings, Termination, Transition, UpdateRecord,
+    Verdict,
 };
 use nalgebra::DVector;
 
@@ -95,8 +96,11 @@ fn config(delta_rad: f64, safeguard: Option<Safeguard>) -> EnacConfig {
     EnacConfig {
         min_episodes: Some(20),
         max_episodes: 20,
-        step: StepRule::TrustRegion { delta_rad },
-        safeguard,
+        steps: StepSettings {
+            step: StepRule::TrustRegion { delta_rad },
+            safeguard,
+            ..StepSettings::THESIS
+        },
         ..EnacConfig::default()
     }
 }
