@@ -30,7 +30,7 @@ use thiserror::Error;
 use crate::config::{ConstantPolicy, EpisodeConfig};
 use crate::controller::{Controller, GaitPlan, ImpactWindow};
 use crate::episode::{Trajectory, drive, initial_state};
-use crate::reward::RewardConfig;
+use crate::reward::Reward;
 
 /// Names of the observed states, in order (Eq. 4-9).
 pub const STATE_NAMES: [&str; 8] = [
@@ -107,8 +107,8 @@ pub struct TaskSettings {
     pub reference: ReferenceKind,
     /// Impact-aware tracking, when on.
     pub impact: Option<ImpactWindow>,
-    /// The reward.
-    pub reward: RewardConfig,
+    /// The reward (a configuration's: a [`crate::reward::RewardConfig`]).
+    pub reward: Arc<dyn Reward>,
     /// The integrator.
     pub integrator: Integrator,
     /// Episode length, sampling (Table 5-4: 1.25 Hz; Table 5-6: 3.75 Hz; with

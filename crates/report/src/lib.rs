@@ -20,6 +20,8 @@ mod episode;
 mod experiment;
 mod html;
 mod landscape;
+#[cfg(test)]
+mod new_kind;
 mod pareto;
 mod table;
 

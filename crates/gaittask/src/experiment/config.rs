@@ -2,6 +2,7 @@
 //! the scenario, `[reward]`, `[policy]`, `[learner]`, `[[learners]]` and `[thesis]`.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use enac::LearnerConfig;
 use enac::{AnyLearner, FeatureConfig, FeatureMap, GaussianPolicy, ReturnCriterion, episode_seed};
@@ -486,7 +487,7 @@ impl ExperimentConfig {
             gait: self.scenario.gait.plan()?,
             reference: self.scenario.reference.kind,
             impact: self.scenario.impact()?,
-            reward: self.reward,
+            reward: Arc::new(self.reward),
             integrator: self.scenario.integrator,
             episode: e.clone(),
             body_margin_m: self.experiment.body_margin_m,
