@@ -122,63 +122,48 @@ fn maxplus_op(op: &str, matrices: Vec<String>) -> PyResult<String> {
     Ok(value.map_err(to_py_err)?.to_string())
 }
 
-/// The experiment request of Python's keywords.
-#[allow(clippy::too_many_arguments)] // the keywords of `run_experiment`, each optional
-fn request(
-    config: PathBuf,
-    overrides_json: &str,
-    runs: Option<usize>,
-    updates: Option<usize>,
-    jobs: Option<usize>,
-    seed: Option<u64>,
-    out: Option<PathBuf>,
-    learner: Option<String>,
-    resume: bool,
-) -> PyResult<runs::experiment::ExperimentRequest> {
-    Ok(runs::experiment::ExperimentRequest {
-        config,
-        overrides: overrides(overrides_json)?,
-        runs,
-        updates,
-        jobs,
-        seed,
-        out,
-        resume,
-        learner,
-        control: runs::Control::default(),
-    })
+/// An experiment's request from Python's keywords (those of `gaitlab.run_experiment`), the
+/// one list of them: `experiment` runs it, `PreparedExperiment` sets its folder up.
+#[pyclass(name = "ExperimentRequest", frozen)]
+struct PyExperimentRequest(runs::experiment::ExperimentRequest);
+
+#[pymethods]
+impl PyExperimentRequest {
+    #[new]
+    #[pyo3(signature = (config, overrides_json, runs=None, updates=None, jobs=None, seed=None, out=None, learner=None, resume=false))]
+    #[allow(clippy::too_many_arguments)] // the keywords of `run_experiment`, each optional
+    fn new(
+        config: PathBuf,
+        overrides_json: &str,
+        runs: Option<usize>,
+        updates: Option<usize>,
+        jobs: Option<usize>,
+        seed: Option<u64>,
+        out: Option<PathBuf>,
+        learner: Option<String>,
+        resume: bool,
+    ) -> PyResult<Self> {
+        Ok(Self(runs::experiment::ExperimentRequest {
+            config,
+            overrides: overrides(overrides_json)?,
+            runs,
+            updates,
+            jobs,
+            seed,
+            out,
+            resume,
+            learner,
+            control: runs::Control::default(),
+        }))
+    }
 }
 
 /// Runs (or resumes) an experiment as `gaitlab experiment` does, its report included; what
 /// the command prints, and the run folder.
 #[pyfunction]
-#[pyo3(signature = (config, overrides_json, runs=None, updates=None, jobs=None, seed=None, out=None, learner=None, resume=false))]
-#[allow(clippy::too_many_arguments)] // the keywords of `run_experiment`, each optional
-fn experiment(
-    py: Python<'_>,
-    config: PathBuf,
-    overrides_json: &str,
-    runs: Option<usize>,
-    updates: Option<usize>,
-    jobs: Option<usize>,
-    seed: Option<u64>,
-    out: Option<PathBuf>,
-    learner: Option<String>,
-    resume: bool,
-) -> PyResult<(String, PathBuf)> {
-    let request = request(
-        config,
-        overrides_json,
-        runs,
-        updates,
-        jobs,
-        seed,
-        out,
-        learner,
-        resume,
-    )?;
+fn experiment(py: Python<'_>, request: &PyExperimentRequest) -> PyResult<(String, PathBuf)> {
     py.detach(|| {
-        let written = runs::experiment::run(&request)?;
+        let written = runs::experiment::run(&request.0)?;
         report::write_reports(&written, false)?;
         Ok((written.text, written.folder))
     })
@@ -197,31 +182,10 @@ struct PreparedExperiment {
 impl PreparedExperiment {
     /// Sets up the folder of a new experiment as `experiment` would.
     #[new]
-    #[pyo3(signature = (config, overrides_json, runs=None, updates=None, seed=None, out=None, learner=None))]
-    #[allow(clippy::too_many_arguments)] // the keywords of `ray.run_experiment`, each optional
-    fn new(
-        py: Python<'_>,
-        config: PathBuf,
-        overrides_json: &str,
-        runs: Option<usize>,
-        updates: Option<usize>,
-        seed: Option<u64>,
-        out: Option<PathBuf>,
-        learner: Option<String>,
-    ) -> PyResult<Self> {
-        let request = request(
-            config,
-            overrides_json,
-            runs,
-            updates,
-            None,
-            seed,
-            out,
-            learner,
-            false,
-        )?;
+    fn new(py: Python<'_>, request: &PyExperimentRequest) -> PyResult<Self> {
+        let request = &request.0;
         let inner = py
-            .detach(|| runs::portable::prepare_experiment(&request))
+            .detach(|| runs::portable::prepare_experiment(request))
             .map_err(to_py_err)?;
         Ok(Self {
             path: inner.path().to_path_buf(),
@@ -307,6 +271,7 @@ fn _gaitlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_portable, m)?)?;
     m.add_function(wrap_pyfunction!(bayes_episode_seeds, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_config, m)?)?;
+    m.add_class::<PyExperimentRequest>()?;
     m.add_class::<PreparedExperiment>()?;
     m.add_class::<env::Task>()?;
     m.add_class::<env::VectorTask>()?;

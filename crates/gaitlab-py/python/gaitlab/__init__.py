@@ -120,10 +120,10 @@ def run_experiment(
     the same seed. ``config``: a TOML path or a registered name (``"Zebro-v0"``). Prints the
     command's summary (unless ``quiet``); returns ``load_results`` of the folder."""
     path, folder = _request(config, out)
-    text, folder = _gaitlab.experiment(
+    text, folder = _gaitlab.experiment(_gaitlab.ExperimentRequest(
         path, _config.overrides_json(overrides), runs=runs, updates=updates, jobs=jobs,
         seed=seed, out=folder, learner=learner, resume=resume,
-    )
+    ))
     if not quiet:
         print(text, end="")
     return load_results(folder)

@@ -68,8 +68,9 @@ def run_experiment(
     import ray
 
     path, folder = _request(config, out)
-    prepared = _gaitlab.PreparedExperiment(path, _config.overrides_json(overrides), runs=runs,
-                                           updates=updates, seed=seed, out=folder, learner=learner)
+    prepared = _gaitlab.PreparedExperiment(_gaitlab.ExperimentRequest(
+        path, _config.overrides_json(overrides), runs=runs, updates=updates, seed=seed, out=folder,
+        learner=learner))
     started = _init(address, num_cpus)
     try:
         n = prepared.runs()
@@ -108,8 +109,9 @@ def gait_trial(params: Mapping[str, Any], base: Mapping[str, Any], config: str, 
     folder = Path(trials) / context.get_trial_name()
     overrides = _config.merge(_config.nested(base), _config.nested(params))
     path, out = _request(config, folder)
-    _gaitlab.experiment(path, _config.overrides_json(overrides), runs=runs, updates=updates,
-                        seed=seed, out=out, jobs=1)
+    _gaitlab.experiment(_gaitlab.ExperimentRequest(
+        path, _config.overrides_json(overrides), runs=runs, updates=updates, seed=seed, out=out,
+        jobs=1))
     summary = json.loads((folder / "results.json").read_text())["summary"]
     score = summary.get(SCORE)
     tune.report({"score": float("nan") if score is None else score, "valid_runs": summary["valid"],
