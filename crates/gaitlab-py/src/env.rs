@@ -4,10 +4,9 @@
 //! `ZebroEnv` and `ZebroVectorEnv` (python/gaitlab/env.py) are their Gymnasium faces.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use enac::Environment;
-use gaittask::experiment::ExperimentConfig;
+use gaittask::experiment::{Compiled, ExperimentConfig};
 use gaittask::task::{HexapodEnv, Starts, StepInfo, TaskError};
 use nalgebra::DVector;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -103,17 +102,12 @@ fn environments(
             "policy.timing: the Gymnasium environments act with [phi_l, phi_t]; run a configuration that learns the timing with gaitlab.run_experiment or the command line",
         ));
     }
-    let world = config.scenario.world().map_err(to_py_err)?;
-    let settings = config.task().map_err(to_py_err)?;
+    let compiled = Compiled::new(&config).map_err(to_py_err)?;
     let envs = (0..n)
         .map(|_| {
-            HexapodEnv::new(
-                Arc::clone(&world.model),
-                Arc::clone(&world.terrain),
-                settings.clone(),
-                Starts::Random,
-            )
-            .map_err(|e| PyValueError::new_err(e.to_string()))
+            compiled
+                .env(Starts::Random)
+                .map_err(|e| PyValueError::new_err(e.to_string()))
         })
         .collect::<PyResult<_>>()?;
     let text = toml::to_string_pretty(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;

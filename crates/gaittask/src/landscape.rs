@@ -12,8 +12,8 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConstantPolicy, World};
-use crate::experiment::{ExperimentConfig, evaluate};
+use crate::config::ConstantPolicy;
+use crate::experiment::{Compiled, ExperimentConfig, evaluate};
 
 /// An evenly spaced axis `start..=end` in `n` points.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -129,14 +129,14 @@ pub struct Refinement {
 /// Evaluates the constant policy `(phi_l, phi_t)` of the experiment's task.
 pub fn point(
     config: &ExperimentConfig,
-    world: &World,
+    compiled: &Compiled,
     phi_l: f64,
     phi_t: f64,
 ) -> anyhow::Result<Point> {
     let mut c = config.clone();
     c.policy.initial = ConstantPolicy { phi_l, phi_t };
     let policy = c.initial_policy()?;
-    Ok(match evaluate(&c, world, &policy) {
+    Ok(match evaluate(compiled, &policy) {
         Ok(e) => Point {
             phi_l,
             phi_t,
@@ -186,7 +186,7 @@ fn best_of(points: &[Point]) -> Option<Point> {
 /// Every point of the grid `phi_l` × `phi_t` (φ_t fastest) in `pool`, calling `tick` after
 /// each.
 fn grid(
-    (config, world): (&ExperimentConfig, &World),
+    (config, compiled): (&ExperimentConfig, &Compiled),
     (phi_l, phi_t): (Axis, Axis),
     pool: &rayon::ThreadPool,
     tick: &(dyn Fn() + Sync),
@@ -197,7 +197,7 @@ fn grid(
             .map(|k| {
                 let p = point(
                     config,
-                    world,
+                    compiled,
                     phi_l.value(k / phi_t.n),
                     phi_t.value(k % phi_t.n),
                 );
@@ -217,14 +217,14 @@ pub fn compute(
     (jobs, refine): (Option<usize>, bool),
     tick: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Landscape> {
-    let world = config.scenario.world()?;
+    let compiled = Compiled::new(config)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = jobs {
         anyhow::ensure!((1..=256).contains(&j), "--jobs {j}: expected 1..=256");
         pool = pool.num_threads(j);
     }
     let pool = pool.build().context("thread pool")?;
-    let points = grid((config, &world), (phi_l, phi_t), &pool, tick)?;
+    let points = grid((config, &compiled), (phi_l, phi_t), &pool, tick)?;
     let mut best = best_of(&points);
     let refinement = match (&best, refine) {
         (Some(b), true) => {
@@ -234,7 +234,7 @@ pub fn compute(
                 n: REFINEMENT_POINTS,
             };
             let (l, t) = (around(b.phi_l, phi_l), around(b.phi_t, phi_t));
-            let fine = best_of(&grid((config, &world), (l, t), &pool, tick)?);
+            let fine = best_of(&grid((config, &compiled), (l, t), &pool, tick)?);
             Some(Refinement {
                 phi_l: l,
                 phi_t: t,

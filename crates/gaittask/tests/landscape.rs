@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use gaittask::config::SimulateConfig;
-use gaittask::experiment::ExperimentConfig;
+use gaittask::experiment::{Compiled, ExperimentConfig};
 use gaittask::landscape::{Landscape, point};
 use gaittask::simulate;
 
@@ -24,9 +24,9 @@ fn exp1() -> ExperimentConfig {
 #[test]
 fn a_landscape_point_is_the_simulated_episode() {
     let config = exp1();
-    let world = config.scenario.world().unwrap();
+    let compiled = Compiled::new(&config).unwrap();
     for (phi_l, phi_t) in [(0.4, -0.4), (1.4, -0.1)] {
-        let p = point(&config, &world, phi_l, phi_t).unwrap();
+        let p = point(&config, &compiled, phi_l, phi_t).unwrap();
         let mut sim = SimulateConfig::default();
         sim.policy.phi_l = phi_l;
         sim.policy.phi_t = phi_t;
@@ -61,12 +61,12 @@ fn the_shipped_landscapes_are_the_current_simulators() {
 fn check_shipped(config: &ExperimentConfig) {
     let config = config.clone();
     let shipped = Landscape::load(config.experiment.landscape.as_ref().unwrap()).unwrap();
-    let world = config.scenario.world().unwrap();
+    let compiled = Compiled::new(&config).unwrap();
     let best = shipped.best.clone().unwrap();
     // its best point and a corner, recomputed bit for bit (else: rerun
     // `gaitlab landscape configs/<name>.toml` and copy its landscape.json there)
     for p in [best, shipped.points[0].clone()] {
-        let now = point(&config, &world, p.phi_l, p.phi_t).unwrap();
+        let now = point(&config, &compiled, p.phi_l, p.phi_t).unwrap();
         assert_eq!(now, p);
     }
     assert!(

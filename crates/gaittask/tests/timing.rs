@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use gaittask::experiment::{ExperimentConfig, evaluate};
+use gaittask::experiment::{Compiled, ExperimentConfig, evaluate};
 
 /// configs/exp1-timing.toml with 4.8 s episodes (six samples) and the constant policy
 /// (φ_l, φ_t, τ_f, τ_Δ).
@@ -23,19 +23,19 @@ fn config(weights: [f64; 4]) -> ExperimentConfig {
 #[test]
 fn the_learned_timing_walks_as_the_fixed_gait_of_that_timing() {
     let learned = config([1.2, 0.1, 0.6, 0.2]);
-    let world = learned.scenario.world().unwrap();
+    let compiled = Compiled::new(&learned).unwrap();
     let policy = learned
         .initial_policy()
         .unwrap()
         .with_weights(&[1.2, 0.1, 0.5, 0.12])
         .unwrap();
-    let e = evaluate(&learned, &world, &policy).unwrap();
+    let e = evaluate(&compiled, &policy).unwrap();
     assert_eq!(e.timing, Some([0.5, 0.12]));
     assert_eq!(e.constraint_violations, 0);
     let mut fixed = config([1.2, 0.1, 0.5, 0.12]);
     fixed.policy.timing = None;
     let fixed_policy = fixed.initial_policy().unwrap();
-    let f = evaluate(&fixed, &world, &fixed_policy).unwrap();
+    let f = evaluate(&Compiled::new(&fixed).unwrap(), &fixed_policy).unwrap();
     assert_eq!(f.timing, None);
     assert_eq!(e.mean_velocity, f.mean_velocity);
     // (the configuration fixes the reward's scale: x_dot_max, not the ground time)
@@ -43,7 +43,7 @@ fn the_learned_timing_walks_as_the_fixed_gait_of_that_timing() {
     assert_eq!(e.mean_power, f.mean_power);
     // and another timing walks otherwise
     let other = learned.initial_policy().unwrap();
-    let o = evaluate(&learned, &world, &other).unwrap();
+    let o = evaluate(&compiled, &other).unwrap();
     assert_ne!(o.mean_velocity, e.mean_velocity);
 }
 
@@ -51,13 +51,13 @@ fn the_learned_timing_walks_as_the_fixed_gait_of_that_timing() {
 #[test]
 fn an_impossible_timing_is_a_forbidden_action() {
     let c = config([1.2, 0.1, 0.6, 0.2]);
-    let world = c.scenario.world().unwrap();
+    let compiled = Compiled::new(&c).unwrap();
     let policy = c
         .initial_policy()
         .unwrap()
         .with_weights(&[1.2, 0.1, -0.1, 0.2])
         .unwrap();
-    let e = evaluate(&c, &world, &policy).unwrap();
+    let e = evaluate(&compiled, &policy).unwrap();
     assert!(e.constraint_violations >= 1, "{e:?}");
 }
 

@@ -96,13 +96,8 @@ fn run_task(path: &Path, episodes: usize, json: bool) -> anyhow::Result<String> 
     );
     let config = gaittask::experiment::ExperimentConfig::load(path)?;
     config.validate()?;
-    let world = config.scenario.world()?;
-    let mut env = gaittask::task::HexapodEnv::new(
-        world.model,
-        world.terrain,
-        config.task()?,
-        gaittask::task::Starts::Random,
-    )?;
+    let mut env =
+        gaittask::experiment::Compiled::new(&config)?.env(gaittask::task::Starts::Random)?;
     let p = &config.policy.initial;
     let action = nalgebra::DVector::from_vec(vec![p.phi_l, p.phi_t]);
     let mut episode = |seed: u64| -> anyhow::Result<(usize, f64)> {

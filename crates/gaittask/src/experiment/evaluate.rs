@@ -1,44 +1,34 @@
 //! Deterministic evaluations: a policy's mean action from the nominal start (the handed-over
 //! policy's return), and an episode recorded for the report.
 
+use crate::experiment::compiled::Compiled;
 use crate::experiment::config::ExperimentConfig;
 use crate::experiment::record::Evaluation;
 use crate::experiment::timing::Stopwatch;
 
 use std::cell::RefCell;
-use std::sync::Arc;
 
 use enac::{GaussianPolicy, PolicyParams, Verdict};
 
-use crate::config::World;
-use crate::task::{HexapodEnv, STATE_NAMES, Starts};
+use crate::task::{STATE_NAMES, Starts};
 
-/// Evaluates the deterministic policy from the nominal start (Table 5-3).
-pub fn evaluate(
-    config: &ExperimentConfig,
-    world: &World,
-    policy: &GaussianPolicy,
-) -> anyhow::Result<Evaluation> {
-    evaluate_from(config, world, policy, None)
+/// Evaluates the deterministic policy from the nominal start (Table 5-3) on the task of
+/// `compiled`.
+pub fn evaluate(compiled: &Compiled, policy: &GaussianPolicy) -> anyhow::Result<Evaluation> {
+    evaluate_from(compiled, policy, None)
 }
 
 /// Evaluates the deterministic policy from the nominal start (`start` none) or from the
 /// random start of seed `start` (Section 5-1).
 pub fn evaluate_from(
-    config: &ExperimentConfig,
-    world: &World,
+    compiled: &Compiled,
     policy: &GaussianPolicy,
     start: Option<u64>,
 ) -> anyhow::Result<Evaluation> {
-    let mut env = HexapodEnv::new(
-        Arc::clone(&world.model),
-        Arc::clone(&world.terrain),
-        config.task()?,
-        match start {
-            Some(_) => Starts::Random,
-            None => Starts::Nominal,
-        },
-    )?;
+    let mut env = compiled.env(match start {
+        Some(_) => Starts::Random,
+        None => Starts::Nominal,
+    })?;
     let out = enac::run_deterministic(&mut env, policy, start.unwrap_or(0))?;
     let m = env.measures();
     Ok(Evaluation {
@@ -52,7 +42,7 @@ pub fn evaluate_from(
         min_body_clearance_m: m.min_body_clearance,
         constraint_violations: out.infos.iter().filter(|i| i.constraint_violated).count(),
         actions: out.actions.iter().map(|a| [a[0], a[1]]).collect(),
-        timing: (config.policy.timing.is_some())
+        timing: (compiled.task.learn_timing)
             .then(|| out.actions.first().map(|a| [a[2], a[3]]))
             .flatten(),
     })
@@ -62,7 +52,7 @@ pub fn evaluate_from(
 /// safeguard's accepted trial and the record after the update are the same episode.
 pub(super) struct Evaluator<'a> {
     pub(super) config: &'a ExperimentConfig,
-    pub(super) world: &'a World,
+    pub(super) compiled: &'a Compiled,
     pub(super) last: RefCell<Option<(PolicyParams, Evaluation)>>,
     /// The time its episodes took.
     pub(super) watch: Stopwatch,
@@ -76,9 +66,7 @@ impl Evaluator<'_> {
         {
             return Ok(e.clone());
         }
-        let e = self
-            .watch
-            .time(|| evaluate(self.config, self.world, policy))?;
+        let e = self.watch.time(|| evaluate(self.compiled, policy))?;
         *self.last.borrow_mut() = Some((params, e.clone()));
         Ok(e)
     }
@@ -121,9 +109,7 @@ pub fn record_episode(
     config: &ExperimentConfig,
     policy: &GaussianPolicy,
 ) -> anyhow::Result<(String, String)> {
-    let world = config.scenario.world()?;
-    let mut env = HexapodEnv::new(world.model, world.terrain, config.task()?, Starts::Nominal)?
-        .recording(0.02);
+    let mut env = Compiled::new(config)?.env(Starts::Nominal)?.recording(0.02);
     let out = enac::run_deterministic(&mut env, policy, 0)?;
     let mut samples = format!("t,phi_l,phi_t,reward,{}\n", STATE_NAMES.join(","));
     for (k, (s, a)) in out.observations.iter().zip(&out.actions).enumerate() {

@@ -8,10 +8,11 @@
 //! episode indices, so results are the same whatever the number of threads and whether a
 //! run was interrupted and resumed.
 //!
-//! One file per part: [`config`], the run's [`record`], [`evaluate`] (deterministic
+//! One file per part: [`config`] and its [`Compiled`] form, the run's [`record`], [`evaluate`] (deterministic
 //! evaluations), [`run`], the [`reference`] check, the [`summary`], the [`timing`], a
 //! [`warm`] start's prior.
 
+mod compiled;
 mod config;
 mod evaluate;
 mod record;
@@ -23,6 +24,7 @@ mod warm;
 
 pub use enac::{LearnerConfig, LearnerRecord};
 
+pub use compiled::Compiled;
 pub use config::*;
 pub use evaluate::*;
 pub use record::*;

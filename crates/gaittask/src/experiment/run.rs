@@ -2,6 +2,7 @@
 //! evaluation after each update shared with the safeguard's judgement, checkpoints, the
 //! validity checks and the reference check.
 
+use crate::experiment::compiled::Compiled;
 use crate::experiment::config::ExperimentConfig;
 use crate::experiment::evaluate::Evaluator;
 use crate::experiment::record::RunRecord;
@@ -13,13 +14,12 @@ use crate::experiment::timing::TimeSplit;
 use crate::experiment::timing::Timed;
 
 use std::cell::RefCell;
-use std::sync::Arc;
 
 use anyhow::Context;
 use enac::LearnerRecord;
 use enac::{Executor, GaussianPolicy, Judge, Learner, Observer, Termination, UpdateStats, Verdict};
 
-use crate::task::{HexapodEnv, Starts};
+use crate::task::Starts;
 
 /// Observer of one run: evaluation, records, checkpoint, progress.
 pub(super) struct RunObserver<'a, R, F: FnMut(&RunRecord<R>)> {
@@ -141,12 +141,12 @@ pub(super) fn run_with<L: Learner>(
     checkpoint: Option<RunRecord<L::Record>>,
     mut on_event: impl FnMut(RunEvent<'_, L::Record>),
 ) -> anyhow::Result<RunRecord<L::Record>> {
-    let world = config.scenario.world()?;
+    let compiled = Compiled::new(config)?;
     let mut policy = config.initial_policy()?;
     let seed = config.run_seed(r);
     let evaluator = Evaluator {
         config,
-        world: &world,
+        compiled: &compiled,
         last: RefCell::new(None),
         watch: Stopwatch::default(),
     };
@@ -184,12 +184,7 @@ pub(super) fn run_with<L: Learner>(
     let executor = executor(config);
     let episodes = Stopwatch::default();
     let mut env = Timed {
-        env: HexapodEnv::new(
-            Arc::clone(&world.model),
-            Arc::clone(&world.terrain),
-            config.task()?,
-            Starts::Random,
-        )?,
+        env: compiled.env(Starts::Random)?,
         watch: &episodes,
     };
     let mut history = record.learner.clone();
@@ -232,7 +227,7 @@ pub(super) fn run_with<L: Learner>(
         });
         let watch = Stopwatch::default();
         record.reference_check =
-            Some(watch.time(|| reference_check(config, &world, &policy, seed))?);
+            Some(watch.time(|| reference_check(config, &compiled, &policy, seed))?);
         split.verification_s = watch.seconds();
     }
     on_event(RunEvent::Timing(split));
