@@ -309,6 +309,15 @@ impl ExperimentConfig {
             self.scenario.episode.seed.is_none(),
             "episode.seed: an experiment draws its episodes' start states from experiment.seed; remove episode.seed"
         );
+        self.check_experiment()?;
+        self.reward.validate()?;
+        self.policy.validate()?;
+        self.check_combinations()?;
+        self.check_learners()
+    }
+
+    /// Checks `[experiment]`'s ranges.
+    fn check_experiment(&self) -> anyhow::Result<()> {
         let name = &self.experiment.name;
         anyhow::ensure!(
             !name.is_empty()
@@ -373,8 +382,11 @@ impl ExperimentConfig {
             c.validate()
                 .map_err(|e| anyhow::anyhow!("experiment.{e}"))?;
         }
-        self.reward.validate()?;
-        self.policy.validate()?;
+        Ok(())
+    }
+
+    /// Checks what the sections allow only together, and the experiment's size.
+    fn check_combinations(&self) -> anyhow::Result<()> {
         anyhow::ensure!(
             self.experiment.warm_start.is_none()
                 || (matches!(self.learner, LearnerConfig::Bayes(_))
@@ -396,6 +408,11 @@ impl ExperimentConfig {
             "the experiment asks for up to {episodes:.3e} episodes, {:.3e} s of simulated time (experiment.runs x experiment.updates x learner.max_episodes x episode.duration_s): more than {MAX_SIMULATED_S:e} s, weeks on this machine; make it smaller",
             simulated_s
         );
+        Ok(())
+    }
+
+    /// Checks `[learner]` and `[[learners]]`: each kind once, each fitting the policy.
+    fn check_learners(&self) -> anyhow::Result<()> {
         AnyLearner::new(self.learner.clone()).map_err(|e| anyhow::anyhow!("learner.{e}"))?;
         self.check_dimension("learner", &self.learner)?;
         let mut kinds = vec![self.learner.kind()];
