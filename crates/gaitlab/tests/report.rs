@@ -371,19 +371,20 @@ fn an_experiment_with_a_landscape_draws_the_runs_over_it() {
 
 #[test]
 fn an_experiment_2_folder_stands_alone() {
-    // The ground profile is copied into the folder and its config.toml names the copy, so
-    // that the report redraws and the run resumes from any working directory.
+    // The ground profile's points are inline in the folder's config.toml, so that the report
+    // redraws and the run resumes from any working directory.
     let dir = temp_dir("report-standalone");
     let config = small_config(&dir, "exp2-rough.toml", &[]);
     let (run, _) = small_experiment(&config, &dir);
     let saved = std::fs::read_to_string(run.join("config.toml")).unwrap();
-    assert!(saved.contains("file = \"terrain.csv\""), "{saved}");
+    assert!(saved.contains("kind = \"points\""), "{saved}");
+    assert!(!saved.contains("exp2-profile.csv"), "{saved}");
     let profile =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/terrain/exp2-profile.csv");
-    assert_eq!(
-        std::fs::read(run.join("terrain.csv")).unwrap(),
-        std::fs::read(profile).unwrap()
-    );
+    let inline = gaittask::experiment::ExperimentConfig::load(&run.join("config.toml")).unwrap();
+    let file = gaittask::config::TerrainConfig::Profile { file: profile };
+    let height = |t: &gaittask::config::TerrainConfig| t.build().unwrap().height(1.234);
+    assert_eq!(height(&inline.scenario.terrain), height(&file));
     let elsewhere = dir.join("elsewhere");
     std::fs::create_dir_all(&elsewhere).unwrap();
     let absolute = run.canonicalize().unwrap();

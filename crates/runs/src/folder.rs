@@ -5,7 +5,6 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use gaittask::config::TerrainConfig;
 use serde::{Deserialize, Serialize};
 
 /// The code version: the crate version and the git commit it was built from.
@@ -27,8 +26,6 @@ impl Layout {
     pub const META: &'static str = "meta.json";
     /// The report page.
     pub const REPORT: &'static str = "report.html";
-    /// The ground profile of a profile terrain, copied so that the folder stands alone.
-    pub const TERRAIN: &'static str = "terrain.csv";
     /// An episode's trajectory (`gaitlab simulate --out`).
     pub const TRAJECTORY: &'static str = "trajectory.csv";
     /// `simulate`: each cycle's planned, scheduled and actual events per leg.
@@ -257,19 +254,6 @@ impl RunFolder {
         self.write(name, (serde_json::to_string(value)? + "\n").as_bytes())
     }
 
-    /// Copies the ground profile of a profile terrain into the folder ([`Layout::TERRAIN`])
-    /// and points `terrain` at the copy, relative to the folder, so that the folder's
-    /// configuration reads the same ground from anywhere.
-    pub fn keep_terrain(&self, terrain: &mut TerrainConfig) -> anyhow::Result<()> {
-        if let TerrainConfig::Profile { file } = terrain {
-            let profile = std::fs::read(&*file)
-                .with_context(|| format!("terrain.file: reading {}", file.display()))?;
-            self.write(Layout::TERRAIN, &profile)?;
-            *file = PathBuf::from(Layout::TERRAIN);
-        }
-        Ok(())
-    }
-
     /// The kind of run the folder holds, from its `meta.json`.
     pub fn kind(&self) -> anyhow::Result<RunKind> {
         let path = self.dir.join(Layout::META);
@@ -305,37 +289,17 @@ mod tests {
     }
 
     #[test]
-    fn a_profile_is_copied_and_named_relative_to_the_folder() {
+    fn a_write_that_fails_leaves_no_temporary_file() {
         let dir = std::env::temp_dir().join(format!("gaitlab-output-{}", std::process::id()));
         let folder = RunFolder::create_new(&dir.join("run")).unwrap();
-        let source = dir.join("ground.csv");
-        std::fs::write(&source, "x,z\n0,0\n1,0.01\n").unwrap();
-        let mut terrain = TerrainConfig::Profile {
-            file: source.clone(),
-        };
-        folder.keep_terrain(&mut terrain).unwrap();
-        assert_eq!(
-            terrain,
-            TerrainConfig::Profile {
-                file: PathBuf::from(Layout::TERRAIN)
-            }
-        );
-        assert_eq!(
-            std::fs::read(folder.path().join(Layout::TERRAIN)).unwrap(),
-            std::fs::read(&source).unwrap()
-        );
-        // a write that fails (here: its name is taken by a folder) leaves no temporary file
+        // (here its name is taken by a folder)
         std::fs::create_dir_all(folder.path().join("taken/inside")).unwrap();
         assert!(folder.write("taken", b"data").is_err());
         assert!(!folder.path().join("taken.tmp").exists());
-        let mut flat = TerrainConfig::default();
-        folder.keep_terrain(&mut flat).unwrap();
-        assert_eq!(flat, TerrainConfig::default());
-        assert!(
-            !folder
-                .path()
-                .join(format!("{}.tmp", Layout::TERRAIN))
-                .exists()
+        folder.write("written", b"data").unwrap();
+        assert_eq!(
+            std::fs::read(folder.path().join("written")).unwrap(),
+            b"data"
         );
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -58,9 +58,7 @@ pub fn run(args: &LandscapeRequest) -> anyhow::Result<Written> {
     })?;
     progress.finish_and_clear();
     let folder = RunFolder::create_new(&dir)?;
-    let mut saved = config.clone();
-    folder.keep_terrain(&mut saved.scenario.terrain)?;
-    folder.write_toml(Layout::CONFIG, &saved)?;
+    folder.write_toml(Layout::CONFIG, &config)?;
     folder.write_json(
         Layout::META,
         &Meta {

@@ -7,9 +7,7 @@ use std::fs::File;
 use std::path::Path;
 
 use anyhow::Context;
-use gaittask::config::TerrainConfig;
 use gaittask::experiment::{ExperimentConfig, RunRecord, run_one};
-use serde::{Deserialize, Serialize};
 
 use crate::experiment::{Elapsed, ExperimentRequest, prepare, summary_text, write_results};
 use crate::folder::{Layout, RunFolder};
@@ -20,14 +18,6 @@ pub struct Prepared {
     config: ExperimentConfig,
     folder: RunFolder,
     _lock: File,
-}
-
-/// An experiment's configuration in a form that runs on another machine: the terrain
-/// profile's text travels with it.
-#[derive(Debug, Serialize, Deserialize)]
-struct Portable {
-    config: ExperimentConfig,
-    terrain_csv: Option<String>,
 }
 
 /// Sets up the new experiment of `request`; a resume is refused (each run is given whole to
@@ -56,19 +46,10 @@ impl Prepared {
         self.folder.path()
     }
 
-    /// The configuration for [`run_portable`], as JSON text.
+    /// The configuration for [`run_portable`], as JSON text (a profile ground in it inline,
+    /// as loaded).
     pub fn portable(&self) -> anyhow::Result<String> {
-        let terrain_csv = match &self.config.scenario.terrain {
-            TerrainConfig::Profile { file } => Some(
-                std::fs::read_to_string(file)
-                    .with_context(|| format!("terrain.file: reading {}", file.display()))?,
-            ),
-            _ => None,
-        };
-        Ok(serde_json::to_string(&Portable {
-            config: self.config.clone(),
-            terrain_csv,
-        })?)
+        Ok(serde_json::to_string(&self.config)?)
     }
 
     /// Writes each run's record (JSON, in run order) as its checkpoint, then everything
@@ -107,26 +88,13 @@ impl Prepared {
 
 /// Runs run `r` of a [`Prepared::portable`] configuration, anywhere; its record as JSON.
 pub fn run_portable(portable: &str, r: usize) -> anyhow::Result<String> {
-    let Portable {
-        mut config,
-        terrain_csv,
-    } = serde_json::from_str(portable).context("the portable configuration")?;
+    let config: ExperimentConfig =
+        serde_json::from_str(portable).context("the portable configuration")?;
     anyhow::ensure!(
         r < config.experiment.runs,
         "run {r}: the experiment has {} runs",
         config.experiment.runs
     );
-    // the profile is written where this machine can read it, for the run only
-    let dir = std::env::temp_dir().join(format!("gaitlab-run-{}-{r}", std::process::id()));
-    if let Some(csv) = &terrain_csv {
-        std::fs::create_dir_all(&dir)?;
-        let file = dir.join(Layout::TERRAIN);
-        std::fs::write(&file, csv)?;
-        config.scenario.terrain = TerrainConfig::Profile { file };
-    }
-    let record = run_one(&config, r, None, |_| {});
-    if terrain_csv.is_some() {
-        std::fs::remove_dir_all(&dir)?;
-    }
-    Ok(serde_json::to_string(&record?)?)
+    let record = run_one(&config, r, None, |_| {})?;
+    Ok(serde_json::to_string(&record)?)
 }

@@ -51,9 +51,7 @@ pub fn run(config: &SimulateConfig, out: Option<&Path>) -> anyhow::Result<Episod
         let record = record.expect("recorded");
         folder.write(Layout::TRAJECTORY, record.trajectory.as_bytes())?;
         folder.write(Layout::EVENTS, record.events.as_bytes())?;
-        let mut saved = config.clone();
-        folder.keep_terrain(&mut saved.scenario.terrain)?;
-        folder.write_toml(Layout::CONFIG, &saved)?;
+        folder.write_toml(Layout::CONFIG, config)?;
         folder.write_json(Layout::SUMMARY_JSON, &summary)?;
         folder.write_json(
             Layout::META,

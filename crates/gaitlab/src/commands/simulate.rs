@@ -1,7 +1,7 @@
 //! `gaitlab simulate`: one episode with a constant policy (Sections 4-3, 5-1;
 //! runs::simulate), then its report.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use gait::ReferenceKind;
@@ -118,6 +118,8 @@ impl SimulateArgs {
                     file: PathBuf::from(t),
                 }
             };
+            // (a file relative to the working directory, read now as a configuration's is)
+            c.scenario.resolve(Path::new(""))?;
         }
         if let Some(v) = self.duration {
             c.scenario.episode.duration_s = v;

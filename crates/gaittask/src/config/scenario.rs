@@ -66,9 +66,10 @@ impl Scenario {
         })
     }
 
-    /// Makes its relative paths relative to `base` (the configuration's folder).
-    pub fn resolve_paths(&mut self, base: &Path) {
-        self.terrain.resolve_paths(base);
+    /// Reads the files it names (a profile terrain's), relative to `base` (the
+    /// configuration's folder), into itself.
+    pub fn resolve(&mut self, base: &Path) -> anyhow::Result<()> {
+        self.terrain.resolve(base)
     }
 }
 

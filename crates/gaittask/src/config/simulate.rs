@@ -77,7 +77,7 @@ impl SimulateConfig {
     /// The configuration of `source`, its relative paths resolved.
     pub fn from_source(source: &ConfigSource) -> anyhow::Result<Self> {
         let mut config: Self = source.parse(&[("policy", &[])])?;
-        config.scenario.resolve_paths(source.base());
+        config.scenario.resolve(source.base())?;
         Ok(config)
     }
 

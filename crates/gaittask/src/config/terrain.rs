@@ -1,4 +1,8 @@
-//! `[terrain]`: flat ground, a profile from a CSV file, a staircase or seeded rough ground.
+//! `[terrain]`: flat ground, a profile from a CSV file or given inline, a staircase or seeded
+//! rough ground. A profile file is read once, when the configuration is loaded
+//! ([`TerrainConfig::resolve`]): from then on the configuration holds its points, so that
+//! whatever carries the configuration (a run folder's config.toml, a worker's portable
+//! configuration, a resume's comparison) carries the ground with it.
 
 use std::path::{Path, PathBuf};
 
@@ -17,10 +21,16 @@ pub enum TerrainConfig {
         height_m: f64,
     },
     /// A piecewise-linear profile from a CSV file of `x,z` (m); a relative path is relative
-    /// to the configuration file.
+    /// to the configuration file. Read at load into [`TerrainConfig::Points`].
     Profile {
         /// The CSV file of `x,z` points (m); relative to the configuration file.
         file: PathBuf,
+    },
+    /// A piecewise-linear profile given inline: `[x, z]` points (m), x not decreasing, at
+    /// least two (what a profile file becomes once read).
+    Points {
+        /// The `[x, z]` points (m).
+        points: Vec<[f64; 2]>,
     },
     /// A staircase from `start_x_m`: `count` steps of `rise_m` every `run_m` (m).
     Steps {
@@ -62,13 +72,10 @@ impl TerrainConfig {
             Self::Flat { height_m } => Terrain::Flat {
                 height_m: *height_m,
             },
-            Self::Profile { file } => {
-                let text = std::fs::read_to_string(file)
-                    .with_context(|| format!("terrain.file: reading {}", file.display()))?;
-                Terrain::Profile(
-                    Profile::from_csv(&text)
-                        .with_context(|| format!("terrain.file {}", file.display()))?,
-                )
+            Self::Profile { file } => Terrain::Profile(read_profile(file)?),
+            Self::Points { points } => {
+                let points: Vec<(f64, f64)> = points.iter().map(|&[x, z]| (x, z)).collect();
+                Terrain::Profile(Profile::new(&points).context("terrain.points")?)
             }
             Self::Steps {
                 start_x_m,
@@ -91,12 +98,68 @@ impl TerrainConfig {
         })
     }
 
-    /// Makes a relative profile path relative to `base` (the configuration's folder).
-    pub fn resolve_paths(&mut self, base: &Path) {
-        if let Self::Profile { file } = self
-            && file.is_relative()
-        {
-            *file = base.join(&*file);
+    /// Reads a profile file (a relative path relative to `base`, the configuration's
+    /// folder) into its points; any other ground stays as it is.
+    pub fn resolve(&mut self, base: &Path) -> anyhow::Result<()> {
+        if let Self::Profile { file } = self {
+            let profile = read_profile(&base.join(&*file))?;
+            *self = Self::Points {
+                points: profile.points().map(|(x, z)| [x, z]).collect(),
+            };
         }
+        Ok(())
+    }
+}
+
+/// The profile of a CSV file of `x,z` (m).
+fn read_profile(file: &Path) -> anyhow::Result<Profile> {
+    let text = std::fs::read_to_string(file)
+        .with_context(|| format!("terrain.file: reading {}", file.display()))?;
+    Profile::from_csv(&text).with_context(|| format!("terrain.file {}", file.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_profile_file_is_read_once_into_its_points() {
+        let dir = std::env::temp_dir().join(format!("gaitlab-terrain-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("ground.csv"), "x,z\n0,0\n0.5,0.0125\n2,-0.01\n").unwrap();
+        let from_file = TerrainConfig::Profile {
+            file: PathBuf::from("ground.csv"),
+        };
+        let mut resolved = from_file.clone();
+        resolved.resolve(&dir).unwrap();
+        let points = vec![[0.0, 0.0], [0.5, 0.0125], [2.0, -0.01]];
+        assert_eq!(resolved, TerrainConfig::Points { points });
+        // the same ground as the file's, to the bit, and the same after a trip through TOML
+        let ground = |t: &TerrainConfig| t.build().unwrap().height(1.3);
+        let absolute = TerrainConfig::Profile {
+            file: dir.join("ground.csv"),
+        };
+        assert_eq!(ground(&resolved), ground(&absolute));
+        let text = toml::to_string(&resolved).unwrap();
+        assert_eq!(toml::from_str::<TerrainConfig>(&text).unwrap(), resolved);
+        // other grounds stay as they are; a missing file is named
+        let mut flat = TerrainConfig::default();
+        flat.resolve(&dir).unwrap();
+        assert_eq!(flat, TerrainConfig::default());
+        let mut missing = TerrainConfig::Profile {
+            file: PathBuf::from("none.csv"),
+        };
+        let e = missing.resolve(&dir).unwrap_err();
+        assert!(format!("{e:#}").contains("terrain.file: reading"), "{e:#}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn inline_points_are_checked() {
+        let unsorted = TerrainConfig::Points {
+            points: vec![[1.0, 0.0], [0.0, 0.0]],
+        };
+        let e = unsorted.build().unwrap_err();
+        assert!(format!("{e:#}").contains("terrain.points"), "{e:#}");
     }
 }

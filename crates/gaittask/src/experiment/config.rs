@@ -288,7 +288,7 @@ impl ExperimentConfig {
     pub fn from_source(source: &ConfigSource) -> anyhow::Result<Self> {
         let mut c: Self = source.parse(&[("policy", &["timing"])])?;
         let base = source.base();
-        c.scenario.resolve_paths(base);
+        c.scenario.resolve(base)?;
         for l in c
             .experiment
             .landscape

@@ -6,7 +6,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use gaittask::config::{ConfigSource, TerrainConfig};
+use gaittask::config::ConfigSource;
 use gaittask::experiment::{ExperimentConfig, RunRecord};
 use gaittask::landscape::Landscape;
 
@@ -40,9 +40,9 @@ pub(crate) fn load_checkpoint(
 
 /// The sections of `given` that differ from `saved` (the configuration a resumed folder
 /// holds), the runs, seed and number of updates apart (flags set those, and are checked on
-/// their own); the folder's copies of the ground and the landscape count as the files they
-/// were copied from when their contents are equal. A file that cannot be read is an error,
-/// never "no difference".
+/// their own); the folder's copy of the landscape counts as the file it was copied from when
+/// their contents are equal (a profile ground is inline in both, as loaded). A file that
+/// cannot be read is an error, never "no difference".
 fn differing_sections(
     given: &ExperimentConfig,
     saved: &ExperimentConfig,
@@ -50,11 +50,6 @@ fn differing_sections(
     let table = |c: &ExperimentConfig| -> anyhow::Result<toml::Table> {
         let mut c = c.clone();
         (c.experiment.runs, c.experiment.seed, c.experiment.updates) = (0, 0, 0);
-        if let TerrainConfig::Profile { file } = &mut c.scenario.terrain {
-            let text = std::fs::read_to_string(&*file)
-                .with_context(|| format!("terrain.file: reading {}", file.display()))?;
-            *file = PathBuf::from(text);
-        }
         for l in c
             .experiment
             .landscape
@@ -174,9 +169,9 @@ pub fn prepare(args: &ExperimentRequest) -> anyhow::Result<(ExperimentConfig, Ru
     Ok((config, folder, lock))
 }
 
-/// Makes `folder` stand alone for `config`: the checkpoints' folder, the ground profile and
-/// (with `copy_landscape`) the landscape and a warm start's prior landscape copied into it,
-/// and its config.toml naming the copies.
+/// Makes `folder` stand alone for `config`: the checkpoints' folder, (with `copy_landscape`)
+/// the landscape and a warm start's prior landscape copied into it, and its config.toml
+/// naming the copies (a profile ground is inline in it, as loaded).
 pub fn set_up(
     config: &ExperimentConfig,
     folder: &RunFolder,
@@ -184,7 +179,6 @@ pub fn set_up(
 ) -> anyhow::Result<()> {
     std::fs::create_dir_all(folder.path().join(Layout::CHECKPOINTS))?;
     let mut saved = config.clone();
-    folder.keep_terrain(&mut saved.scenario.terrain)?;
     if let Some(path) = &config.experiment.landscape
         && copy_landscape
     {
