@@ -16,11 +16,16 @@
 //! asks for. By default the angle criterion is only consulted once there are more episodes
 //! than unknowns, so that `w` is a determined estimate.
 //!
-//! **The step.** [`StepRule::Fixed`](crate::StepRule::Fixed) is the thesis's `α_a w`; [`StepRule::NormalizedKl`](crate::StepRule::NormalizedKl)
-//! scales `w` to a fixed divergence between successive policies; [`StepRule::TrustRegion`](crate::StepRule::TrustRegion)
+//! **The step.** [`StepRule::Fixed`] is the thesis's `α_a w`; [`StepRule::NormalizedKl`]
+//! scales `w` to a fixed divergence between successive policies; [`StepRule::TrustRegion`]
 //! to a fixed RMS change of the deterministic action on the visited states (docs/learning.md
-//! says why the thesis's step does not move the policy). A [`Safeguard`](crate::Safeguard) checks every step
+//! says why the thesis's step does not move the policy). A [`Safeguard`] checks every step
 //! (a backtracking line search in [`Enac`]'s update).
+//!
+//! [`StepRule::Fixed`]: crate::StepRule::Fixed
+//! [`StepRule::NormalizedKl`]: crate::StepRule::NormalizedKl
+//! [`StepRule::TrustRegion`]: crate::StepRule::TrustRegion
+//! [`Safeguard`]: crate::Safeguard
 //!
 //! **The thesis's estimator** (its listing): [`Baseline::RunningMean`], the pseudo-inverse
 //! with Matlab's tolerance ([`Regression::MatlabPinv`]) and `min_episodes` at the angle
@@ -370,7 +375,7 @@ impl Enac {
     /// episodes with seeds `episode_seed(run_seed, update, e)`, the regression after each,
     /// the angle criterion. `baseline` is Ĵ of [`Baseline::PreviousUpdate`].
     /// `on_episode(e, outcome)` is called after every episode. The policy is not changed:
-    /// [`Enac::step_size`] and [`GaussianPolicy::apply_update`] (or the executor's
+    /// [`StepSettings::step_size`] and [`GaussianPolicy::apply_update`] (or the executor's
     /// safeguard) take the step.
     pub fn estimate<E: Environment>(
         &self,
@@ -471,8 +476,9 @@ impl Learner for Enac {
     type Record = UpdateRecord;
 
     /// One eNAC update: the estimate (the baseline is the previous update's average reward
-    /// per step), the step rule's step along `w`, and, with a [`Safeguard`](crate::Safeguard), the line search
-    /// that takes the first acceptable step (the trust region's δ carried in the records).
+    /// per step), the step rule's step along `w`, and, with a [`crate::Safeguard`], the line
+    /// search that takes the first acceptable step (the trust region's δ carried in the
+    /// records).
     fn update<E: Environment>(
         &self,
         env: &mut E,

@@ -1,6 +1,6 @@
 //! gaitlab from Python (the extension module `gaitlab._gaitlab`; the package's Python half
 //! is python/gaitlab, docs/python.md): the learning task of thesis Section 4-1 as stepping
-//! objects, one ([`env::Task`]) or many in parallel ([`env::VectorTask`]), frames of the
+//! objects, one (`env::Task`) or many in parallel (`env::VectorTask`), frames of the
 //! robot, one episode of the simulator, gait schedules, max-plus algebra and the
 //! experiments: typed functions over the `runs` crate (the command line's own services) and
 //! the `report` crate. Rust runs without the GIL; the objects own their data (the model and

@@ -114,7 +114,7 @@ pub fn table() -> anyhow::Result<String> {
 /// without a default (optional or required) after those with one.
 const TABLE: &str = include_str!("fields.tsv");
 
-/// Every field's unit, range and source ([`TABLE`], parsed once).
+/// Every field's unit, range and source (fields.tsv, parsed once).
 pub fn fields() -> &'static [Field] {
     static FIELDS: std::sync::OnceLock<Vec<Field>> = std::sync::OnceLock::new();
     FIELDS.get_or_init(|| {

@@ -40,7 +40,7 @@ impl Arrowhead {
 
     /// Adds `Jᵀ diag(w) J` for a point of leg `i` whose Jacobian is `J = [e_x, e_z, jb, jl]`
     /// in the columns x, z, β, φ_i (every point of a leg has this shape, see
-    /// [`crate::kinematics`]).
+    /// `crate::kinematics`).
     pub fn add_point(&mut self, i: usize, jb: Vector2<f64>, jl: Vector2<f64>, w: Vector2<f64>) {
         let (wbx, wby) = (w.x * jb.x, w.y * jb.y);
         self.a[(0, 0)] += w.x;

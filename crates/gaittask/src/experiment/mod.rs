@@ -8,9 +8,9 @@
 //! episode indices, so results are the same whatever the number of threads and whether a
 //! run was interrupted and resumed.
 //!
-//! One file per part: [`config`] and its [`Compiled`] form, the run's [`record`], [`evaluate`] (deterministic
-//! evaluations), [`run`], the [`reference`] check, the [`summary`], the [`timing`], a
-//! [`warm`] start's prior.
+//! One file per part: `config` and its [`Compiled`] form (`compiled`), the run's `record`,
+//! `evaluate` (deterministic evaluations), `run`, the `reference` check, the `summary`, the
+//! `timing`, a `warm` start's prior.
 
 mod compiled;
 mod config;
