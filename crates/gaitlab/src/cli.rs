@@ -5,7 +5,6 @@ use clap::{ArgAction, CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::commands::{
     bench, compare, config, experiment, gait, landscape, maxplus, pareto, report, simulate,
-    verdicts,
 };
 
 /// Learn optimal gait parameters for a legged robot (Knobel, TU Delft, 2011).
@@ -138,7 +137,6 @@ pub fn run(cli: Cli) -> anyhow::Result<String> {
         Command::Gait(args) => gait::run(&args),
         Command::Maxplus(args) => maxplus::run(&args),
         Command::Simulate(args) => simulate::run(&args),
-        Command::Bench(args) if args.verdicts_only() => verdicts::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Experiment(args) => experiment::run(&args),
         Command::Compare(args) => compare::run(&args),

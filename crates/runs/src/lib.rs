@@ -10,8 +10,11 @@
 //!   [`landscape`]: every constant policy of a grid.
 //! - [`simulate`]: one episode (Sections 4-3, 5-1); [`schedule`]: a gait's max-plus schedule
 //!   (Section 2-2-2); [`algebra`]: max-plus matrix operations (Section 2-2-1).
+//! - [`bench`]: the simulator's benchmarks (speed, accuracy against RK4, the benchmark set's
+//!   figures and robust verdicts) and the learning task's episodes timed.
 
 pub mod algebra;
+pub mod bench;
 pub mod compare;
 pub mod control;
 pub mod experiment;

@@ -11,4 +11,3 @@ pub mod pareto;
 pub mod report;
 pub mod shared;
 pub mod simulate;
-pub mod verdicts;

@@ -12,15 +12,18 @@ use serde::Serialize;
 
 use gaittask::simulate;
 
-use super::bench::{BenchArgs, Case, all_cases, integrator};
+use super::cases::{Case, all_cases};
 
 /// One episode's verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Start {
     /// The random start's seed; none: the nominal start.
     pub seed: Option<u64>,
+    /// Mean forward velocity (m/s).
     pub mean_velocity: f64,
+    /// Whether the body touched the ground.
     pub body_touched: bool,
+    /// The body's least clearance above the ground (m).
     pub min_body_clearance_m: f64,
 }
 
@@ -38,8 +41,11 @@ impl From<(Option<u64>, &Measures)> for Start {
 /// One case judged by both integrators.
 #[derive(Debug, Serialize)]
 pub struct CaseVerdicts {
+    /// The case.
     pub case: Case,
+    /// The reference's verdict from each start.
     pub reference: Vec<Start>,
+    /// The scheme's verdict from each start.
     pub scheme: Vec<Start>,
     /// The starts (nominal first) where the two disagree on the body's touch.
     pub disagreeing_starts: usize,
@@ -54,9 +60,13 @@ pub struct CaseVerdicts {
 /// What `gaitlab bench --verdicts --json` prints.
 #[derive(Debug, Serialize)]
 pub struct VerdictReport {
+    /// The scheme under test.
     pub integrator: Integrator,
+    /// The reference integrator.
     pub reference: Integrator,
+    /// Random starts per case.
     pub starts: u64,
+    /// Every case's verdicts.
     pub cases: Vec<CaseVerdicts>,
     /// Cases whose robust verdicts agree.
     pub agreeing_cases: usize,
@@ -68,6 +78,7 @@ pub struct VerdictReport {
     /// starts on which the scheme keeps the body that clear: the experiment's reference
     /// check leaves them to the scheme, so none may touch with the reference.
     pub band_m: f64,
+    /// Starts the scheme keeps clear of the band.
     pub starts_clear_of_band: usize,
     /// Of those, the starts on which the body touches with the reference.
     pub band_misses: usize,
@@ -112,23 +123,25 @@ fn judge(case: &Case, scheme: Vec<Start>, reference: Vec<Start>) -> CaseVerdicts
     }
 }
 
-/// Runs `gaitlab bench --verdicts`.
-pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
+/// Runs `gaitlab bench --verdicts`: `scheme` against RK4 at `reference_dt_s`, from the
+/// nominal start and `starts` random ones.
+pub(super) fn run_verdicts(
+    scheme: Integrator,
+    starts: u64,
+    reference_dt_s: f64,
+    json: bool,
+) -> anyhow::Result<String> {
     anyhow::ensure!(
-        args.starts <= 100,
-        "--starts {}: expected 0..=100 random starts",
-        args.starts
+        starts <= 100,
+        "--starts {starts}: expected 0..=100 random starts"
     );
-    let scheme = integrator(args);
     scheme.validate()?;
     let reference = Integrator::Rk4 {
-        dt_s: args.reference_dt,
+        dt_s: reference_dt_s,
     };
     reference.validate()?;
     let cases = all_cases()?;
-    let seeds: Vec<Option<u64>> = std::iter::once(None)
-        .chain((0..args.starts).map(Some))
-        .collect();
+    let seeds: Vec<Option<u64>> = std::iter::once(None).chain((0..starts).map(Some)).collect();
     let jobs: Vec<(usize, Option<u64>)> = (0..cases.len())
         .flat_map(|c| seeds.iter().map(move |&s| (c, s)))
         .collect();
@@ -156,7 +169,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     let report = VerdictReport {
         integrator: scheme,
         reference,
-        starts: args.starts,
+        starts,
         max_clearance_difference_m: cases
             .iter()
             .map(|c| c.max_clearance_difference_m)
@@ -171,7 +184,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
         disagreeing_starts: cases.iter().map(|c| c.disagreeing_starts).sum(),
         cases,
     };
-    if args.json {
+    if json {
         return Ok(serde_json::to_string_pretty(&report)? + "\n");
     }
     table(&report)

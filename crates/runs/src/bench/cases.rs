@@ -1,0 +1,192 @@
+//! The benchmark set of `gaitlab bench --set` and `--verdicts` (docs/simulator.md): gaits
+//! spread over what a learner may try, the cliff where the body starts to touch among them,
+//! and the main job's final gaits.
+
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use hexsim::Integrator;
+use serde::Serialize;
+
+use gaittask::config::{SimulateConfig, TerrainConfig};
+
+/// The ground of a benchmark case.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ground {
+    /// Level ground.
+    Flat,
+    /// The Experiment 2 profile, `configs/terrain/exp2-profile.csv`.
+    Exp2,
+}
+
+/// One episode of the benchmark set: a constant policy on a gait and a ground, from the
+/// nominal start or a seeded random one.
+#[derive(Debug, Clone, Serialize)]
+pub struct Case {
+    /// The case's name.
+    pub name: Cow<'static, str>,
+    /// The gait (a name of `gait::NAMED_GAITS`).
+    pub gait: &'static str,
+    /// The constant lift-off angle φ_l (rad).
+    pub phi_l: f64,
+    /// The constant touchdown angle φ_t (rad).
+    pub phi_t: f64,
+    /// The ground.
+    pub ground: Ground,
+    /// The random start's seed; none: the nominal start.
+    pub seed: Option<u64>,
+    /// Coulomb friction μ at the tips; `None`: the thesis's unlimited spring-damper.
+    pub friction: Option<f64>,
+}
+
+const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) -> Case {
+    Case {
+        name: Cow::Borrowed(name),
+        gait,
+        phi_l,
+        phi_t,
+        ground: Ground::Flat,
+        seed: None,
+        friction: None,
+    }
+}
+
+impl Case {
+    /// The case on `ground`.
+    const fn on(mut self, ground: Ground) -> Self {
+        self.ground = ground;
+        self
+    }
+
+    /// The case from the random start of `seed`.
+    const fn seeded(mut self, seed: u64) -> Self {
+        self.seed = Some(seed);
+        self
+    }
+
+    /// The case with Coulomb friction `mu`.
+    const fn with_friction(mut self, mu: f64) -> Self {
+        self.friction = Some(mu);
+        self
+    }
+}
+
+/// The benchmark set (docs/simulator.md): the thesis walk, strokes up to the fast and
+/// violent gaits a learner reaches (φ_l to 1.8, φ_t to 0.6), the cliff where the body starts
+/// to touch (a grid over φ_l 1.55–1.75 × φ_t 0.20–0.35, and the last stable gaits before the
+/// edge and one on it), the other named gaits, the Experiment 2 ground, a random start, and
+/// the walk and fast gaits again with Coulomb friction μ = 0.6. [`LEARNED_GAITS`] adds the
+/// main job's final gaits.
+pub const SET: &[Case] = &[
+    case("thesis walk", "tripod", 0.4, -0.4),
+    case("long stroke", "tripod", 1.0, -1.0),
+    case("fast", "tripod", 1.2, -0.3),
+    case("faster", "tripod", 1.4, -0.1),
+    case("cliff edge", "tripod", 1.5, 0.2),
+    case("over the cliff", "tripod", 1.65, 0.35),
+    case("fast stroke", "tripod", 1.8, 0.6),
+    case("stalled start", "tripod", 1.5, -0.35),
+    case("cliff 1.55/0.20", "tripod", 1.55, 0.2),
+    case("cliff 1.55/0.275", "tripod", 1.55, 0.275),
+    case("cliff 1.55/0.35", "tripod", 1.55, 0.35),
+    case("cliff 1.65/0.20", "tripod", 1.65, 0.2),
+    case("cliff 1.65/0.275", "tripod", 1.65, 0.275),
+    case("cliff 1.65/0.30", "tripod", 1.65, 0.3),
+    case("cliff 1.75/0.20", "tripod", 1.75, 0.2),
+    case("cliff 1.75/0.275", "tripod", 1.75, 0.275),
+    case("cliff 1.75/0.35", "tripod", 1.75, 0.35),
+    case("edge 1.60/0.31", "tripod", 1.6, 0.31),
+    case("edge 1.65/0.285", "tripod", 1.65, 0.285),
+    case("edge 1.70/0.265", "tripod", 1.7, 0.265),
+    case("edge 1.75/0.24", "tripod", 1.75, 0.24),
+    case("on the edge 1.60/0.315", "tripod", 1.6, 0.315),
+    case("tetrapod", "tetrapod", 0.4, -0.4),
+    case("ripple", "ripple", 0.4, -0.4),
+    case("wave", "wave", 0.4, -0.4),
+    case("Exp. 2 ground", "tripod", 0.4, -0.4).on(Ground::Exp2),
+    case("Exp. 2 ground, fast", "tripod", 1.2, -0.3).on(Ground::Exp2),
+    case("random start", "tripod", 0.4, -0.4).seeded(7),
+    case("thesis walk, mu 0.6", "tripod", 0.4, -0.4).with_friction(0.6),
+    case("faster, mu 0.6", "tripod", 1.4, -0.1).with_friction(0.6),
+    case("cliff edge, mu 0.6", "tripod", 1.5, 0.2).with_friction(0.6),
+    case("fast stroke, mu 0.6", "tripod", 1.8, 0.6).with_friction(0.6),
+];
+
+/// The main job's final gaits (`configs/bench/learned-gaits.csv`: `run,phi_l,phi_t`, the
+/// constant policies of `runs/exp1-flat/results.json` at seed 1; its header says how to
+/// make it again).
+pub const LEARNED_GAITS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../configs/bench/learned-gaits.csv"
+);
+
+/// The cases of [`LEARNED_GAITS`], named "learned, run N".
+pub fn learned_cases() -> anyhow::Result<Vec<Case>> {
+    let path = Path::new(LEARNED_GAITS);
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading the learned gaits {}", path.display()))?;
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .enumerate()
+        .map(|(k, line)| {
+            let at = || format!("{}: data line {}: {line:?}", path.display(), k + 1);
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            let [run, phi_l, phi_t] = fields[..] else {
+                anyhow::bail!("{}: expected run,phi_l,phi_t", at());
+            };
+            let number = |s: &str| s.parse::<f64>().with_context(at);
+            Ok(Case {
+                name: Cow::Owned(format!("learned, run {run}")),
+                ..case("", "tripod", number(phi_l)?, number(phi_t)?)
+            })
+        })
+        .collect()
+}
+
+/// Every case of the set: [`SET`], then the learned gaits.
+pub fn all_cases() -> anyhow::Result<Vec<Case>> {
+    Ok(SET.iter().cloned().chain(learned_cases()?).collect())
+}
+
+impl Case {
+    /// The case's simulation settings with `integrator`.
+    pub fn config(&self, integrator: Integrator) -> SimulateConfig {
+        let mut c = SimulateConfig::default().with_integrator(integrator);
+        c.scenario.gait.gait = self.gait.into();
+        c.policy.phi_l = self.phi_l;
+        c.policy.phi_t = self.phi_t;
+        c.scenario.episode.seed = self.seed;
+        c.scenario.robot.contact.friction = self.friction;
+        if self.ground == Ground::Exp2 {
+            c.scenario.terrain = TerrainConfig::Profile {
+                file: PathBuf::from(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/../../configs/terrain/exp2-profile.csv"
+                )),
+            };
+        }
+        c
+    }
+
+    /// The case as a tab-separated line for the benchmark scripts (`gaitlab bench --cases`):
+    /// name, gait, φ_l, φ_t, ground, seed, friction (`-` for none).
+    pub fn tsv(&self) -> String {
+        let or_dash = |x: Option<String>| x.unwrap_or_else(|| "-".into());
+        format!(
+            "{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            self.name,
+            self.gait,
+            self.phi_l,
+            self.phi_t,
+            match self.ground {
+                Ground::Flat => "flat",
+                Ground::Exp2 => "exp2",
+            },
+            or_dash(self.seed.map(|s| s.to_string())),
+            or_dash(self.friction.map(|m| m.to_string()))
+        )
+    }
+}

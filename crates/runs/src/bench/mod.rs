@@ -1,0 +1,88 @@
+//! The benchmarks of `gaitlab bench` (docs/simulator.md), from a typed request: the thesis's
+//! walk (speed, and accuracy against RK4), the benchmark set, its cases, the robust verdicts
+//! on it, and the learning task's episodes. Each returns the text the command prints (a
+//! table, or one JSON object with `json`).
+
+mod cases;
+mod set;
+mod task;
+mod verdicts;
+mod walk;
+
+use std::path::PathBuf;
+
+use hexsim::Integrator;
+
+pub use cases::{Case, Ground, LEARNED_GAITS, SET, all_cases, learned_cases};
+pub use set::{CaseResult, Figures, SetReport};
+pub use task::TaskBench;
+pub use verdicts::{CaseVerdicts, Start, VerdictReport};
+pub use walk::{Accuracy, BenchReport};
+
+/// What to benchmark.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BenchRequest {
+    /// The thesis's walk with `integrator`: `repeats` timed episodes after the warm-up, and
+    /// against RK4 at `reference_dt_s` (none: speed only).
+    Walk {
+        /// The scheme under test.
+        integrator: Integrator,
+        /// Timed repetitions after the warm-up.
+        repeats: usize,
+        /// The RK4 reference's step (s).
+        reference_dt_s: Option<f64>,
+    },
+    /// Every case of the benchmark set with `integrator` against RK4 at `reference_dt_s`.
+    Set {
+        /// The scheme under test.
+        integrator: Integrator,
+        /// Timed repetitions after the warm-up.
+        repeats: usize,
+        /// The RK4 reference's step (s).
+        reference_dt_s: f64,
+    },
+    /// The benchmark set's cases, one a line (tab-separated).
+    Cases,
+    /// The robust verdicts of `integrator` and of RK4 at `reference_dt_s` on every case,
+    /// from the nominal start and `starts` random ones (0..=100).
+    Verdicts {
+        /// The scheme under test.
+        integrator: Integrator,
+        /// Random starts per case, 0..=100.
+        starts: u64,
+        /// The RK4 reference's step (s).
+        reference_dt_s: f64,
+    },
+    /// `episodes` episodes (1..=100000) of the learning task of the experiment
+    /// configuration `config`.
+    Task {
+        /// The experiment configuration (TOML).
+        config: PathBuf,
+        /// Episodes, 1..=100000.
+        episodes: usize,
+    },
+}
+
+/// Runs the benchmark of `request`; what `gaitlab bench` prints (one JSON object with
+/// `json`).
+pub fn run(request: &BenchRequest, json: bool) -> anyhow::Result<String> {
+    match request {
+        BenchRequest::Walk {
+            integrator,
+            repeats,
+            reference_dt_s,
+        } => walk::walk(*integrator, *repeats, *reference_dt_s, json),
+        BenchRequest::Set {
+            integrator,
+            repeats,
+            reference_dt_s,
+        } => set::run_set(*integrator, *repeats, *reference_dt_s, json),
+        BenchRequest::Cases => Ok(all_cases()?.iter().map(|c| c.tsv() + "\n").collect()),
+        BenchRequest::Verdicts {
+            integrator,
+            starts,
+            reference_dt_s,
+        } => verdicts::run_verdicts(*integrator, *starts, *reference_dt_s, json),
+        BenchRequest::Task { config, episodes } => task::run_task(config, *episodes, json),
+    }
+}

@@ -1,0 +1,262 @@
+//! `gaitlab bench --set`: the scheme against RK4 on every case of the benchmark set, its
+//! figures and its body-contact verdicts (docs/simulator.md).
+
+use std::fmt::Write as _;
+
+use hexsim::{Integrator, Measures};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use gaittask::simulate;
+
+use super::cases::{Case, all_cases};
+use super::walk::{rel_error, timed};
+
+/// Sample period of the body-contact verdicts (s): the thesis's 1.25 Hz (Table 5-4).
+const VERDICT_PERIOD_S: f64 = 0.8;
+
+/// What the set compares of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Figures {
+    /// Mean forward velocity (m/s).
+    pub mean_velocity: f64,
+    /// Mean electrical power (W).
+    pub mean_power: f64,
+    /// Steady power over whole cycles (W).
+    pub steady_power: Option<f64>,
+    /// Steady cost of transport.
+    pub cost_of_transport: Option<f64>,
+    /// The 0.8 s sample intervals (the thesis's 1.25 Hz) in which the body touched.
+    pub body_contact_samples: Vec<usize>,
+    /// When the body first touched (s).
+    pub first_body_contact_s: Option<f64>,
+    /// The body's least clearance above the ground (m).
+    pub min_body_clearance_m: f64,
+    /// The largest leg tracking error (rad).
+    pub max_tracking_error: f64,
+    /// Integrator steps of the episode.
+    pub steps: u64,
+}
+
+impl From<&Measures> for Figures {
+    fn from(m: &Measures) -> Self {
+        let mut samples: Vec<usize> = m
+            .body_contact_spans_s
+            .iter()
+            .flat_map(|&[a, b]| (a / VERDICT_PERIOD_S) as usize..=((b / VERDICT_PERIOD_S) as usize))
+            .collect();
+        samples.dedup();
+        Self {
+            mean_velocity: m.mean_velocity,
+            mean_power: m.mean_power,
+            steady_power: m.steady_power,
+            cost_of_transport: m.cost_of_transport,
+            body_contact_samples: samples,
+            first_body_contact_s: m.body_contact_spans_s.first().map(|s| s[0]),
+            min_body_clearance_m: m.min_body_clearance,
+            max_tracking_error: m.max_tracking_error,
+            steps: m.steps,
+        }
+    }
+}
+
+/// One case's result.
+#[derive(Debug, Serialize)]
+pub struct CaseResult {
+    /// The case.
+    pub case: Case,
+    /// The scheme's figures.
+    pub scheme: Figures,
+    /// The reference's figures.
+    pub reference: Figures,
+    /// |v − v_ref| / v_ref.
+    pub velocity_rel_error: f64,
+    /// |P − P_ref| / P_ref.
+    pub power_rel_error: f64,
+    /// The steady power's relative error.
+    pub steady_power_rel_error: Option<f64>,
+    /// The cost of transport's relative error.
+    pub cost_of_transport_rel_error: Option<f64>,
+    /// The reference at half its step, where the scheme's body-contact samples differ from
+    /// the reference's: is the reference itself converged there?
+    pub reference_half_step: Option<Figures>,
+    /// The body-contact verdicts agree: the same samples, or, where the reference at half
+    /// its step touches in other samples than at its own (the trajectory there is decided by
+    /// numerical noise, docs/simulator.md), both touch.
+    pub body_verdicts_equal: bool,
+    /// Median wall time of one episode, one thread (s).
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+}
+
+impl CaseResult {
+    /// The reference's samples were not converged in its step (its half step differs).
+    pub fn reference_unconverged(&self) -> bool {
+        self.reference_half_step
+            .as_ref()
+            .is_some_and(|h| h.body_contact_samples != self.reference.body_contact_samples)
+    }
+}
+
+/// What `gaitlab bench --set --json` prints.
+#[derive(Debug, Serialize)]
+pub struct SetReport {
+    /// The scheme under test.
+    pub integrator: Integrator,
+    /// The reference integrator.
+    pub reference: Integrator,
+    /// Every case's result.
+    pub cases: Vec<CaseResult>,
+    /// The largest velocity error.
+    pub max_velocity_rel_error: f64,
+    /// The largest power error (mean or steady).
+    pub max_power_rel_error: f64,
+    /// The largest cost-of-transport error.
+    pub max_cost_of_transport_rel_error: f64,
+    /// Whether every case's body-contact verdicts agree.
+    pub body_verdicts_equal: bool,
+}
+
+/// The reference at `dt_s` on every case, in parallel.
+fn references(cases: &[Case], dt_s: f64) -> anyhow::Result<Vec<Measures>> {
+    let reference = Integrator::Rk4 { dt_s };
+    reference.validate()?;
+    cases
+        .par_iter()
+        .map(|c| Ok(simulate(&c.config(reference), false)?.0.measures))
+        .collect()
+}
+
+/// The case's result from the scheme's measures `m` (median wall time `wall`) and the
+/// reference's `r`; `half` runs the reference at half its step, asked for only where the
+/// body-contact samples differ.
+fn case_result(
+    case: &Case,
+    (m, wall): (&Measures, f64),
+    r: &Measures,
+    half: impl FnOnce() -> anyhow::Result<Measures>,
+) -> anyhow::Result<CaseResult> {
+    let both = |f: fn(&Measures) -> Option<f64>| f(m).zip(f(r)).map(|(x, y)| rel_error(x, y));
+    let (scheme, reference) = (Figures::from(m), Figures::from(r));
+    let same = scheme.body_contact_samples == reference.body_contact_samples;
+    let reference_half_step = if same {
+        None
+    } else {
+        Some(Figures::from(&half()?))
+    };
+    let mut result = CaseResult {
+        case: case.clone(),
+        velocity_rel_error: rel_error(m.mean_velocity, r.mean_velocity),
+        power_rel_error: rel_error(m.mean_power, r.mean_power),
+        steady_power_rel_error: both(|m| m.steady_power),
+        cost_of_transport_rel_error: both(|m| m.cost_of_transport),
+        reference_half_step,
+        body_verdicts_equal: same,
+        scheme,
+        reference,
+        wall_time_s: wall,
+        real_time_factor: m.duration_s / wall,
+    };
+    let touches = |f: &Figures| !f.body_contact_samples.is_empty();
+    result.body_verdicts_equal |=
+        result.reference_unconverged() && touches(&result.scheme) && touches(&result.reference);
+    Ok(result)
+}
+
+/// The benchmark set with `integrator` (`repeats` timed episodes a case) against RK4 at
+/// `reference_dt_s`.
+pub(super) fn run_set(
+    integrator: Integrator,
+    repeats: usize,
+    reference_dt_s: f64,
+    json: bool,
+) -> anyhow::Result<String> {
+    integrator.validate()?;
+    let cases = all_cases()?;
+    // the references in parallel first, then the timed runs one at a time
+    let refs = references(&cases, reference_dt_s)?;
+    let mut results = Vec::with_capacity(cases.len());
+    for (c, r) in cases.iter().zip(&refs) {
+        let (wall, _, m) = timed(&c.config(integrator), repeats)?;
+        let half = || {
+            let half = Integrator::Rk4 {
+                dt_s: reference_dt_s / 2.0,
+            };
+            Ok(simulate(&c.config(half), false)?.0.measures)
+        };
+        results.push(case_result(c, (&m, wall), r, half)?);
+    }
+    let max = |f: fn(&CaseResult) -> f64| results.iter().map(f).fold(0.0, f64::max);
+    let report = SetReport {
+        integrator,
+        reference: Integrator::Rk4 {
+            dt_s: reference_dt_s,
+        },
+        max_velocity_rel_error: max(|c| c.velocity_rel_error),
+        max_power_rel_error: max(|c| {
+            c.power_rel_error
+                .max(c.steady_power_rel_error.unwrap_or(0.0))
+        }),
+        max_cost_of_transport_rel_error: max(|c| c.cost_of_transport_rel_error.unwrap_or(0.0)),
+        body_verdicts_equal: results.iter().all(|c| c.body_verdicts_equal),
+        cases: results,
+    };
+    if json {
+        return Ok(serde_json::to_string_pretty(&report)? + "\n");
+    }
+    set_table(&report)
+}
+
+fn set_table(report: &SetReport) -> anyhow::Result<String> {
+    let mut out = String::new();
+    writeln!(
+        out,
+        "benchmark set: {:?} against {:?}, 16 s each",
+        report.integrator, report.reference
+    )?;
+    writeln!(
+        out,
+        "{:<24} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>11} {:>8}",
+        "case", "phi_l/phi_t", "v m/s", "dv %", "dP %", "dPss %", "dCoT %", "body", "x real"
+    )?;
+    for c in &report.cases {
+        let pct = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.2}", 100.0 * x));
+        let n = c.reference.body_contact_samples.len();
+        let body = match (c.body_verdicts_equal, n) {
+            (true, 0) => "none ok".to_string(),
+            (true, _) if c.reference_unconverged() => {
+                format!("{}/{n} noise", c.scheme.body_contact_samples.len())
+            }
+            (true, n) => format!("{n} ok"),
+            (false, n) => format!("{}/{n} DIFF", c.scheme.body_contact_samples.len()),
+        };
+        writeln!(
+            out,
+            "{:<24} {:>5.2}/{:<5.3} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>11} {:>8.0}",
+            c.case.name,
+            c.case.phi_l,
+            c.case.phi_t,
+            c.scheme.mean_velocity,
+            100.0 * c.velocity_rel_error,
+            100.0 * c.power_rel_error,
+            pct(c.steady_power_rel_error),
+            pct(c.cost_of_transport_rel_error),
+            body,
+            c.real_time_factor
+        )?;
+    }
+    writeln!(
+        out,
+        "largest errors: velocity {:.3}% (target < 0.5%), power {:.3}% (target < 2%), cost of transport {:.3}% (target < 2%); body-contact verdicts {} (\"noise\": both touch, in samples that the reference at half its step moves too)",
+        100.0 * report.max_velocity_rel_error,
+        100.0 * report.max_power_rel_error,
+        100.0 * report.max_cost_of_transport_rel_error,
+        if report.body_verdicts_equal {
+            "agree"
+        } else {
+            "DIFFER"
+        }
+    )?;
+    Ok(out)
+}
