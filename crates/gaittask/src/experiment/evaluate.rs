@@ -42,7 +42,9 @@ pub fn evaluate_from(
         min_body_clearance_m: m.min_body_clearance,
         constraint_violations: out.infos.iter().filter(|i| i.constraint_violated).count(),
         actions: out.actions.iter().map(|a| [a[0], a[1]]).collect(),
-        timing: (compiled.task.learn_timing)
+        timing: compiled
+            .task
+            .learn_timing
             .then(|| out.actions.first().map(|a| [a[2], a[3]]))
             .flatten(),
     })
