@@ -286,3 +286,101 @@ impl Reward for RewardConfig {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 0.8 s at 0.2 m/s and 100 W, ẋ constant, of a robot of weight 100 N.
+    fn interval(body_touched: bool) -> Interval {
+        Interval {
+            duration_s: 0.8,
+            distance_m: 0.16,
+            energy_j: 80.0,
+            specific_resistance_s: 0.8 * 100.0 / (100.0 * 0.2),
+            speed_weighted_specific_resistance_s: 0.8 * 100.0 / (100.0 * 0.2f64.powi(3)),
+            body_touched,
+            weight_n: 100.0,
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12 * b.abs().max(1.0)
+    }
+
+    #[test]
+    fn weighted_average_of_velocity_and_power() {
+        let wa = |alpha| RewardConfig::WeightedAverage {
+            alpha,
+            x_dot_min: 0.0,
+            x_dot_max: None,
+            p_min: 24.0,
+            p_max: 384.0,
+            penalty: -1.0,
+        };
+        // ground time 1 s: ẋ_max = 0.5 m/s, so the velocity term is 0.2 / 0.5
+        let t = wa(1.0).evaluate(&interval(false), 1.0);
+        assert!(close(t.velocity_term, 0.4) && close(t.reward, 0.4), "{t:?}");
+        assert!(close(t.power_term, (384.0 - 100.0) / 360.0));
+        let half = wa(0.5).evaluate(&interval(false), 1.0);
+        assert!(close(half.reward, 0.5 * 0.4 + 0.5 * 284.0 / 360.0));
+        assert_eq!(wa(1.0).evaluate(&interval(true), 1.0).reward, -1.0);
+    }
+
+    #[test]
+    fn specific_resistances_are_the_interval_means_negated() {
+        let sr = RewardConfig::SpecificResistance { penalty: -100.0 };
+        assert!(close(sr.evaluate(&interval(false), 1.0).reward, -5.0));
+        assert_eq!(sr.evaluate(&interval(true), 1.0).reward, -100.0);
+        let swsr = RewardConfig::SpeedWeightedSpecificResistance { penalty: -10_000.0 };
+        assert!(close(swsr.evaluate(&interval(false), 1.0).reward, -125.0));
+        let t = swsr.evaluate(&interval(true), 1.0);
+        assert_eq!(
+            (t.reward, t.velocity_term, t.power_term),
+            (-10_000.0, 0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn a_warm_up_interval_earns_only_the_penalty() {
+        let r = RewardConfig::default();
+        assert_eq!(
+            r.evaluate(&interval(false), 1.0).in_warm_up(false).reward,
+            0.0
+        );
+        assert_eq!(
+            r.evaluate(&interval(true), 1.0).in_warm_up(true).reward,
+            -1.0
+        );
+    }
+
+    #[test]
+    fn cost_of_transport_with_a_velocity_floor() {
+        let cot = |floor| RewardConfig::CostOfTransport {
+            velocity_floor_m_s: floor,
+            shortfall_penalty: 10.0,
+            penalty: -20.0,
+        };
+        // 80 J over 0.16 m at 100 N: 5; above the floor nothing else
+        assert!(close(cot(0.1).evaluate(&interval(false), 1.0).reward, -5.0));
+        // a floor of 0.4 m/s: the distance counts as 0.32 m, and half the floor is missing
+        assert!(close(
+            cot(0.4).evaluate(&interval(false), 1.0).reward,
+            -80.0 / (100.0 * 0.32) - 10.0 * 0.5
+        ));
+        // backwards: bounded, and worse than standing still
+        let mut back = interval(false);
+        back.distance_m = -0.16;
+        let still = Interval {
+            distance_m: 0.0,
+            ..interval(false)
+        };
+        let (b, s) = (
+            cot(0.1).evaluate(&back, 1.0).reward,
+            cot(0.1).evaluate(&still, 1.0).reward,
+        );
+        assert!(b.is_finite() && b < s && s < -5.0, "{b} {s}");
+        assert_eq!(cot(0.1).evaluate(&interval(true), 1.0).reward, -20.0);
+        assert!(cot(0.0).validate().is_err() && cot(0.1).validate().is_ok());
+    }
+}
