@@ -1,0 +1,249 @@
+//! The controller's tests (the schedule, feedback, impact-aware tracking, landing on
+//! schedule); `gait` and `reference` serve the transition's tests too.
+
+use super::*;
+use gait::{Gait, LinearReference, Timing};
+
+/// The named gait at the thesis's timing (τ_f = 0.6 s, τ_Δ = 0.2 s).
+pub(crate) fn gait(name: &str) -> GaitModel {
+    GaitModel::new(
+        Gait::from_name_or_notation(name, N_LEGS).unwrap(),
+        Timing {
+            flight_time_s: 0.6,
+            double_stance_s: 0.2,
+        },
+    )
+    .unwrap()
+}
+
+fn reference() -> LinearReference {
+    LinearReference::new(EventAngles::new(0.4, -0.4).unwrap())
+}
+
+fn flying(c: &Controller<LinearReference>, t: f64) -> usize {
+    (0..N_LEGS)
+        .filter(|&leg| c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Flight)
+        .count()
+}
+
+#[test]
+fn a_touchdown_is_a_contact_after_a_flight_and_opens_the_torque_window() {
+    let mut t = Touchdowns::default();
+    let air = [false; N_LEGS];
+    let ground = [true; N_LEGS];
+    t.observe(0.0, air);
+    // a bounce: back on the ground after 5 ms is not a touchdown
+    t.observe(0.005, ground);
+    assert_eq!(t.last_s(0), f64::NEG_INFINITY);
+    t.observe(0.01, air);
+    t.observe(0.2, ground);
+    assert_eq!(t.last_s(3), 0.2);
+    let w = window(f64::INFINITY);
+    let unloaded = f64::INFINITY;
+    assert_eq!(w.limit(0.0, unloaded), 2.0);
+    assert_eq!(w.limit(0.05, unloaded), 2.0);
+    assert!((w.limit(0.085, unloaded) - 10.0).abs() < 1e-9);
+    assert_eq!(w.limit(0.2, unloaded), f64::INFINITY);
+    assert_eq!(w.limit(f64::INFINITY, unloaded), f64::INFINITY);
+}
+
+fn window(end_force_n: f64) -> ImpactWindow {
+    ImpactWindow {
+        hold_s: 0.06,
+        limit_nm: 2.0,
+        ramp_s: 0.05,
+        full_nm: 18.0,
+        end_force_n,
+    }
+}
+
+/// Leg 1's torque limit at `t_s`, its tip in the air from 0.1 s and back on the ground
+/// from 0.7 s with a normal force rising 3 N per ms; the other legs stand throughout.
+fn limit_after_landing(end_force_n: f64, t_s: f64) -> f64 {
+    let mut c = Controller::new(GaitPlan::fixed(gait("tripod")), reference())
+        .with_impact(Some(window(end_force_n)));
+    let mut k = 0;
+    while 0.001 * k as f64 <= t_s {
+        let t = 0.001 * k as f64;
+        let landed = t >= 0.7;
+        let mut contact = [true; N_LEGS];
+        contact[0] = t < 0.1 || landed;
+        let mut force = [100.0; N_LEGS];
+        force[0] = if landed { 3000.0 * (t - 0.7) } else { 0.0 };
+        c.observe_contacts(t, contact, force);
+        k += 1;
+    }
+    c.references(t_s)[0].torque_limit_nm
+}
+
+#[test]
+fn the_impact_window_ends_on_the_contact_force_threshold() {
+    // 30 N is reached 10 ms after the touchdown: the hold ends there, not after 60 ms
+    assert_eq!(limit_after_landing(30.0, 0.705), 2.0);
+    let rising = limit_after_landing(30.0, 0.735);
+    assert!(
+        (rising - (2.0 + 16.0 * 0.025 / 0.05)).abs() < 0.4,
+        "{rising}"
+    );
+    assert_eq!(limit_after_landing(30.0, 0.765), f64::INFINITY);
+    // without a threshold the hold lasts its 60 ms
+    assert_eq!(limit_after_landing(f64::INFINITY, 0.735), 2.0);
+    let rising = limit_after_landing(f64::INFINITY, 0.785);
+    assert!((rising - 10.0).abs() < 0.4, "{rising}");
+}
+
+#[test]
+fn switches_apply_from_the_first_cycle_after_their_time() {
+    let plan = GaitPlan {
+        switches: vec![(4.0, gait("tetrapod")), (9.0, gait("wave"))],
+        ..GaitPlan::fixed(gait("tripod"))
+    };
+    let mut c = Controller::new(plan, reference());
+    c.references(16.0);
+    let most = |c: &Controller<LinearReference>, from: f64, to: f64| {
+        (0..((to - from) / 0.01) as usize)
+            .map(|k| flying(c, from + 0.01 * k as f64))
+            .max()
+            .unwrap()
+    };
+    assert_eq!(most(&c, 0.0, 3.9), 3, "tripod: three legs fly at once");
+    assert_eq!(most(&c, 6.0, 8.9), 2, "tetrapod: two");
+    assert_eq!(most(&c, 12.0, 16.0), 1, "wave: one");
+    // the tripod's cycles before the switch are the open-loop ones
+    let mut open = Controller::new(GaitPlan::fixed(gait("tripod")), reference());
+    open.references(4.0);
+    for t in [0.5, 1.7, 3.3] {
+        for leg in 0..N_LEGS {
+            assert_eq!(
+                c.scheduler().leg_phase(leg, t).unwrap(),
+                open.scheduler().leg_phase(leg, t).unwrap()
+            );
+        }
+    }
+}
+
+/// Feeds a tripod controller, for 2 s, contacts as its own schedule has them, except leg
+/// 1's (index 0), which are `leg_1(t, scheduled stance)`; returns the controller.
+fn with_leg_1(feedback: bool, leg_1: impl Fn(f64, bool) -> bool) -> Controller<LinearReference> {
+    let plan = GaitPlan {
+        feedback,
+        ..GaitPlan::fixed(gait("tripod"))
+    };
+    with_leg_1_in(plan, leg_1)
+}
+
+/// [`with_leg_1`] with the gait `plan`.
+fn with_leg_1_in(plan: GaitPlan, leg_1: impl Fn(f64, bool) -> bool) -> Controller<LinearReference> {
+    let mut c = Controller::new(plan, reference());
+    for k in 0..2000 {
+        let t = 0.001 * k as f64;
+        c.references(t);
+        let contact = std::array::from_fn(|leg| {
+            let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
+            if leg == 0 { leg_1(t, stance) } else { stance }
+        });
+        c.observe_contacts(t, contact, [0.0; N_LEGS]);
+    }
+    c
+}
+
+/// Leg 1 stays in the air until `landing_s`.
+fn with_leg_1_held(feedback: bool, landing_s: f64) -> Controller<LinearReference> {
+    with_leg_1(feedback, |t, stance| stance && t >= landing_s)
+}
+
+#[test]
+fn a_late_landing_shifts_the_next_touchdown_angle_by_the_reference_s_lead() {
+    // leg 1 lands 0.1 s after its scheduled touchdown (0.6 s), when its stance reference
+    // (0.8 rad/s) stood 0.08 rad past φ_t: its next flight ends 0.08 rad later, at 2.2 s
+    // (1 ms before: 0.08 less a thousandth of it), and the stance after keeps the shift
+    let run = |land_on_schedule: bool| {
+        let mut c = Controller::new(
+            GaitPlan {
+                land_on_schedule,
+                ..GaitPlan::fixed(gait("tripod"))
+            },
+            reference(),
+        );
+        let mut flight_end = None;
+        for k in 0..2300 {
+            let t = 0.001 * k as f64;
+            if k == 2199 {
+                flight_end = Some(c.references(t)[0]);
+            }
+            c.references(t);
+            let contact = std::array::from_fn(|leg| {
+                let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
+                stance && (leg != 0 || !(0.1..0.7).contains(&t))
+            });
+            c.observe_contacts(t, contact, [0.0; N_LEGS]);
+        }
+        [flight_end.unwrap(), c.references(2.5)[0]]
+    };
+    let (shifted, thesis) = (run(true), run(false));
+    for (s, t) in shifted.iter().zip(&thesis) {
+        assert!(
+            (s.angle_rad - t.angle_rad - 0.08).abs() < 2e-3,
+            "{s:?} {t:?}"
+        );
+    }
+    // the flight's rate carries the shift, the stance's is the generator's
+    assert!(shifted[0].rate_rad_s > thesis[0].rate_rad_s);
+    assert_eq!(shifted[1].rate_rad_s, thesis[1].rate_rad_s);
+}
+
+#[test]
+fn a_leg_held_on_the_ground_delays_its_flight() {
+    // Leg 1 is scheduled to lift off at 0 s; its tip stays on the ground until 0.2 s:
+    // with feedback its touchdown comes τ_f = 0.6 s after that, at 0.8 s, not at 0.6 s.
+    let run = |feedback: bool| {
+        let c = with_leg_1(feedback, |t, stance| stance || t < 0.2);
+        c.scheduler().cycle(0).unwrap().touchdown[0]
+    };
+    assert!((run(true) - 0.8).abs() < 2e-3, "{}", run(true));
+    assert!((run(false) - 0.6).abs() < 1e-12);
+}
+
+#[test]
+fn a_leg_held_in_the_air_holds_the_next_set_on_the_ground() {
+    // Tripod: legs 1, 4, 5 fly [0, 0.6) and legs 2, 3, 6 lift off at 0.8 s, τ_Δ after.
+    // Leg 1 lands 0.3 s late, at 0.9 s: the next set may lift off at 1.1 s at the earliest.
+    let held = with_leg_1_held(true, 0.9);
+    for leg in [1, 2, 5] {
+        let stance_end = held.scheduler().leg_phase(leg, 0.85).unwrap();
+        assert_eq!(stance_end.kind, PhaseKind::Stance);
+        assert!(
+            (stance_end.end_s - 1.1).abs() < 2e-3,
+            "leg {} lifts off at {}",
+            leg + 1,
+            stance_end.end_s
+        );
+    }
+    // without feedback the schedule ignores the late leg
+    let open = with_leg_1_held(false, 0.9);
+    assert!((open.scheduler().leg_phase(1, 0.7).unwrap().end_s - 0.8).abs() < 1e-12);
+    // and a leg that lands on time changes nothing
+    let on_time = with_leg_1_held(true, 0.0);
+    assert!((on_time.scheduler().leg_phase(1, 0.7).unwrap().end_s - 0.8).abs() < 1e-12);
+}
+
+#[test]
+fn a_late_leg_is_waited_for_at_most_the_delay() {
+    // Leg 1 lands 0.3 s late, at 0.9 s, but is waited for 20 ms at most: its touchdown
+    // counts at 0.62 s, and the next set lifts off τ_Δ after it, at 0.82 s.
+    let plan = GaitPlan {
+        feedback: true,
+        max_delay_s: 0.02,
+        ..GaitPlan::fixed(gait("tripod"))
+    };
+    let c = with_leg_1_in(plan, |t, stance| stance && t >= 0.9);
+    assert!((c.scheduler().cycle(0).unwrap().touchdown[0] - 0.62).abs() < 2e-3);
+    for leg in [1, 2, 5] {
+        let stance_end = c.scheduler().leg_phase(leg, 0.7).unwrap().end_s;
+        assert!(
+            (stance_end - 0.82).abs() < 2e-3,
+            "leg {}: {stance_end}",
+            leg + 1
+        );
+    }
+}
