@@ -12,6 +12,7 @@ mod walk;
 use std::path::PathBuf;
 
 use hexsim::Integrator;
+use serde::Serialize;
 
 pub use cases::{Case, Ground, LEARNED_GAITS, SET, all_cases, learned_cases};
 pub use set::{CaseResult, Figures, SetReport};
@@ -66,23 +67,50 @@ pub enum BenchRequest {
 /// Runs the benchmark of `request`; what `gaitlab bench` prints (one JSON object with
 /// `json`).
 pub fn run(request: &BenchRequest, json: bool) -> anyhow::Result<String> {
+    // each mode's report, printed as JSON or by its table
+    fn print<R: Serialize>(
+        report: R,
+        json: bool,
+        table: impl FnOnce(&R) -> anyhow::Result<String>,
+    ) -> anyhow::Result<String> {
+        match json {
+            true => Ok(serde_json::to_string_pretty(&report)? + "\n"),
+            false => table(&report),
+        }
+    }
     match request {
         BenchRequest::Walk {
             integrator,
             repeats,
             reference_dt_s,
-        } => walk::walk(*integrator, *repeats, *reference_dt_s, json),
+        } => print(
+            walk::walk(*integrator, *repeats, *reference_dt_s)?,
+            json,
+            |r| walk::table(r, *repeats),
+        ),
         BenchRequest::Set {
             integrator,
             repeats,
             reference_dt_s,
-        } => set::run_set(*integrator, *repeats, *reference_dt_s, json),
+        } => print(
+            set::run_set(*integrator, *repeats, *reference_dt_s)?,
+            json,
+            set::table,
+        ),
         BenchRequest::Cases => Ok(all_cases()?.iter().map(|c| c.tsv() + "\n").collect()),
         BenchRequest::Verdicts {
             integrator,
             starts,
             reference_dt_s,
-        } => verdicts::run_verdicts(*integrator, *starts, *reference_dt_s, json),
-        BenchRequest::Task { config, episodes } => task::run_task(config, *episodes, json),
+        } => print(
+            verdicts::run_verdicts(*integrator, *starts, *reference_dt_s)?,
+            json,
+            verdicts::table,
+        ),
+        BenchRequest::Task { config, episodes } => {
+            print(task::run_task(config, *episodes)?, json, |r| {
+                Ok(task::table(r, config))
+            })
+        }
     }
 }

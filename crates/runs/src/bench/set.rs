@@ -170,8 +170,7 @@ pub(super) fn run_set(
     integrator: Integrator,
     repeats: usize,
     reference_dt_s: f64,
-    json: bool,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<SetReport> {
     integrator.validate()?;
     let cases = all_cases()?;
     // the references in parallel first, then the timed runs one at a time
@@ -202,13 +201,11 @@ pub(super) fn run_set(
         body_verdicts_equal: results.iter().all(|c| c.body_verdicts_equal),
         cases: results,
     };
-    if json {
-        return Ok(serde_json::to_string_pretty(&report)? + "\n");
-    }
-    set_table(&report)
+    Ok(report)
 }
 
-fn set_table(report: &SetReport) -> anyhow::Result<String> {
+/// The set's report as text.
+pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
     let mut out = String::new();
     writeln!(
         out,

@@ -29,7 +29,7 @@ pub struct TaskBench {
 }
 
 /// Times `episodes` episodes of the task of the experiment configuration at `path`.
-pub(super) fn run_task(path: &Path, episodes: usize, json: bool) -> anyhow::Result<String> {
+pub(super) fn run_task(path: &Path, episodes: usize) -> anyhow::Result<TaskBench> {
     use enac::Environment;
     anyhow::ensure!(
         (1..=100_000).contains(&episodes),
@@ -65,7 +65,7 @@ pub(super) fn run_task(path: &Path, episodes: usize, json: bool) -> anyhow::Resu
     }
     let wall = started.elapsed().as_secs_f64();
     let simulated = episodes as f64 * config.scenario.episode.duration_s;
-    let report = TaskBench {
+    Ok(TaskBench {
         episodes,
         steps,
         simulated_s: simulated,
@@ -73,14 +73,19 @@ pub(super) fn run_task(path: &Path, episodes: usize, json: bool) -> anyhow::Resu
         real_time_factor: simulated / wall,
         step_us: 1e6 * wall / steps as f64,
         returns,
-    };
-    if json {
-        return Ok(serde_json::to_string_pretty(&report)? + "\n");
-    }
-    Ok(format!(
-        "task of {}: {episodes} episodes, {steps} steps, {simulated:.0} simulated s in {wall:.3} s: {:.0}x real time, {:.1} us per step (one thread)\n",
+    })
+}
+
+/// The task bench's report as text, for the configuration at `path`.
+pub(super) fn table(report: &TaskBench, path: &Path) -> String {
+    format!(
+        "task of {}: {} episodes, {} steps, {:.0} simulated s in {:.3} s: {:.0}x real time, {:.1} us per step (one thread)\n",
         path.display(),
+        report.episodes,
+        report.steps,
+        report.simulated_s,
+        report.wall_time_s,
         report.real_time_factor,
         report.step_us
-    ))
+    )
 }

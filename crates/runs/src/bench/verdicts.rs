@@ -129,8 +129,7 @@ pub(super) fn run_verdicts(
     scheme: Integrator,
     starts: u64,
     reference_dt_s: f64,
-    json: bool,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<VerdictReport> {
     anyhow::ensure!(
         starts <= 100,
         "--starts {starts}: expected 0..=100 random starts"
@@ -184,13 +183,11 @@ pub(super) fn run_verdicts(
         disagreeing_starts: cases.iter().map(|c| c.disagreeing_starts).sum(),
         cases,
     };
-    if json {
-        return Ok(serde_json::to_string_pretty(&report)? + "\n");
-    }
-    table(&report)
+    Ok(report)
 }
 
-fn table(report: &VerdictReport) -> anyhow::Result<String> {
+/// The verdicts' report as text.
+pub(super) fn table(report: &VerdictReport) -> anyhow::Result<String> {
     let mut out = String::new();
     writeln!(
         out,

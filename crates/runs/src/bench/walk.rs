@@ -82,8 +82,7 @@ pub(super) fn walk(
     integrator: Integrator,
     repeats: usize,
     reference_dt_s: Option<f64>,
-    json: bool,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<BenchReport> {
     let config = SimulateConfig::default().with_integrator(integrator);
     config.scenario.integrator.validate()?;
     let (wall, best, s) = timed(&config, repeats)?;
@@ -102,7 +101,7 @@ pub(super) fn walk(
             })
         }
     };
-    let report = BenchReport {
+    Ok(BenchReport {
         integrator: config.scenario.integrator,
         simulated_s: s.duration_s,
         wall_time_s: wall,
@@ -113,10 +112,11 @@ pub(super) fn walk(
         mean_velocity: s.mean_velocity,
         mean_power: s.mean_power,
         accuracy,
-    };
-    if json {
-        return Ok(serde_json::to_string_pretty(&report)? + "\n");
-    }
+    })
+}
+
+/// The thesis walk's report as text (`repeats`: the timed episodes).
+pub(super) fn table(report: &BenchReport, repeats: usize) -> anyhow::Result<String> {
     let mut out = String::new();
     writeln!(
         out,
