@@ -3,7 +3,7 @@
 //! configurations (TOML, random text and a valid file with a field set to an extreme value or
 //! removed). Each must return a value or an error, never panic.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use gaitlab::cli::{run, try_parse_from};
 use gaittask::experiment::ExperimentConfig;
@@ -26,15 +26,10 @@ fn text_of(alphabet: &'static str, max: usize) -> impl Strategy<Value = String> 
     .prop_map(|v| v.into_iter().collect())
 }
 
-fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitlab-fuzz-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 /// Loads and checks a configuration text; Ok or Err, never a panic.
 fn config(text: &str, name: &str) {
-    let path = dir().join(name);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
     std::fs::write(&path, text).unwrap();
     if let Ok(c) = ExperimentConfig::load(&path) {
         let _ = c.validate();

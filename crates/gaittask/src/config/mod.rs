@@ -24,16 +24,17 @@ mod tests {
     use super::*;
     use crate::experiment::ExperimentConfig;
 
-    fn file(name: &str, text: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("gaittask-config-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(name);
+    /// `text` written to `name` in a temporary folder, removed when the folder is dropped.
+    fn file(name: &str, text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(name);
         std::fs::write(&path, text).unwrap();
-        path
+        (dir, path)
     }
 
     fn simulate_error(name: &str, text: &str) -> String {
-        let loaded = SimulateConfig::load(&file(name, text));
+        let (_dir, path) = file(name, text);
+        let loaded = SimulateConfig::load(&path);
         match loaded.and_then(|c| c.validate()) {
             Ok(()) => panic!("{text:?} was accepted"),
             Err(e) => format!("{e:#}"),
@@ -59,7 +60,7 @@ mod tests {
             e.contains(": unknown field `duraton_s`"),
             "two places: none named; {e}"
         );
-        let path = file(
+        let (_dir, path) = file(
             "exp.toml",
             "[policy]\nfeatures = { constant = true }\nsigmas = [0.1, 0.1]\n",
         );
@@ -69,7 +70,7 @@ mod tests {
 
     #[test]
     fn overrides_go_over_the_file_table_into_table() {
-        let path = file(
+        let (_dir, path) = file(
             "base.toml",
             "[episode]\nduration_s = 8.0\nsample_rate_hz = 2.5\n[policy]\nphi_l = 0.5\n",
         );
@@ -131,7 +132,7 @@ mod tests {
 
     #[test]
     fn an_experiment_takes_its_seeds_from_the_experiment() {
-        let path = file("seeded.toml", "[episode]\nseed = 3\n");
+        let (_dir, path) = file("seeded.toml", "[episode]\nseed = 3\n");
         let e = format!(
             "{:#}",
             ExperimentConfig::load(&path)
