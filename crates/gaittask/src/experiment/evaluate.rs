@@ -50,26 +50,37 @@ pub fn evaluate_from(
     })
 }
 
-/// The deterministic evaluations of one run, remembered for the last policy evaluated: the
-/// safeguard's accepted trial and the record after the update are the same episode.
+/// The deterministic evaluations of one run, each policy's remembered (an evaluation is a
+/// function of the policy alone): the safeguard's accepted trial and the record after the
+/// update are the same episode, and Bayesian optimisation's hand-over returns to policies
+/// it handed over before (the main job's 30 runs hand over 307 policies, and changed the one
+/// handed over 443 times: 473 evaluations with only the last kept).
+/// The last [`REMEMBERED`] are kept; an evaluation not among them is simulated again, to the
+/// same bits.
 pub(super) struct Evaluator<'a> {
     pub(super) config: &'a ExperimentConfig,
     pub(super) compiled: &'a Compiled,
-    pub(super) last: RefCell<Option<(PolicyParams, Evaluation)>>,
+    pub(super) seen: RefCell<Vec<(PolicyParams, Evaluation)>>,
     /// The time its episodes took.
     pub(super) watch: Stopwatch,
 }
 
+/// How many of a run's evaluations [`Evaluator`] keeps: a main job's run hands over at most
+/// 60 policies.
+const REMEMBERED: usize = 64;
+
 impl Evaluator<'_> {
     pub(super) fn evaluate(&self, policy: &GaussianPolicy) -> anyhow::Result<Evaluation> {
         let params = policy.params();
-        if let Some((p, e)) = self.last.borrow().as_ref()
-            && *p == params
-        {
+        if let Some((_, e)) = self.seen.borrow().iter().rev().find(|(p, _)| *p == params) {
             return Ok(e.clone());
         }
         let e = self.watch.time(|| evaluate(self.compiled, policy))?;
-        *self.last.borrow_mut() = Some((params, e.clone()));
+        let mut seen = self.seen.borrow_mut();
+        if seen.len() == REMEMBERED {
+            seen.remove(0);
+        }
+        seen.push((params, e.clone()));
         Ok(e)
     }
 
@@ -126,4 +137,57 @@ pub fn record_episode(
         ));
     }
     Ok((env.take_trajectory().expect("recording"), samples))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Experiment 1's task with 1.6 s episodes (two samples).
+    fn config() -> ExperimentConfig {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/exp1-flat.toml");
+        let mut c = ExperimentConfig::load(&path).unwrap();
+        c.scenario.episode.duration_s = 1.6;
+        c
+    }
+
+    #[test]
+    fn a_policy_evaluated_before_is_not_simulated_again() {
+        let c = config();
+        let compiled = Compiled::new(&c).unwrap();
+        let evaluator = Evaluator {
+            config: &c,
+            compiled: &compiled,
+            seen: RefCell::new(Vec::new()),
+            watch: Stopwatch::default(),
+        };
+        let at = |phi_l: f64| {
+            c.initial_policy()
+                .unwrap()
+                .with_weights(&[phi_l, -0.4])
+                .unwrap()
+        };
+        let first = evaluator.evaluate(&at(0.4)).unwrap();
+        let other = evaluator.evaluate(&at(0.6)).unwrap();
+        assert_ne!(first, other);
+        // back to the first: remembered, and what a simulation gives
+        assert_eq!(evaluator.evaluate(&at(0.4)).unwrap(), first);
+        assert_eq!(evaluator.seen.borrow().len(), 2);
+        assert_eq!(evaluate(&compiled, &at(0.4)).unwrap(), first);
+        // the oldest is forgotten beyond REMEMBERED, and simulated again to the same result
+        for k in 0..REMEMBERED {
+            evaluator.evaluate(&at(0.7 + 0.001 * k as f64)).unwrap();
+        }
+        let seen = evaluator.seen.borrow().len();
+        assert_eq!(seen, REMEMBERED);
+        assert!(
+            !evaluator
+                .seen
+                .borrow()
+                .iter()
+                .any(|(p, _)| *p == at(0.4).params())
+        );
+        assert_eq!(evaluator.evaluate(&at(0.4)).unwrap(), first);
+    }
 }

@@ -147,7 +147,7 @@ pub(super) fn run_with<L: Learner>(
     let evaluator = Evaluator {
         config,
         compiled: &compiled,
-        last: RefCell::new(None),
+        seen: RefCell::new(Vec::new()),
         watch: Stopwatch::default(),
     };
     let record = match checkpoint {
