@@ -124,6 +124,10 @@ fn bad_control_settings_are_clear_errors() {
             "gait.feedback_max_delay_s",
         ),
         (
+            "[gait]\nfeedback_seek_rate_rad_s = 60.0\n",
+            "gait.feedback_seek_rate_rad_s",
+        ),
+        (
             "[[policy_changes]]\nat_s = 20.0\nphi_l = 0.5\nphi_t = -0.5\n",
             "policy_changes[0].at_s",
         ),

@@ -10,6 +10,7 @@ use gait::{
     ReferenceGenerator, Scheduler,
 };
 use hexsim::{LegRef, N_LEGS};
+use std::f64::consts::TAU;
 
 use crate::landing::Landing;
 pub use crate::terrain_rule::TerrainRule;
@@ -30,6 +31,9 @@ pub struct GaitPlan {
     /// then counts as landed, a lift-off is no longer held, so that a leg that cannot reach
     /// the ground (over a dip, or the body held too high) or leave it does not stop the gait.
     pub max_delay_s: f64,
+    /// With feedback, the rate (rad/s) at which a leg still in the air after its scheduled
+    /// touchdown seeks the ground ([`Late::seeking`]); None: its stance's rate ([`Late::lead`]).
+    pub seek_rate_rad_s: Option<f64>,
     /// Through each switch's transition the legs on the ground turn at one common rate
     /// ([`CommonStance`]); false: each stance is the generator's (Eq. 2-72).
     pub common_stance_rate: bool,
@@ -78,6 +82,7 @@ impl GaitPlan {
             switches: Vec::new(),
             feedback: false,
             max_delay_s: 0.5,
+            seek_rate_rad_s: None,
             common_stance_rate: false,
             land_on_schedule: false,
             terrain_rule: None,
@@ -181,6 +186,9 @@ struct Late {
     flight_cycle: i64,
     due_s: f64,
     rate_rad_s: f64,
+    /// Seeking the ground ([`Late::seeking`]): when the tip touched in the stance, and the
+    /// lead then; None: not yet (or not seeking).
+    touched: Option<(f64, f64)>,
 }
 
 impl Late {
@@ -195,6 +203,49 @@ impl Late {
                 landed * (1.0 - phase.progress(t_s))
             }
             _ => 0.0,
+        }
+    }
+
+    /// The lead (rad) and its rate (rad/s) of a leg that seeks the ground at `rate_rad_s`,
+    /// in `phase` at `t_s`, `generated` the generator's reference there: it grows from the
+    /// due touchdown on until the tip touches, but never takes the reference past pointing
+    /// straight down (`2π k` in the stance that ends with lift-off `k`, where the tip is
+    /// lowest: turning on would lift it), and after the touch it is given back linearly by
+    /// the stance's lift-off.
+    fn seeking(&self, phase: &LegPhase, t_s: f64, generated: &Reference) -> (f64, f64) {
+        let grown = |t: f64| self.rate_rad_s * (t - self.due_s).max(0.0);
+        match phase.kind {
+            PhaseKind::Flight if phase.cycle == self.flight_cycle => (
+                grown(t_s),
+                if t_s > self.due_s {
+                    self.rate_rad_s
+                } else {
+                    0.0
+                },
+            ),
+            PhaseKind::Stance if phase.cycle == self.flight_cycle + 1 => match self.touched {
+                Some((touched_s, lead)) => {
+                    let left = phase.end_s - touched_s;
+                    (lead * ((phase.end_s - t_s) / left).max(0.0), -lead / left)
+                }
+                None => {
+                    let down = (TAU * phase.cycle as f64 - generated.angle_rad).max(0.0);
+                    if grown(t_s) <= down {
+                        (grown(t_s), self.rate_rad_s)
+                    } else {
+                        // held pointing down while the stance's reference comes up to it
+                        (
+                            down,
+                            if down > 0.0 {
+                                -generated.rate_rad_s
+                            } else {
+                                0.0
+                            },
+                        )
+                    }
+                }
+            },
+            _ => (0.0, 0.0),
         }
     }
 }
@@ -220,6 +271,8 @@ pub struct Controller<R: ReferenceGenerator = AnyReference> {
     lift_due: [Option<(i64, f64)>; N_LEGS],
     /// With feedback: the longest wait for a touchdown (s).
     max_delay_s: f64,
+    /// With feedback: the rate at which a late leg seeks the ground (rad/s), if it does.
+    seek_rate_rad_s: Option<f64>,
     /// Impact-aware tracking, when on.
     impact: Option<ImpactWindow>,
     /// The legs' touchdowns, from contact.
@@ -239,7 +292,8 @@ impl<R: ReferenceGenerator> Controller<R> {
     /// A controller in the steady state of the plan's first gait (legs of the first set lift
     /// off at t = 0), switching as planned, with the reference generator `reference`.
     pub fn new(plan: GaitPlan, reference: R) -> Self {
-        let (feedback, max_delay_s) = (plan.feedback, plan.max_delay_s);
+        let (feedback, max_delay_s, seek_rate_rad_s) =
+            (plan.feedback, plan.max_delay_s, plan.seek_rate_rad_s);
         let scheduler = plan.open_loop();
         let common_stance = (plan.common_stance_rate
             && (!plan.switches.is_empty() || plan.terrain_rule.is_some()))
@@ -259,6 +313,7 @@ impl<R: ReferenceGenerator> Controller<R> {
             lifted: [None; N_LEGS],
             lift_due: [None; N_LEGS],
             max_delay_s,
+            seek_rate_rad_s,
             impact: None,
             touchdowns: Touchdowns::default(),
             loaded_s: [f64::INFINITY; N_LEGS],
@@ -385,7 +440,12 @@ impl<R: ReferenceGenerator> Controller<R> {
                         }
                     }
                 }
-                PhaseKind::Stance if landed[leg] || contact => landed[leg] = true,
+                PhaseKind::Stance if landed[leg] || contact => {
+                    landed[leg] = true;
+                    if contact {
+                        self.touched(leg, &phase, t_s);
+                    }
+                }
                 // the initial condition's events are given, not scheduled
                 PhaseKind::Stance if phase.cycle - 1 <= self.scheduler.first_cycle() => {}
                 PhaseKind::Stance => {
@@ -396,8 +456,10 @@ impl<R: ReferenceGenerator> Controller<R> {
                         _ => Late {
                             flight_cycle,
                             due_s: phase.start_s,
-                            rate_rad_s: (self.reference.reference(leg, &phase, t_s).rate_rad_s)
-                                .max(0.0),
+                            rate_rad_s: self.seek_rate_rad_s.unwrap_or_else(|| {
+                                (self.reference.reference(leg, &phase, t_s).rate_rad_s).max(0.0)
+                            }),
+                            touched: None,
                         },
                     };
                     self.late[leg] = Some(late);
@@ -422,6 +484,31 @@ impl<R: ReferenceGenerator> Controller<R> {
             self.scheduled_until_s = f64::NEG_INFINITY;
             self.extend(t_s);
         }
+    }
+
+    /// A seeking leg's tip has touched the ground in its stance `phase` at `t_s`: its lead
+    /// from then on is given back ([`Late::seeking`]).
+    fn touched(&mut self, leg: usize, phase: &LegPhase, t_s: f64) {
+        let Some(late) = self.late[leg] else {
+            return;
+        };
+        if self.seek_rate_rad_s.is_none()
+            || late.touched.is_some()
+            || late.flight_cycle != phase.cycle - 1
+        {
+            return;
+        }
+        let phases: [LegPhase; N_LEGS] = std::array::from_fn(|l| self.leg_phase(l, t_s));
+        let mut generated = [Reference {
+            angle_rad: 0.0,
+            rate_rad_s: 0.0,
+        }; N_LEGS];
+        self.generate(&phases, t_s, &mut generated);
+        let (lead, _) = late.seeking(phase, t_s, &generated[leg]);
+        self.late[leg] = Some(Late {
+            touched: Some((t_s, lead)),
+            ..late
+        });
     }
 
     /// Tells the controller where the body's centre is (`x_m`, m) at `t_s` (after each step):
@@ -509,16 +596,7 @@ impl<R: ReferenceGenerator> Controller<R> {
             angle_rad: 0.0,
             rate_rad_s: 0.0,
         }; N_LEGS];
-        self.reference.references(&phases, t_s, &mut generated);
-        if let Some(common) = &self.common_stance {
-            common.apply(
-                &self.scheduler,
-                &self.reference,
-                &phases,
-                t_s,
-                &mut generated,
-            );
-        }
+        self.generate(&phases, t_s, &mut generated);
         for (r, g) in refs.iter_mut().zip(&generated) {
             *r = LegRef {
                 angle_rad: g.angle_rad,
@@ -535,8 +613,14 @@ impl<R: ReferenceGenerator> Controller<R> {
         }
         if self.landed.is_some() {
             for (leg, r) in refs.iter_mut().enumerate() {
-                if let Some(late) = self.late[leg] {
-                    r.angle_rad += late.lead(&phases[leg], t_s);
+                match (self.late[leg], self.seek_rate_rad_s) {
+                    (Some(late), Some(_)) => {
+                        let (lead, rate) = late.seeking(&phases[leg], t_s, &generated[leg]);
+                        r.angle_rad += lead;
+                        r.rate_rad_s += rate;
+                    }
+                    (Some(late), None) => r.angle_rad += late.lead(&phases[leg], t_s),
+                    (None, _) => {}
                 }
             }
         }
@@ -545,6 +629,15 @@ impl<R: ReferenceGenerator> Controller<R> {
                 let since_s = t_s - self.touchdowns.last_s(leg);
                 r.torque_limit_nm = w.limit(since_s, self.loaded_s[leg]);
             }
+        }
+    }
+
+    /// The generator's references for `phases` at `t_s`, with the common stance rate through
+    /// switches where it is on: what the options' leads and limits are added to.
+    fn generate(&self, phases: &[LegPhase; N_LEGS], t_s: f64, out: &mut [Reference; N_LEGS]) {
+        self.reference.references(phases, t_s, out);
+        if let Some(common) = &self.common_stance {
+            common.apply(&self.scheduler, &self.reference, phases, t_s, out);
         }
     }
 

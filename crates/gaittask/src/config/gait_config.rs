@@ -35,6 +35,11 @@ pub struct GaitConfig {
     /// With feedback, the longest an event is waited for (s); range (0, 10]. A leg that has
     /// not landed by then counts as landed, a lift-off is no longer held.
     pub feedback_max_delay_s: f64,
+    /// With feedback, a leg still in the air at its scheduled touchdown turns on at this rate
+    /// (rad/s) until its tip touches the ground, as far as pointing straight down, and gives
+    /// the lead back by its lift-off (beyond the thesis: docs/future-work.md, "Legs that
+    /// seek the ground"); range (0, 50]; none: at its stance's rate, for `feedback_max_delay_s`.
+    pub feedback_seek_rate_rad_s: Option<f64>,
     /// Through each switch's transition every leg on the ground turns at one common rate,
     /// blended from the old gait's stance rate to the new one's (`gaittask::transition`), so
     /// that the anchored legs do not fight. Off by default: Eq. 2-72's stances, each at its
@@ -78,6 +83,7 @@ impl Default for GaitConfig {
             switches: Vec::new(),
             feedback: false,
             feedback_max_delay_s: 0.5,
+            feedback_seek_rate_rad_s: None,
             common_stance_rate: false,
             land_on_schedule: false,
             terrain_switch: None,
@@ -147,11 +153,17 @@ impl GaitConfig {
                 self.feedback_max_delay_s
             );
         }
+        if let Some(rate) = self.feedback_seek_rate_rad_s
+            && !(rate > 0.0 && rate <= 50.0)
+        {
+            bail!("gait.feedback_seek_rate_rad_s = {rate}: expected a rate in (0, 50] rad/s");
+        }
         Ok(GaitPlan {
             initial: self.model()?,
             switches,
             feedback: self.feedback,
             max_delay_s: self.feedback_max_delay_s,
+            seek_rate_rad_s: self.feedback_seek_rate_rad_s,
             common_stance_rate: self.common_stance_rate,
             land_on_schedule: self.land_on_schedule,
             terrain_rule: None,

@@ -247,3 +247,58 @@ fn a_late_leg_is_waited_for_at_most_the_delay() {
         );
     }
 }
+
+#[test]
+fn a_late_leg_seeks_the_ground_as_far_as_pointing_down_and_gives_the_lead_back() {
+    // Leg 1 is due on the ground at 0.6 s and lands at 0.9 s; it is waited for 20 ms and
+    // seeks the ground at 4 rad/s: ahead of its stance reference by 4 rad/s × (t − 0.6 s)
+    // until the reference points straight down (2π), held there until the touch, and the
+    // lead then given back linearly by its lift-off
+    let plan = GaitPlan {
+        feedback: true,
+        max_delay_s: 0.02,
+        seek_rate_rad_s: Some(4.0),
+        ..GaitPlan::fixed(gait("tripod"))
+    };
+    let mut c = Controller::new(plan, reference());
+    let mut at = std::collections::BTreeMap::new();
+    for k in 0..1500 {
+        let t = 0.001 * k as f64;
+        at.insert(k, c.references(t)[0]);
+        let contact = std::array::from_fn(|leg| {
+            let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
+            stance && (leg != 0 || t >= 0.9)
+        });
+        c.observe_contacts(t, contact, [0.0; N_LEGS]);
+    }
+    let stance = c.scheduler().leg_phase(0, 1.0).unwrap();
+    assert!((stance.start_s - 0.62).abs() < 2e-3, "{stance:?}");
+    let generated = |t: f64| reference().reference(0, &stance, t);
+    // seeking: the generator's stance plus 4 rad/s since 0.6 s, at its rate plus 4
+    let r = at[&650];
+    let g = generated(0.65);
+    assert!(
+        (r.angle_rad - g.angle_rad - 4.0 * 0.05).abs() < 1e-9,
+        "{r:?} {g:?}"
+    );
+    assert!((r.rate_rad_s - g.rate_rad_s - 4.0).abs() < 1e-9);
+    // pointing down, held
+    for k in [700, 800, 899] {
+        assert!((at[&k].angle_rad - TAU).abs() < 1e-9, "{k}: {:?}", at[&k]);
+        assert_eq!(at[&k].rate_rad_s, 0.0);
+    }
+    // touched at 0.9 s: the lead there, 2π less the generator's angle, given back by the
+    // lift-off (1.62 s: the next set waited for the leg's touchdown too)
+    let lead = TAU - generated(0.9).angle_rad;
+    let left = stance.end_s - 0.9;
+    assert!((stance.end_s - 1.62).abs() < 2e-3, "{stance:?}");
+    let r = at[&1250];
+    let g = generated(1.25);
+    let expected = lead * (stance.end_s - 1.25) / left;
+    assert!((r.angle_rad - g.angle_rad - expected).abs() < 1e-9, "{r:?}");
+    assert!((r.rate_rad_s - g.rate_rad_s + lead / left).abs() < 1e-9);
+    assert!(
+        (at[&901].angle_rad - TAU).abs() < 1e-2,
+        "continuous at the touch"
+    );
+}
