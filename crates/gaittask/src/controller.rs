@@ -250,6 +250,12 @@ impl Late {
     }
 }
 
+/// A reference before the generator fills it in.
+const UNSET: Reference = Reference {
+    angle_rad: 0.0,
+    rate_rad_s: 0.0,
+};
+
 /// Scheduler plus reference generator, driven by time.
 #[derive(Debug, Clone)]
 pub struct Controller<R: ReferenceGenerator = AnyReference> {
@@ -499,10 +505,7 @@ impl<R: ReferenceGenerator> Controller<R> {
             return;
         }
         let phases: [LegPhase; N_LEGS] = std::array::from_fn(|l| self.leg_phase(l, t_s));
-        let mut generated = [Reference {
-            angle_rad: 0.0,
-            rate_rad_s: 0.0,
-        }; N_LEGS];
+        let mut generated = [UNSET; N_LEGS];
         self.generate(&phases, t_s, &mut generated);
         let (lead, _) = late.seeking(phase, t_s, &generated[leg]);
         self.late[leg] = Some(Late {
@@ -592,10 +595,7 @@ impl<R: ReferenceGenerator> Controller<R> {
         for (leg, p) in phases.iter_mut().enumerate().skip(1) {
             *p = self.leg_phase(leg, t_s);
         }
-        let mut generated = [Reference {
-            angle_rad: 0.0,
-            rate_rad_s: 0.0,
-        }; N_LEGS];
+        let mut generated = [UNSET; N_LEGS];
         self.generate(&phases, t_s, &mut generated);
         for (r, g) in refs.iter_mut().zip(&generated) {
             *r = LegRef {
