@@ -16,6 +16,9 @@
 //!   posterior mean among those the constraint's model predicts feasible by
 //!   `hand_over_sigmas` standard deviations (`μ_g ≥ k σ_g`): it never hands over a point it
 //!   predicts infeasible.
+//! - **Proposal** (bayes/propose.rs): the acquisition over candidates, optionally refined around
+//!   its best (`refinement_rounds`); from `exploit_from` evaluations on, the hand-over's
+//!   rule over the candidates instead (a final phase of exploitation).
 //! - **Warm start.** Given the evaluations of a related task (`prior`: the nominal robot's,
 //!   for a changed one), a process is fitted to them and is the prior mean of the run's
 //!   processes, which then model only the difference from it (the residual); the run starts
@@ -23,6 +26,8 @@
 //! - **State.** Every evaluation and the processes' hyperparameters are in the update's
 //!   record ([`BayesRecord`]); the next update refits nothing it need not, and a resumed run
 //!   continues bit for bit.
+
+mod propose;
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -85,6 +90,16 @@ pub struct BayesConfig {
     /// A point is handed over only where the constraint's model predicts it feasible by
     /// this many standard deviations. Range [0, 5].
     pub hand_over_sigmas: f64,
+    /// Rounds of local refinement of the acquisition's maximum: each adds 100 Gaussian steps
+    /// around each of the 8 best candidates so far, of 2% of the box in the first round and
+    /// half the previous round's after. Range 0..=10 (0: none).
+    pub refinement_rounds: usize,
+    /// From this many evaluations on, the next point is the hand-over's choice over the
+    /// candidates and the evaluated points instead of the expected improvement's: the best
+    /// posterior mean among those the constraint's model predicts feasible by
+    /// `hand_over_sigmas` (a final phase of exploitation, which evaluates the gait it would
+    /// hand over where the constraint's model is unsure). None: never. Range 1..=100000.
+    pub exploit_from: Option<usize>,
     /// Evaluations of a related task whose processes are the prior mean of the run's (a warm
     /// start); empty: none. Set by the caller (gaittask's `[experiment.warm_start]`), not a
     /// configuration key. At most 1000.
@@ -95,7 +110,7 @@ pub struct BayesConfig {
 impl Default for BayesConfig {
     /// No box (a configuration must give one), eight initial points, 2,000 candidates,
     /// nuggets of 1e-4 (return) and 1e-2 (constraint), the constraint clipped at ±0.05,
-    /// hand-over at one standard deviation.
+    /// hand-over at one standard deviation, no refinement, no exploitation.
     fn default() -> Self {
         Self {
             setting: Setting::AverageReward,
@@ -107,6 +122,8 @@ impl Default for BayesConfig {
             constraint_nugget: 1e-2,
             constraint_clip: 0.05,
             hand_over_sigmas: 1.0,
+            refinement_rounds: 0,
+            exploit_from: None,
             prior: Vec::new(),
         }
     }
@@ -151,7 +168,7 @@ pub struct BayesRecord {
     /// The constraint's process's hyperparameters (empty: no model).
     pub constraint_theta: Vec<f64>,
     /// The expected improvement times the probability of feasibility at the evaluated
-    /// point; none in the initial design.
+    /// point (exploiting: the return's posterior mean there); none in the initial design.
     pub acquisition: Option<f64>,
     /// The sample handed over (an index into `samples`).
     pub handed_over: usize,
@@ -250,6 +267,16 @@ impl Bayes {
                 "hand_over_sigmas",
                 c.hand_over_sigmas,
                 "[0, 5] standard deviations",
+            ));
+        }
+        if c.refinement_rounds > 10 {
+            return Err(bad("refinement_rounds", c.refinement_rounds, "0..=10"));
+        }
+        if c.exploit_from.is_some_and(|k| !(1..=100_000).contains(&k)) {
+            return Err(bad(
+                "exploit_from",
+                c.exploit_from,
+                "1..=100000 evaluations",
             ));
         }
         Ok(Self { config })
@@ -513,72 +540,6 @@ impl Bayes {
         });
         (best, prediction)
     }
-
-    /// The next point (unit cube) and its acquisition: the expected improvement over the
-    /// best posterior mean at a feasible sample, times the probability of feasibility, over
-    /// uniform candidates and as many around the best samples.
-    fn propose(
-        &self,
-        models: &Models,
-        samples: &[Sample],
-        rng: &mut ChaCha8Rng,
-    ) -> (Vec<f64>, f64) {
-        let n = self.config.candidates;
-        let mut pool = self.uniform(rng, n);
-        let u: Vec<Vec<f64>> = samples.iter().map(|s| self.unit(&s.weights)).collect();
-        let values = models.value.as_ref().map(|gp| gp.predict(&u));
-        let incumbent = (0..samples.len())
-            .filter(|&i| samples[i].feasible())
-            .map(|i| values.as_ref().map_or(samples[i].value, |p| p[i].0))
-            .fold(f64::NEG_INFINITY, f64::max);
-        // local candidates: Gaussian steps of 5% of the box around the four best samples
-        let mut order: Vec<usize> = (0..samples.len())
-            .filter(|&i| samples[i].feasible())
-            .collect();
-        order.sort_by(|&i, &j| {
-            let v = |i: usize| values.as_ref().map_or(samples[i].value, |p| p[i].0);
-            v(j).total_cmp(&v(i)).then(i.cmp(&j))
-        });
-        for &i in order.iter().take(4) {
-            for _ in 0..n / 4 {
-                let p: Vec<f64> = u[i]
-                    .iter()
-                    .map(|x| {
-                        let step: f64 =
-                            rand_distr::Distribution::sample(&rand_distr::StandardNormal, rng);
-                        (x + 0.05 * step).clamp(0.0, 1.0)
-                    })
-                    .collect();
-                if self.allowed(&p) {
-                    pool.push(p);
-                }
-            }
-        }
-        let feasibility = models.feasibility(&pool);
-        let scores: Vec<f64> = match &models.value {
-            // no model of the return yet: find where the constraint holds
-            None => feasibility.iter().map(|f| f.0).collect(),
-            Some(gp) => gp
-                .predict(&pool)
-                .iter()
-                .zip(&feasibility)
-                .map(|(&(m, s), f)| {
-                    let ei = if s > 0.0 {
-                        let z = (m - incumbent) / s;
-                        let (pdf, cdf) = normal_pdf_cdf(z);
-                        (m - incumbent) * cdf + s * pdf
-                    } else {
-                        (m - incumbent).max(0.0)
-                    };
-                    ei * f.0
-                })
-                .collect(),
-        };
-        let best = (0..pool.len())
-            .max_by(|&i, &j| scores[i].total_cmp(&scores[j]).then(j.cmp(&i)))
-            .expect("the box has allowed points");
-        (pool.swap_remove(best), scores[best])
-    }
 }
 
 impl Learner for Bayes {
@@ -714,6 +675,21 @@ mod tests {
         })
         .unwrap_err();
         assert_eq!(e.field, "constraints");
+        let bounds = vec![[0.0, 1.0]];
+        let e = Bayes::new(BayesConfig {
+            bounds: bounds.clone(),
+            refinement_rounds: 11,
+            ..BayesConfig::default()
+        })
+        .unwrap_err();
+        assert_eq!((e.field, e.expected), ("refinement_rounds", "0..=10"));
+        let e = Bayes::new(BayesConfig {
+            bounds,
+            exploit_from: Some(0),
+            ..BayesConfig::default()
+        })
+        .unwrap_err();
+        assert_eq!(e.field, "exploit_from");
     }
 
     #[test]

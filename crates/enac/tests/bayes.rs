@@ -307,3 +307,33 @@ fn a_run_split_in_two_gives_the_same_bits() {
     assert_eq!(whole, resumed);
     assert_eq!(history, saved);
 }
+
+/// The options of the 4-D timing task (configs/exp1-timing.toml): a refined acquisition and a
+/// final phase of exploitation find the edge optimum too, keep both constraints, and resume
+/// bit for bit within the exploitation.
+#[test]
+fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_bit() {
+    let tuned = match config() {
+        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(BayesConfig {
+            refinement_rounds: 3,
+            exploit_from: Some(20),
+            ..b
+        }),
+        _ => unreachable!(),
+    };
+    let (mut p, mut history) = (policy(), Vec::new());
+    learn_with(tuned.clone(), disk(), &mut p, &mut history, 30);
+    let w = p.weights();
+    let best = optimum();
+    let off = (w[0] - best[0]).hypot(w[1] - best[1]);
+    let regret = value(&best) - value(w);
+    eprintln!("handed over {w:?}, {off:.4} from {best:?}, regret {regret:.2e}");
+    assert!(margin(w) >= 0.0 && w[1] <= w[0] - 0.02, "{w:?}");
+    assert!(off < 0.05 && regret < 0.01, "{w:?} is {off} from {best:?}");
+    let (mut split, mut first) = (policy(), Vec::new());
+    learn_with(tuned.clone(), disk(), &mut split, &mut first, 24);
+    let mut saved: Vec<LearnerRecord> =
+        serde_json::from_str(&serde_json::to_string(&first).unwrap()).unwrap();
+    learn_with(tuned, disk(), &mut split, &mut saved, 30);
+    assert_eq!((p, history), (split, saved));
+}

@@ -1,0 +1,254 @@
+//! The next point of Bayesian optimisation ([`super::Bayes`]; beyond the thesis): the
+//! expected improvement times the probability of feasibility (Gardner et al. 2014) over
+//! candidates (uniform over the allowed box, and Gaussian steps around the best samples),
+//! refined around its best candidates where `refinement_rounds` asks; from `exploit_from`
+//! evaluations on, the hand-over's rule over the candidates instead (a final phase of
+//! exploitation: docs/learning.md, "The gait's timing learned too").
+
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::{Bayes, Models, Sample, normal_pdf_cdf};
+
+/// The first refinement round's step, a share of the box (halved every round after).
+const REFINEMENT_SCALE: f64 = 0.02;
+/// The candidates each refinement round steps around (its best so far).
+const REFINED: usize = 8;
+/// The steps drawn around each of them per round.
+const REFINEMENT_DRAWS: usize = 100;
+
+impl Bayes {
+    /// The next point (unit cube) and its score: the expected improvement over the best
+    /// posterior mean at a feasible sample times the probability of feasibility, or, when
+    /// exploiting, the posterior mean of a point predicted feasible by `hand_over_sigmas`
+    /// (the evaluated points are candidates then too; where none is predicted feasible the
+    /// expected improvement decides).
+    pub(super) fn propose(
+        &self,
+        models: &Models,
+        samples: &[Sample],
+        rng: &mut ChaCha8Rng,
+    ) -> (Vec<f64>, f64) {
+        let n = self.config.candidates;
+        let mut pool = self.uniform(rng, n);
+        let u: Vec<Vec<f64>> = samples.iter().map(|s| self.unit(&s.weights)).collect();
+        let values = models.value.as_ref().map(|gp| gp.predict(&u));
+        let mean = |i: usize| values.as_ref().map_or(samples[i].value, |p| p[i].0);
+        let incumbent = (0..samples.len())
+            .filter(|&i| samples[i].feasible())
+            .map(mean)
+            .fold(f64::NEG_INFINITY, f64::max);
+        // local candidates: Gaussian steps of 5% of the box around the four best samples
+        let mut order: Vec<usize> = (0..samples.len())
+            .filter(|&i| samples[i].feasible())
+            .collect();
+        order.sort_by(|&i, &j| mean(j).total_cmp(&mean(i)).then(i.cmp(&j)));
+        for &i in order.iter().take(4) {
+            pool.extend(self.around(&u[i], 0.05, n / 4, rng));
+        }
+        let mut exploiting = self.config.exploit_from.is_some_and(|k| samples.len() >= k);
+        let mut scores = Vec::new();
+        if exploiting {
+            pool.extend(u.iter().cloned());
+            scores = self.exploitation(models, &pool);
+            exploiting = scores.iter().any(|s| *s > f64::NEG_INFINITY);
+        }
+        if !exploiting {
+            scores = improvement(models, &pool, incumbent);
+        }
+        self.refine(
+            &mut pool,
+            &mut scores,
+            rng,
+            |p: &[Vec<f64>]| match exploiting {
+                true => self.exploitation(models, p),
+                false => improvement(models, p, incumbent),
+            },
+        );
+        let best = (0..pool.len())
+            .max_by(|&i, &j| scores[i].total_cmp(&scores[j]).then(j.cmp(&i)))
+            .expect("the box has allowed points");
+        (pool.swap_remove(best), scores[best])
+    }
+
+    /// Of `draws` Gaussian steps of `scale` of the box from `centre` (clipped to the box),
+    /// those that keep the known constraints.
+    fn around(
+        &self,
+        centre: &[f64],
+        scale: f64,
+        draws: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Vec<f64>> {
+        (0..draws)
+            .map(|_| {
+                centre
+                    .iter()
+                    .map(|x| {
+                        let step: f64 = StandardNormal.sample(rng);
+                        (x + scale * step).clamp(0.0, 1.0)
+                    })
+                    .collect::<Vec<f64>>()
+            })
+            .filter(|p| self.allowed(p))
+            .collect()
+    }
+
+    /// `refinement_rounds` rounds, each adding steps around the best candidates so far (at
+    /// half the previous round's scale) to `pool`, scored by `score`.
+    fn refine(
+        &self,
+        pool: &mut Vec<Vec<f64>>,
+        scores: &mut Vec<f64>,
+        rng: &mut ChaCha8Rng,
+        score: impl Fn(&[Vec<f64>]) -> Vec<f64>,
+    ) {
+        let mut scale = REFINEMENT_SCALE;
+        for _ in 0..self.config.refinement_rounds {
+            let mut order: Vec<usize> = (0..pool.len()).collect();
+            order.sort_by(|&i, &j| scores[j].total_cmp(&scores[i]).then(i.cmp(&j)));
+            let mut extra = Vec::new();
+            for &i in order.iter().take(REFINED) {
+                extra.extend(self.around(&pool[i], scale, REFINEMENT_DRAWS, rng));
+            }
+            scores.extend(score(&extra));
+            pool.extend(extra);
+            scale /= 2.0;
+        }
+    }
+
+    /// The hand-over's rule as a score: the return's posterior mean where the constraint's
+    /// model predicts the point feasible by `hand_over_sigmas` standard deviations, else −∞
+    /// (the probability of feasibility before the return has a model).
+    fn exploitation(&self, models: &Models, pool: &[Vec<f64>]) -> Vec<f64> {
+        let k = self.config.hand_over_sigmas;
+        let feasibility = models.feasibility(pool);
+        match &models.value {
+            None => feasibility.iter().map(|f| f.0).collect(),
+            Some(gp) => gp
+                .predict(pool)
+                .iter()
+                .zip(&feasibility)
+                .map(|(&(m, _), f)| match f.1 {
+                    Some((g, s)) if g < k * s => f64::NEG_INFINITY,
+                    _ => m,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The expected improvement over `incumbent` times the probability of feasibility at each
+/// point (the probability alone before the return has a model: find where the constraint
+/// holds).
+fn improvement(models: &Models, pool: &[Vec<f64>], incumbent: f64) -> Vec<f64> {
+    let feasibility = models.feasibility(pool);
+    match &models.value {
+        None => feasibility.iter().map(|f| f.0).collect(),
+        Some(gp) => gp
+            .predict(pool)
+            .iter()
+            .zip(&feasibility)
+            .map(|(&(m, s), f)| {
+                let ei = if s > 0.0 {
+                    let z = (m - incumbent) / s;
+                    let (pdf, cdf) = normal_pdf_cdf(z);
+                    (m - incumbent) * cdf + s * pdf
+                } else {
+                    (m - incumbent).max(0.0)
+                };
+                ei * f.0
+            })
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+
+    use super::super::{BayesConfig, LinearConstraint, Priors};
+    use super::*;
+
+    /// A learner over φ_l ∈ [0, 2], φ_t ∈ [−1.5, 0.8] with φ_t ≤ φ_l − 0.01, and its start
+    /// and design evaluated on the return `w₀ + w₁` with the learned constraint `1.6 − w₀ ≥ 0`
+    /// (the optimum on the constraint's edge, as the hexapod's).
+    fn evaluated(config: BayesConfig) -> (Bayes, Vec<Sample>) {
+        let b = Bayes::new(BayesConfig {
+            bounds: vec![[0.0, 2.0], [-1.5, 0.8]],
+            constraints: vec![LinearConstraint {
+                coefficients: vec![-1.0, 1.0],
+                bound: -0.01,
+            }],
+            ..config
+        })
+        .unwrap();
+        let start = b.unit(&[0.4, -0.4]);
+        let samples = std::iter::once(start.clone())
+            .chain(b.design(5, &start))
+            .map(|u| {
+                let w = b.weights(&u);
+                Sample {
+                    value: w[0] + w[1],
+                    constraint: Some(1.6 - w[0]),
+                    weights: w,
+                }
+            })
+            .collect();
+        (b, samples)
+    }
+
+    const NO_PRIOR: Priors = Priors {
+        value: None,
+        constraint: None,
+    };
+
+    #[test]
+    fn refinement_adds_candidates_and_never_lowers_the_acquisition() {
+        let (plain, samples) = evaluated(BayesConfig::default());
+        let (refined, _) = evaluated(BayesConfig {
+            refinement_rounds: 3,
+            ..BayesConfig::default()
+        });
+        let models = Models::fit(&plain, &samples, (&[], &[]), &NO_PRIOR);
+        let rng = ChaCha8Rng::seed_from_u64(7);
+        let (_, a) = plain.propose(&models, &samples, &mut rng.clone());
+        let (u, b) = refined.propose(&models, &samples, &mut rng.clone());
+        assert!(refined.allowed(&u));
+        assert!(b > a, "refined {b} against {a}");
+    }
+
+    #[test]
+    fn an_exploiting_proposal_is_the_best_point_predicted_feasible() {
+        let (b, samples) = evaluated(BayesConfig {
+            exploit_from: Some(samples_len()),
+            ..BayesConfig::default()
+        });
+        let models = Models::fit(&b, &samples, (&[], &[]), &NO_PRIOR);
+        let (u, score) = b.propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
+        let (m, _) = models
+            .value
+            .as_ref()
+            .unwrap()
+            .predict(std::slice::from_ref(&u))[0];
+        assert_eq!(score, m, "the score is the return's posterior mean");
+        let (g, s) = models.feasibility(std::slice::from_ref(&u))[0].1.unwrap();
+        assert!(g >= b.config.hand_over_sigmas * s, "{g} ± {s}");
+        // the evaluated points are candidates: at least as good as the hand-over's choice
+        let (_, handed) = b.hand_over(&models, &samples);
+        assert!(m >= handed.unwrap().value.0);
+        // one evaluation fewer, and the expected improvement chooses
+        let ei = Bayes::new(BayesConfig {
+            exploit_from: Some(samples_len() + 1),
+            ..b.config.clone()
+        })
+        .unwrap()
+        .propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
+        assert_ne!(ei.0, u);
+    }
+
+    /// The start and the default design.
+    fn samples_len() -> usize {
+        1 + BayesConfig::default().initial_points
+    }
+}
