@@ -250,7 +250,12 @@ fn records(history: &[LearnerRecord]) -> Vec<&enac::BayesRecord> {
 fn it_finds_the_optimum_on_the_constraints_edge_in_30_episodes() {
     let (mut p, mut history) = (policy(), Vec::new());
     learn(&mut p, &mut history, 30);
-    let w = p.weights();
+    assert_near_the_optimum(p.weights());
+}
+
+/// `w` keeps the learned constraint and lies within 0.05 of the constrained optimum, with
+/// a regret below 0.01.
+fn assert_near_the_optimum(w: &[f64]) {
     let best = optimum();
     let off = (w[0] - best[0]).hypot(w[1] - best[1]);
     let regret = value(&best) - value(w);
@@ -324,12 +329,8 @@ fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_
     let (mut p, mut history) = (policy(), Vec::new());
     learn_with(tuned.clone(), disk(), &mut p, &mut history, 30);
     let w = p.weights();
-    let best = optimum();
-    let off = (w[0] - best[0]).hypot(w[1] - best[1]);
-    let regret = value(&best) - value(w);
-    eprintln!("handed over {w:?}, {off:.4} from {best:?}, regret {regret:.2e}");
-    assert!(margin(w) >= 0.0 && w[1] <= w[0] - 0.02, "{w:?}");
-    assert!(off < 0.05 && regret < 0.01, "{w:?} is {off} from {best:?}");
+    assert!(w[1] <= w[0] - 0.02, "{w:?} breaks the known constraint");
+    assert_near_the_optimum(w);
     let (mut split, mut first) = (policy(), Vec::new());
     learn_with(tuned.clone(), disk(), &mut split, &mut first, 24);
     let mut saved: Vec<LearnerRecord> =

@@ -122,43 +122,44 @@ impl Bayes {
     /// (the probability of feasibility before the return has a model).
     fn exploitation(&self, models: &Models, pool: &[Vec<f64>]) -> Vec<f64> {
         let k = self.config.hand_over_sigmas;
-        let feasibility = models.feasibility(pool);
-        match &models.value {
-            None => feasibility.iter().map(|f| f.0).collect(),
-            Some(gp) => gp
-                .predict(pool)
-                .iter()
-                .zip(&feasibility)
-                .map(|(&(m, _), f)| match f.1 {
-                    Some((g, s)) if g < k * s => f64::NEG_INFINITY,
-                    _ => m,
-                })
-                .collect(),
-        }
+        scored(models, pool, |(m, _), (_, constraint)| match constraint {
+            Some((g, s)) if g < k * s => f64::NEG_INFINITY,
+            _ => m,
+        })
     }
 }
 
 /// The expected improvement over `incumbent` times the probability of feasibility at each
-/// point (the probability alone before the return has a model: find where the constraint
-/// holds).
+/// point.
 fn improvement(models: &Models, pool: &[Vec<f64>], incumbent: f64) -> Vec<f64> {
+    scored(models, pool, |(m, s), (p, _)| {
+        let ei = if s > 0.0 {
+            let z = (m - incumbent) / s;
+            let (pdf, cdf) = normal_pdf_cdf(z);
+            (m - incumbent) * cdf + s * pdf
+        } else {
+            (m - incumbent).max(0.0)
+        };
+        ei * p
+    })
+}
+
+/// `score` of each point's return prediction (mean, std) and feasibility (probability,
+/// the constraint's mean and std), or the probability of feasibility alone before the
+/// return has a model (find where the constraint holds).
+fn scored(
+    models: &Models,
+    pool: &[Vec<f64>],
+    score: impl Fn((f64, f64), (f64, Option<(f64, f64)>)) -> f64,
+) -> Vec<f64> {
     let feasibility = models.feasibility(pool);
     match &models.value {
         None => feasibility.iter().map(|f| f.0).collect(),
         Some(gp) => gp
             .predict(pool)
-            .iter()
-            .zip(&feasibility)
-            .map(|(&(m, s), f)| {
-                let ei = if s > 0.0 {
-                    let z = (m - incumbent) / s;
-                    let (pdf, cdf) = normal_pdf_cdf(z);
-                    (m - incumbent) * cdf + s * pdf
-                } else {
-                    (m - incumbent).max(0.0)
-                };
-                ei * f.0
-            })
+            .into_iter()
+            .zip(feasibility)
+            .map(|(value, f)| score(value, f))
             .collect(),
     }
 }

@@ -53,8 +53,9 @@ pub fn evaluate_from(
 /// The deterministic evaluations of one run, each policy's remembered (an evaluation is a
 /// function of the policy alone): the safeguard's accepted trial and the record after the
 /// update are the same episode, and Bayesian optimisation's hand-over returns to policies
-/// it handed over before (the main job's 30 runs hand over 307 policies, and changed the one
-/// handed over 443 times: 473 evaluations with only the last kept).
+/// it handed over before (the main job's 30 runs, before their final exploitation, handed
+/// over 307 policies and changed the one handed over 443 times: 473 evaluations with only
+/// the last kept).
 /// The last [`REMEMBERED`] are kept; an evaluation not among them is simulated again, to the
 /// same bits.
 pub(super) struct Evaluator<'a> {
