@@ -228,12 +228,23 @@ fn a_warm_start_finds_the_changed_optimum_in_a_few_episodes() {
     let first = &records[0].samples[0].weights;
     assert!(margin(first) >= 0.0 && nominal_prior().iter().any(|s| &s.weights == first));
     // a resume from the records gives the same bits
-    let (mut split, mut first_part) = (policy(), Vec::new());
-    learn_with(warm.clone(), changed(), &mut split, &mut first_part, 3);
+    assert_eq!((p, history), resumed(warm, changed, 3, 6));
+}
+
+/// A run of `config` on `env()` stopped after `at` updates, its records saved and read back,
+/// and resumed from them to `updates`: the policy and the records.
+fn resumed(
+    config: LearnerConfig,
+    env: impl Fn() -> Disk,
+    at: usize,
+    updates: usize,
+) -> (GaussianPolicy, Vec<LearnerRecord>) {
+    let (mut p, mut first) = (policy(), Vec::new());
+    learn_with(config.clone(), env(), &mut p, &mut first, at);
     let mut saved: Vec<LearnerRecord> =
-        serde_json::from_str(&serde_json::to_string(&first_part).unwrap()).unwrap();
-    learn_with(warm, changed(), &mut split, &mut saved, 6);
-    assert_eq!((p, history), (split, saved));
+        serde_json::from_str(&serde_json::to_string(&first).unwrap()).unwrap();
+    learn_with(config, env(), &mut p, &mut saved, updates);
+    (p, saved)
 }
 
 fn records(history: &[LearnerRecord]) -> Vec<&enac::BayesRecord> {
@@ -331,10 +342,5 @@ fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_
     let w = p.weights();
     assert!(w[1] <= w[0] - 0.02, "{w:?} breaks the known constraint");
     assert_near_the_optimum(w);
-    let (mut split, mut first) = (policy(), Vec::new());
-    learn_with(tuned.clone(), disk(), &mut split, &mut first, 24);
-    let mut saved: Vec<LearnerRecord> =
-        serde_json::from_str(&serde_json::to_string(&first).unwrap()).unwrap();
-    learn_with(tuned, disk(), &mut split, &mut saved, 30);
-    assert_eq!((p, history), (split, saved));
+    assert_eq!((p, history), resumed(tuned, disk, 24, 30));
 }
