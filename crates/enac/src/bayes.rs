@@ -11,11 +11,13 @@
 //!   before it, of a seeded uniform sample of the feasible box).
 //! - **Noise.** The episodes start from random states: the processes carry a nugget, and the
 //!   incumbent of the expected improvement is the best posterior mean at an evaluated point
-//!   (a plug-in for noisy observations), not the best observation.
+//!   (a plug-in for noisy observations), not the best observation; `augmented_improvement`
+//!   also discounts the points the process knows to within an episode's noise (Huang et al.
+//!   2006).
 //! - **Hand-over.** After each update the policy becomes the evaluated point of the best
 //!   posterior mean among those the constraint's model predicts feasible by
-//!   `hand_over_sigmas` standard deviations (`μ_g ≥ k σ_g`): it never hands over a point it
-//!   predicts infeasible.
+//!   `hand_over_sigmas` standard deviations (`μ_g ≥ k σ_g`; `exploit_sigmas` from
+//!   `exploit_from` on where given): it never hands over a point it predicts infeasible.
 //! - **Proposal** (bayes/propose.rs): the acquisition over candidates, optionally refined around
 //!   its best (`refinement_rounds`); from `exploit_from` evaluations on, the hand-over's
 //!   rule over the candidates instead (a final phase of exploitation).
@@ -100,6 +102,16 @@ pub struct BayesConfig {
     /// `hand_over_sigmas` (a final phase of exploitation, which evaluates the gait it would
     /// hand over where the constraint's model is unsure). None: never. Range 1..=100000.
     pub exploit_from: Option<usize>,
+    /// From `exploit_from` evaluations on, the exploitation's points and the hand-over must be
+    /// predicted feasible by this many standard deviations instead of `hand_over_sigmas` (a
+    /// final phase surer of the constraint than the search before it). None: `hand_over_sigmas`
+    /// throughout. Range [0, 5]; only with `exploit_from`.
+    pub exploit_sigmas: Option<f64>,
+    /// The augmented expected improvement (Huang et al. 2006): the expected improvement
+    /// times `1 − σ_n / √(σ² + σ_n²)`, σ_n the return's noise (its process's nugget share of
+    /// its variance), so that a point the process knows to within the noise of an episode is
+    /// not proposed again and again (false: the expected improvement itself).
+    pub augmented_improvement: bool,
     /// Evaluations of a related task whose processes are the prior mean of the run's (a warm
     /// start); empty: none. Set by the caller (gaittask's `[experiment.warm_start]`), not a
     /// configuration key. At most 1000.
@@ -124,6 +136,8 @@ impl Default for BayesConfig {
             hand_over_sigmas: 1.0,
             refinement_rounds: 0,
             exploit_from: None,
+            exploit_sigmas: None,
+            augmented_improvement: false,
             prior: Vec::new(),
         }
     }
@@ -279,7 +293,27 @@ impl Bayes {
                 "1..=100000 evaluations",
             ));
         }
+        if let Some(k) = c
+            .exploit_sigmas
+            .filter(|k| !(0.0..=5.0).contains(k) || c.exploit_from.is_none())
+        {
+            return Err(bad(
+                "exploit_sigmas",
+                k,
+                "[0, 5] standard deviations, with exploit_from",
+            ));
+        }
         Ok(Self { config })
+    }
+
+    /// The standard deviations by which a point must be predicted feasible to be handed over
+    /// (or exploited) once `evaluations` points are evaluated.
+    fn sigmas(&self, evaluations: usize) -> f64 {
+        let c = &self.config;
+        match (c.exploit_from, c.exploit_sigmas) {
+            (Some(from), Some(k)) if evaluations >= from => k,
+            _ => c.hand_over_sigmas,
+        }
     }
 
     /// Weights to the unit cube.
@@ -402,6 +436,12 @@ impl Process<'_> {
     fn theta(&self) -> Vec<f64> {
         self.residual.as_ref().map_or_else(Vec::new, Gp::theta)
     }
+
+    /// The observations' noise (standard deviation) as the residual models it (0 without
+    /// one).
+    fn noise_std(&self) -> f64 {
+        self.residual.as_ref().map_or(0.0, Gp::noise_std)
+    }
 }
 
 /// The processes on the return (of the feasible samples) and on the clipped constraint (of
@@ -517,13 +557,13 @@ impl<'a> Models<'a> {
 
 impl Bayes {
     /// The sample to hand over: the best posterior mean (else the best value) among the
-    /// samples predicted feasible by `hand_over_sigmas` (else observed feasible); the first
-    /// sample if none is.
+    /// samples predicted feasible by `hand_over_sigmas` (`exploit_sigmas` once exploiting;
+    /// else observed feasible); the first sample if none is.
     fn hand_over(&self, models: &Models, samples: &[Sample]) -> (usize, Option<Prediction>) {
         let u: Vec<Vec<f64>> = samples.iter().map(|s| self.unit(&s.weights)).collect();
         let values = models.value.as_ref().map(|gp| gp.predict(&u));
         let feasibility = models.feasibility(&u);
-        let k = self.config.hand_over_sigmas;
+        let k = self.sigmas(samples.len());
         let best = (0..samples.len())
             .filter(|&i| match feasibility[i].1 {
                 Some((m, s)) => m >= k * s,
@@ -690,6 +730,16 @@ mod tests {
         })
         .unwrap_err();
         assert_eq!(e.field, "exploit_from");
+        for (from, k) in [(None, 1.0), (Some(5), 5.5)] {
+            let e = Bayes::new(BayesConfig {
+                bounds: vec![[0.0, 1.0]],
+                exploit_from: from,
+                exploit_sigmas: Some(k),
+                ..BayesConfig::default()
+            })
+            .unwrap_err();
+            assert_eq!(e.field, "exploit_sigmas");
+        }
     }
 
     #[test]

@@ -13,6 +13,7 @@ use ndarray::{Array1, Array2};
 /// A fitted process.
 pub(crate) struct Gp {
     model: GaussianProcess<f64, ConstantMean, Matern52Corr>,
+    nugget: f64,
 }
 
 /// Rows as an `n × d` matrix.
@@ -44,12 +45,18 @@ impl Gp {
             params = params.theta_tuning(ThetaTuning::Fixed(Array1::from_vec(t.to_vec())));
         }
         let data = Dataset::new(matrix(x), Array1::from_vec(y.to_vec()));
-        params.fit(&data).ok().map(|model| Self { model })
+        params.fit(&data).ok().map(|model| Self { model, nugget })
     }
 
     /// The correlation's hyperparameters.
     pub(crate) fn theta(&self) -> Vec<f64> {
         self.model.theta().to_vec()
+    }
+
+    /// The observations' noise as a standard deviation: the nugget's share of the process's
+    /// variance.
+    pub(crate) fn noise_std(&self) -> f64 {
+        (self.nugget * self.model.variance()).sqrt()
     }
 
     /// The posterior mean and standard deviation at each point.

@@ -324,17 +324,14 @@ fn a_run_split_in_two_gives_the_same_bits() {
     assert_eq!(history, saved);
 }
 
-/// The options of the 4-D timing task (configs/exp1-timing.toml): a refined acquisition and a
-/// final phase of exploitation find the edge optimum too, keep both constraints, and resume
-/// bit for bit within the exploitation.
-#[test]
-fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_bit() {
+/// `options` over the test's settings find the edge optimum in 30 episodes, keep both
+/// constraints, and resume bit for bit within a final phase of exploitation from 20.
+fn finds_the_edge_and_resumes(options: impl FnOnce(BayesConfig) -> BayesConfig) {
     let tuned = match config() {
-        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(BayesConfig {
-            refinement_rounds: 3,
+        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(options(BayesConfig {
             exploit_from: Some(20),
             ..b
-        }),
+        })),
         _ => unreachable!(),
     };
     let (mut p, mut history) = (policy(), Vec::new());
@@ -343,4 +340,25 @@ fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_
     assert!(w[1] <= w[0] - 0.02, "{w:?} breaks the known constraint");
     assert_near_the_optimum(w);
     assert_eq!((p, history), resumed(tuned, disk, 24, 30));
+}
+
+/// The options of the 4-D timing task (configs/exp1-timing.toml): a refined acquisition and
+/// the final exploitation.
+#[test]
+fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_bit() {
+    finds_the_edge_and_resumes(|b| BayesConfig {
+        refinement_rounds: 3,
+        ..b
+    });
+}
+
+/// The options of Experiment 2 (configs/exp2-rough.toml): the augmented expected improvement
+/// and the final exploitation by four standard deviations.
+#[test]
+fn an_augmented_search_and_a_surer_exploitation_find_the_edge_optimum_and_resume_bit_for_bit() {
+    finds_the_edge_and_resumes(|b| BayesConfig {
+        augmented_improvement: true,
+        exploit_sigmas: Some(4.0),
+        ..b
+    });
 }

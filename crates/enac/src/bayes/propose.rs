@@ -1,9 +1,10 @@
 //! The next point of Bayesian optimisation ([`super::Bayes`]; beyond the thesis): the
-//! expected improvement times the probability of feasibility (Gardner et al. 2014) over
-//! candidates (uniform over the allowed box, and Gaussian steps around the best samples),
-//! refined around its best candidates where `refinement_rounds` asks; from `exploit_from`
-//! evaluations on, the hand-over's rule over the candidates instead (a final phase of
-//! exploitation: docs/learning.md, "The gait's timing learned too").
+//! expected improvement (or the augmented one, Huang et al. 2006) times the probability of
+//! feasibility (Gardner et al. 2014) over candidates (uniform over the allowed box, and
+//! Gaussian steps around the best samples), refined around its best candidates where
+//! `refinement_rounds` asks; from `exploit_from` evaluations on, the hand-over's rule over the
+//! candidates instead (a final phase of exploitation, by `exploit_sigmas` where given:
+//! docs/learning.md, "The gait's timing learned too" and "Experiment 2").
 
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -46,23 +47,27 @@ impl Bayes {
         for &i in order.iter().take(4) {
             pool.extend(self.around(&u[i], 0.05, n / 4, rng));
         }
+        let noise = match self.config.augmented_improvement {
+            true => models.value.as_ref().map_or(0.0, |p| p.noise_std()),
+            false => 0.0,
+        };
         let mut exploiting = self.config.exploit_from.is_some_and(|k| samples.len() >= k);
         let mut scores = Vec::new();
         if exploiting {
             pool.extend(u.iter().cloned());
-            scores = self.exploitation(models, &pool);
+            scores = self.exploitation(models, &pool, samples.len());
             exploiting = scores.iter().any(|s| *s > f64::NEG_INFINITY);
         }
         if !exploiting {
-            scores = improvement(models, &pool, incumbent);
+            scores = improvement(models, &pool, incumbent, noise);
         }
         self.refine(
             &mut pool,
             &mut scores,
             rng,
             |p: &[Vec<f64>]| match exploiting {
-                true => self.exploitation(models, p),
-                false => improvement(models, p, incumbent),
+                true => self.exploitation(models, p, samples.len()),
+                false => improvement(models, p, incumbent, noise),
             },
         );
         let best = (0..pool.len())
@@ -117,11 +122,12 @@ impl Bayes {
         }
     }
 
-    /// The hand-over's rule as a score: the return's posterior mean where the constraint's
-    /// model predicts the point feasible by `hand_over_sigmas` standard deviations, else −∞
-    /// (the probability of feasibility before the return has a model).
-    fn exploitation(&self, models: &Models, pool: &[Vec<f64>]) -> Vec<f64> {
-        let k = self.config.hand_over_sigmas;
+    /// The hand-over's rule as a score, `evaluations` points evaluated: the return's posterior
+    /// mean where the constraint's model predicts the point feasible by the hand-over's
+    /// standard deviations, else −∞ (the probability of feasibility before the return has a
+    /// model).
+    fn exploitation(&self, models: &Models, pool: &[Vec<f64>], evaluations: usize) -> Vec<f64> {
+        let k = self.sigmas(evaluations);
         scored(models, pool, |(m, _), (_, constraint)| match constraint {
             Some((g, s)) if g < k * s => f64::NEG_INFINITY,
             _ => m,
@@ -130,8 +136,8 @@ impl Bayes {
 }
 
 /// The expected improvement over `incumbent` times the probability of feasibility at each
-/// point.
-fn improvement(models: &Models, pool: &[Vec<f64>], incumbent: f64) -> Vec<f64> {
+/// point, augmented where `noise` (the observations' standard deviation) is positive.
+fn improvement(models: &Models, pool: &[Vec<f64>], incumbent: f64, noise: f64) -> Vec<f64> {
     scored(models, pool, |(m, s), (p, _)| {
         let ei = if s > 0.0 {
             let z = (m - incumbent) / s;
@@ -140,7 +146,10 @@ fn improvement(models: &Models, pool: &[Vec<f64>], incumbent: f64) -> Vec<f64> {
         } else {
             (m - incumbent).max(0.0)
         };
-        ei * p
+        match noise > 0.0 {
+            true => ei * p * (1.0 - noise / s.hypot(noise)),
+            false => ei * p,
+        }
     })
 }
 
@@ -168,7 +177,7 @@ fn scored(
 mod tests {
     use rand::SeedableRng;
 
-    use super::super::{BayesConfig, LinearConstraint, Priors};
+    use super::super::{BayesConfig, LinearConstraint, Priors, distance};
     use super::*;
 
     /// A learner over φ_l ∈ [0, 2], φ_t ∈ [−1.5, 0.8] with φ_t ≤ φ_l − 0.01, and its start
@@ -246,6 +255,76 @@ mod tests {
         .unwrap()
         .propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
         assert_ne!(ei.0, u);
+    }
+
+    #[test]
+    fn the_exploitation_is_surer_of_the_constraint_with_its_own_sigmas() {
+        let (b, samples) = evaluated(BayesConfig {
+            exploit_from: Some(samples_len()),
+            exploit_sigmas: Some(3.0),
+            ..BayesConfig::default()
+        });
+        assert_eq!(b.sigmas(samples_len() - 1), b.config.hand_over_sigmas);
+        assert_eq!(b.sigmas(samples_len()), 3.0);
+        let models = Models::fit(&b, &samples, (&[], &[]), &NO_PRIOR);
+        let (u, _) = b.propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
+        let (g3, s3) = models.feasibility(std::slice::from_ref(&u))[0].1.unwrap();
+        assert!(g3 >= 3.0 * s3, "{g3} ± {s3}");
+        let (_, handed) = b.hand_over(&models, &samples);
+        let (g, s) = handed.unwrap().constraint.unwrap();
+        assert!(g >= 3.0 * s, "handed over at {g} ± {s}");
+        // with one standard deviation the exploitation goes nearer the edge
+        let (b1, _) = evaluated(BayesConfig {
+            exploit_from: Some(samples_len()),
+            ..BayesConfig::default()
+        });
+        let (u1, _) = b1.propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
+        let (g1, _) = models.feasibility(std::slice::from_ref(&u1))[0].1.unwrap();
+        assert!(g1 < g3, "{g1} against {g3}");
+    }
+
+    #[test]
+    fn the_augmented_improvement_does_not_return_to_a_point_known_to_its_noise() {
+        // a peak at the centre of the unit square, a 5 × 5 grid evaluated, the centre six
+        // times more with its return spread as by random starts
+        let learner = |augmented_improvement| {
+            Bayes::new(BayesConfig {
+                bounds: vec![[0.0, 1.0]; 2],
+                augmented_improvement,
+                ..BayesConfig::default()
+            })
+            .unwrap()
+        };
+        let (plain, augmented) = (learner(false), learner(true));
+        let sample = |weights: Vec<f64>, noise: f64| Sample {
+            value: noise - (weights[0] - 0.5).powi(2) - (weights[1] - 0.5).powi(2),
+            constraint: None,
+            weights,
+        };
+        let grid =
+            (0..25).map(|i| sample(vec![f64::from(i % 5) / 4.0, f64::from(i / 5) / 4.0], 0.0));
+        let repeats = (0..6).map(|k| sample(vec![0.5, 0.5], 0.002 * (f64::from(k) - 2.5)));
+        let samples: Vec<Sample> = grid.chain(repeats).collect();
+        let models = Models::fit(&plain, &samples, (&[], &[]), &NO_PRIOR);
+        let noise = models.value.as_ref().unwrap().noise_std();
+        assert!(noise > 0.0);
+        let pool = plain.uniform(&mut ChaCha8Rng::seed_from_u64(3), 500);
+        let a = improvement(&models, &pool, 0.0, 0.0);
+        let b = improvement(&models, &pool, 0.0, noise);
+        let predicted = models.value.as_ref().unwrap().predict(&pool);
+        for ((a, b), (_, s)) in a.iter().zip(&b).zip(&predicted) {
+            assert!((b - a * (1.0 - noise / s.hypot(noise))).abs() <= 1e-12 * a.abs());
+        }
+        let far = |b: &Bayes| {
+            let (u, _) = b.propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
+            distance(&u, &[0.5, 0.5])
+        };
+        let (d_plain, d_augmented) = (far(&plain), far(&augmented));
+        // the expected improvement evaluates the centre again, the augmented one steps off it
+        assert!(
+            d_plain < 0.005 && d_augmented > 0.01,
+            "{d_plain}, {d_augmented}"
+        );
     }
 
     /// The start and the default design.
