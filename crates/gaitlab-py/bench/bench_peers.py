@@ -1,24 +1,32 @@
 """Off-the-shelf optimisers on gaitlab's Experiment 1 task, beside gaitlab's own Bayesian
 optimisation (a benchmark, not a test; docs/learning.md, "Peers from Python", has the table).
 
-Each peer gets the same 2-D box as `[learner] kind = "bayes"` in configs/exp1-flat.toml
-(phi_l in [0, 2], phi_t in [-1.5, 0.8]) and an episode budget. One evaluation is one episode
-of `gaitlab.ZebroEnv("configs/exp1-flat.toml")` (its body margin, penalty and random start
-state included) with the constant action, its return the mean reward per sample; a point
-that breaks phi_t <= phi_l - 0.02 is not simulated and returns the penalty, -1 (Egor is
-given the constraint as a cheap one instead, so it never proposes such a point). After 15,
-30 and 60 evaluations the peer's incumbent (the point of its best observed return) is judged
-as gaitlab judges a handed-over policy: its deterministic return from the nominal start, as
-a share of the landscape's best feasible return (configs/landscape/exp1-flat.json). Seed s
-gives evaluation k the random start of update k of the main job's run s (seed 1), so that
-each peer starts its episodes where gaitlab's Bayesian optimisation does.
+Each peer gets the same box as `[learner] kind = "bayes"` in configs/exp1-flat.toml (phi_l
+in [0, 2], phi_t in [-1.5, 0.8]) or, with `--task timing`, configs/exp1-timing.toml (and
+tau_f in [0.4, 0.8] s, tau_Delta in [0.1, 0.3] s), and an episode budget. One evaluation is
+one episode of `gaitlab.ZebroEnv(config)` (its body margin, penalty and random start state
+included) with the constant action, its return the mean reward per sample (the timing task,
+which the Gymnasium environments do not act in: one `gaitlab.simulate` of the thesis's task
+with the action's timing, scored as the reference search scored it, bench/timing_grid.py:
+the mean velocity over 0.5 m/s where the body stays 15 mm clear, else -1; its start seeds
+reduced to a TOML integer's 63 bits); a point that
+breaks phi_t <= phi_l - 0.02 is not simulated and returns the penalty, -1 (Egor is given the
+constraint as a cheap one instead, so it never proposes such a point). After 15, 30 and 60
+evaluations the peer's incumbent (the point of its best observed return) is judged as
+gaitlab judges a handed-over policy: its deterministic return from the nominal start, as a
+share of the best feasible return (configs/landscape/exp1-flat.json's; the timing task's
+`experiment.best_return`). Seed s gives evaluation k the random start of update k of the
+experiment's run s (seed 1), so that each peer starts its episodes where gaitlab's Bayesian
+optimisation does.
 
-    python crates/gaitlab-py/bench/bench_peers.py [--seeds 10] [--budget 60] [--peers egor,skopt,tpe]
+    python crates/gaitlab-py/bench/bench_peers.py [--task flat|timing] [--seeds 10] [--budget 60]
+        [--peers egor,skopt,tpe]
 """
 
 import argparse
 import json
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -26,50 +34,67 @@ import numpy as np
 import gaitlab
 
 ROOT = Path(__file__).resolve().parents[3]
-CONFIG = str(ROOT / "configs/exp1-flat.toml")
+# each task's configuration and box (its [learner] bounds)
+TASKS = {"flat": "configs/exp1-flat.toml", "timing": "configs/exp1-timing.toml"}
+CONFIG = str(ROOT / TASKS["flat"])
 BOX = [(0.0, 2.0), (-1.5, 0.8)]
 CHECKPOINTS = (15, 30, 60)
 PENALTY = -1.0
+
+
+def select(task: str) -> float:
+    """Points CONFIG and BOX at `task`'s; its best feasible return."""
+    global CONFIG, BOX
+    CONFIG = str(ROOT / TASKS[task])
+    config = tomllib.loads(Path(CONFIG).read_text())
+    BOX = [tuple(b) for b in config["learner"]["bounds"]]
+    best = config["experiment"].get("best_return")
+    if best is None:
+        landscape = ROOT / "configs" / config["experiment"]["landscape"]
+        best = json.loads(landscape.read_text())["best"]["average_return"]
+    return best
 
 
 def allowed(x) -> bool:
     return x[1] <= x[0] - 0.02
 
 
-class Task:
-    """Counts evaluations and keeps them in order: `(x, return)`."""
-
-    def __init__(self, seed: int, budget: int):
-        self.env = gaitlab.ZebroEnv(CONFIG)
-        # the starts of the main job's run `seed` (experiment seed 1), update by update
-        self.starts = gaitlab._gaitlab.bayes_episode_seeds(1, seed, 2 * budget)
-        self.history: list[tuple[list[float], float]] = []
-
-    def __call__(self, x) -> float:
-        x = [float(v) for v in x]
-        value = PENALTY
-        if allowed(x):
-            self.env.reset(options={"episode_seed": self.starts[len(self.history)]})
-            total, done = 0.0, False
-            while not done:
-                _, reward, terminated, truncated, _ = self.env.step(x)
-                total += reward
-                done = terminated or truncated
-            value = total / self.env.samples
-        self.history.append((x, value))
-        return value
-
-
-def nominal_return(x) -> float:
-    """The deterministic return from the nominal start (no random start velocities)."""
-    env = gaitlab.ZebroEnv(CONFIG, episode={"start_sigma": 0.0})
-    env.reset(options={"episode_seed": 0})
+def episode(x, seed) -> float:
+    """One episode's return from the random start `seed` (None: the nominal start)."""
+    if len(x) == 4:  # the timing task
+        out = gaitlab.simulate(None, policy={"phi_l": x[0], "phi_t": x[1]},
+                               gait={"flight_time_s": x[2], "double_stance_s": x[3]},
+                               episode={} if seed is None else {"seed": seed % 2**63})
+        clear = not out["body_touched"] and out["min_body_clearance"] >= 0.015
+        return out["mean_velocity"] / 0.5 if clear else PENALTY
+    env = gaitlab.ZebroEnv(CONFIG, **({"episode": {"start_sigma": 0.0}} if seed is None else {}))
+    env.reset(options={"episode_seed": 0 if seed is None else seed})
     total, done = 0.0, False
     while not done:
         _, reward, terminated, truncated, _ = env.step(list(x))
         total += reward
         done = terminated or truncated
     return total / env.samples
+
+
+class Task:
+    """Counts evaluations and keeps them in order: `(x, return)`."""
+
+    def __init__(self, seed: int, budget: int):
+        # the starts of the experiment's run `seed` (experiment seed 1), update by update
+        self.starts = gaitlab._gaitlab.bayes_episode_seeds(1, seed, 2 * budget)
+        self.history: list[tuple[list[float], float]] = []
+
+    def __call__(self, x) -> float:
+        x = [float(v) for v in x]
+        value = episode(x, self.starts[len(self.history)]) if allowed(x) else PENALTY
+        self.history.append((x, value))
+        return value
+
+
+def nominal_return(x) -> float:
+    """The deterministic return from the nominal start (no random start velocities)."""
+    return episode(list(x), None)
 
 
 def run_egor(task: Task, budget: int, seed: int) -> None:
@@ -79,7 +104,9 @@ def run_egor(task: Task, budget: int, seed: int) -> None:
         return np.array([[-task(x)] for x in xs])
 
     def cheap(x, return_grad):
-        return np.array([-1.0, 1.0]) if return_grad else x[1] - x[0] + 0.02
+        gradient = np.zeros(len(BOX))
+        gradient[:2] = [-1.0, 1.0]
+        return gradient if return_grad else x[1] - x[0] + 0.02
 
     egor = eg.Egor([list(b) for b in BOX], n_doe=5, seed=seed)
     egor.minimize(fun, fcstrs=[cheap], max_iters=budget - 5)
@@ -97,8 +124,9 @@ def run_tpe(task: Task, budget: int, seed: int) -> None:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(direction="maximize",
                                 sampler=optuna.samplers.TPESampler(seed=seed))
-    study.optimize(lambda t: task([t.suggest_float("phi_l", *BOX[0]),
-                                   t.suggest_float("phi_t", *BOX[1])]), n_trials=budget)
+    names = ["phi_l", "phi_t", "tau_f", "tau_delta"]
+    study.optimize(lambda t: task([t.suggest_float(n, *b) for n, b in zip(names, BOX)]),
+                   n_trials=budget)
 
 
 PEERS = {"egor": run_egor, "skopt": run_skopt, "tpe": run_tpe}
@@ -110,12 +138,13 @@ def incumbent(history, n):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", choices=sorted(TASKS), default="flat")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--budget", type=int, default=60)
     parser.add_argument("--peers", default="egor,skopt,tpe")
     parser.add_argument("--json", help="also write every run's figures here")
     args = parser.parse_args()
-    best = json.loads((ROOT / "configs/landscape/exp1-flat.json").read_text())["best"]["average_return"]
+    best = select(args.task)
     checkpoints = [c for c in CHECKPOINTS if c <= args.budget]
     rows = {}
     for name in args.peers.split(","):
