@@ -306,13 +306,18 @@ impl Bayes {
         Ok(Self { config })
     }
 
+    /// Whether the final phase of exploitation has begun once `evaluations` points are
+    /// evaluated.
+    fn exploiting(&self, evaluations: usize) -> bool {
+        self.config.exploit_from.is_some_and(|k| evaluations >= k)
+    }
+
     /// The standard deviations by which a point must be predicted feasible to be handed over
     /// (or exploited) once `evaluations` points are evaluated.
     fn sigmas(&self, evaluations: usize) -> f64 {
-        let c = &self.config;
-        match (c.exploit_from, c.exploit_sigmas) {
-            (Some(from), Some(k)) if evaluations >= from => k,
-            _ => c.hand_over_sigmas,
+        match self.config.exploit_sigmas {
+            Some(k) if self.exploiting(evaluations) => k,
+            _ => self.config.hand_over_sigmas,
         }
     }
 

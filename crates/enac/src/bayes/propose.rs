@@ -20,10 +20,11 @@ const REFINEMENT_DRAWS: usize = 100;
 
 impl Bayes {
     /// The next point (unit cube) and its score: the expected improvement over the best
-    /// posterior mean at a feasible sample times the probability of feasibility, or, when
-    /// exploiting, the posterior mean of a point predicted feasible by `hand_over_sigmas`
-    /// (the evaluated points are candidates then too; where none is predicted feasible the
-    /// expected improvement decides).
+    /// posterior mean at a feasible sample times the probability of feasibility (augmented
+    /// where asked), or, when exploiting, the posterior mean of a point predicted feasible by
+    /// the hand-over's standard deviations (`exploit_sigmas` where given; the evaluated points
+    /// are candidates then too; where none is predicted feasible the expected improvement
+    /// decides).
     pub(super) fn propose(
         &self,
         models: &Models,
@@ -51,7 +52,7 @@ impl Bayes {
             true => models.value.as_ref().map_or(0.0, |p| p.noise_std()),
             false => 0.0,
         };
-        let mut exploiting = self.config.exploit_from.is_some_and(|k| samples.len() >= k);
+        let mut exploiting = self.exploiting(samples.len());
         let mut scores = Vec::new();
         if exploiting {
             pool.extend(u.iter().cloned());
