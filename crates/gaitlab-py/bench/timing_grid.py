@@ -6,8 +6,10 @@ experiment's integrator and model), scored as the experiment scores it: the mean
 over the reward's x_dot_max (0.5 m/s) where the body stays 15 mm clear of the ground, the
 penalty (-1) where it does not. `--refine K` then searches around the K best points a grid
 of a quarter of the coarse spacing (5 x 5 x 3 x 3 points each, within the box), and
-`--around` around given points (the learners' best). Prints the best points;
-docs/learning.md ("The gait's timing learned too") has the result.
+`--around` around given points (the learners' best). Prints the best points: the grid finds
+where the timing's optimum is (the box's fast corner), and the landscape of the two angles
+there (configs/exp1-timing-corner.toml, on a fine grid) gives the reference best;
+docs/learning.md ("The gait's timing learned too") has both.
 
     python3 crates/gaitlab-py/bench/timing_grid.py target/release/gaitlab --refine 5 \
         [--around 0.961,0.383,0.4,0.1 ...] [--out grid.csv]

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use gaittask::config::SimulateConfig;
-use gaittask::experiment::{Compiled, ExperimentConfig};
+use gaittask::experiment::{Compiled, ExperimentConfig, LearnerConfig};
 use gaittask::landscape::{Landscape, point};
 use gaittask::simulate;
 
@@ -53,9 +53,35 @@ fn a_landscape_point_is_the_simulated_episode() {
 
 #[test]
 fn the_shipped_landscapes_are_the_current_simulators() {
-    for name in ["exp1-flat.toml", "exp1-cot.toml", "exp1-weighted.toml"] {
+    for name in [
+        "exp1-flat.toml",
+        "exp1-cot.toml",
+        "exp1-weighted.toml",
+        "exp1-timing-corner.toml",
+    ] {
         check_shipped(&load(name));
     }
+}
+
+/// configs/exp1-timing.toml's reference best is the landscape of the two angles at the fast
+/// corner of its timing box (configs/exp1-timing-corner.toml), to the four digits it gives.
+#[test]
+fn the_timing_tasks_reference_is_its_corner_landscapes_best() {
+    let timing = load("exp1-timing.toml");
+    let corner = load("exp1-timing-corner.toml");
+    let LearnerConfig::Bayes(bayes) = &timing.learner else {
+        panic!("the timing task learns with Bayesian optimisation");
+    };
+    let gait = &corner.scenario.gait;
+    assert_eq!(
+        [gait.flight_time_s, gait.double_stance_s],
+        [bayes.bounds[2][0], bayes.bounds[3][0]],
+        "the corner is the box's fast one"
+    );
+    let shipped = Landscape::load(corner.experiment.landscape.as_ref().unwrap()).unwrap();
+    let best = shipped.best.unwrap().average_return.unwrap();
+    let reference = timing.experiment.best_return.unwrap();
+    assert!((reference - best).abs() < 5e-5, "{reference} vs {best}");
 }
 
 fn check_shipped(config: &ExperimentConfig) {
