@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import gaitlab
+from timing_grid import timed_return  # this folder's reference search: one score for both
 
 ROOT = Path(__file__).resolve().parents[3]
 # each task's configuration and box (its [learner] bounds)
@@ -65,8 +66,7 @@ def episode(x, seed) -> float:
         out = gaitlab.simulate(None, policy={"phi_l": x[0], "phi_t": x[1]},
                                gait={"flight_time_s": x[2], "double_stance_s": x[3]},
                                episode={} if seed is None else {"seed": seed % 2**63})
-        clear = not out["body_touched"] and out["min_body_clearance"] >= 0.015
-        return out["mean_velocity"] / 0.5 if clear else PENALTY
+        return timed_return(out)
     env = gaitlab.ZebroEnv(CONFIG, **({"episode": {"start_sigma": 0.0}} if seed is None else {}))
     env.reset(options={"episode_seed": 0 if seed is None else seed})
     total, done = 0.0, False

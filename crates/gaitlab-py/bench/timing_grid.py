@@ -40,6 +40,14 @@ def around(point):
     return [q for q in itertools.product(*axes) if q[1] <= q[0] - 0.02]
 
 
+def timed_return(summary) -> float:
+    """The timing task's score of one episode's summary (`gaitlab simulate --json`, or
+    `gaitlab.simulate`): the mean velocity over X_DOT_MAX where the body stays MARGIN_M clear
+    of the ground, else the penalty."""
+    clear = not summary["body_touched"] and summary["min_body_clearance"] >= MARGIN_M
+    return summary["mean_velocity"] / X_DOT_MAX if clear else PENALTY
+
+
 def score(binary, point):
     phi_l, phi_t, tau_f, tau_d = point
     out = subprocess.run(
@@ -49,9 +57,7 @@ def score(binary, point):
     if out.returncode != 0:
         return point, None, None
     d = json.loads(out.stdout)
-    clear = not d["body_touched"] and d["min_body_clearance"] >= MARGIN_M
-    value = d["mean_velocity"] / X_DOT_MAX if clear else PENALTY
-    return point, value, d["min_body_clearance"]
+    return point, timed_return(d), d["min_body_clearance"]
 
 
 def main():
