@@ -10,8 +10,9 @@ bin=${1:-target/release/gaitlab}
 root=$(cd "$(dirname "$0")/../../.." && pwd)
 friction=$(mktemp --suffix=.toml)
 trap 'rm -f "$friction"' EXIT
-while IFS=$'\t' read -r name gait phi_l phi_t ground seed mu; do
+while IFS=$'\t' read -r name gait phi_l phi_t ground seed mu flight double_stance; do
   args=(simulate --gait "$gait" --phi-l "$phi_l" "--phi-t=$phi_t")
+  [[ ${flight:--} != - ]] && args+=(--flight-time "$flight" --double-stance "$double_stance")
   [[ $ground == exp2 ]] && args+=(--terrain "$root/configs/terrain/exp2-profile.csv")
   [[ $seed != - ]] && args+=(--seed "$seed")
   if [[ $mu != - ]]; then

@@ -14,8 +14,9 @@ pub struct BenchArgs {
     /// untimed warm-up runs; default 21, and 5 with `--set`.
     #[arg(long)]
     pub repeats: Option<usize>,
-    /// Run the benchmark set (docs/simulator.md: 32 gaits, the cliff where the body starts to
-    /// touch among them, and the main job's final gaits) instead of the thesis walk alone.
+    /// Run the benchmark set (docs/simulator.md: 42 gaits, the cliff where the body starts to
+    /// touch among them, ten at the timing task's fast corner, and the main job's final
+    /// gaits) instead of the thesis walk alone.
     #[arg(long)]
     pub set: bool,
     /// Judge every case of the set from the nominal start and from `--starts` seeded random
@@ -29,8 +30,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 10)]
     pub starts: u64,
     /// Print the benchmark set's cases, one a line (tab-separated: name, gait, phi_l, phi_t,
-    /// ground, seed, friction), and nothing else: what crates/gaitlab/bench/callgrind-set.sh
-    /// runs.
+    /// ground, seed, friction, tau_f, tau_Delta), and nothing else: what
+    /// crates/gaitlab/bench/callgrind-set.sh runs.
     #[arg(long, conflicts_with_all = ["set", "task"])]
     pub cases: bool,
     /// Benchmark the adaptive scheme with this tolerance (with and without friction) instead
@@ -40,7 +41,8 @@ pub struct BenchArgs {
     /// Benchmark the fixed-step linearly-implicit scheme with this step (s).
     #[arg(long)]
     pub fixed_dt: Option<f64>,
-    /// Step of the RK4 reference solution (s).
+    /// Step of the RK4 reference solution (s); the set's cases at the timing task's fast
+    /// corner use a quarter of it.
     #[arg(long, default_value_t = 1e-5)]
     pub reference_dt: f64,
     /// Skip the (slow, a few seconds) RK4 reference and report speed only.

@@ -39,6 +39,11 @@ pub struct Case {
     pub seed: Option<u64>,
     /// Coulomb friction μ at the tips; `None`: the thesis's unlimited spring-damper.
     pub friction: Option<f64>,
+    /// The gait's timing, τ_f and τ_Δ (s); `None`: the thesis's (Table 5-1: 0.6 s, 0.2 s).
+    pub timing: Option<[f64; 2]>,
+    /// The reference's step is the set's divided by this (1: the set's; 4 at the timing
+    /// task's fast corner, where RK4 at 10 µs is not converged: docs/simulator.md).
+    pub reference_step_divisor: u32,
 }
 
 const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) -> Case {
@@ -50,7 +55,20 @@ const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) ->
         ground: Ground::Flat,
         seed: None,
         friction: None,
+        timing: None,
+        reference_step_divisor: 1,
     }
+}
+
+/// The timing task's fast corner (configs/exp1-timing.toml): τ_f and τ_Δ (s).
+const CORNER: [f64; 2] = [0.4, 0.1];
+
+/// A case at the timing task's fast corner, judged by RK4 at a quarter of the set's step.
+const fn corner(name: &'static str, phi_l: f64, phi_t: f64) -> Case {
+    let mut c = case(name, "tripod", phi_l, phi_t);
+    c.timing = Some(CORNER);
+    c.reference_step_divisor = 4;
+    c
 }
 
 impl Case {
@@ -77,8 +95,10 @@ impl Case {
 /// violent gaits a learner reaches (φ_l to 1.8, φ_t to 0.6), the cliff where the body starts
 /// to touch (a grid over φ_l 1.55–1.75 × φ_t 0.20–0.35, and the last stable gaits before the
 /// edge and one on it), the other named gaits, the Experiment 2 ground, a random start, and
-/// the walk and fast gaits again with Coulomb friction μ = 0.6. [`LEARNED_GAITS`] adds the
-/// main job's final gaits.
+/// the walk and fast gaits again with Coulomb friction μ = 0.6, and gaits at the timing
+/// task's fast corner (τ_f 0.4 s, τ_Δ 0.1 s: a walk, the stable side, the ridge where its
+/// learned gaits end with the reference best among them, and over the edge).
+/// [`LEARNED_GAITS`] adds the main job's final gaits.
 pub const SET: &[Case] = &[
     case("thesis walk", "tripod", 0.4, -0.4),
     case("long stroke", "tripod", 1.0, -1.0),
@@ -112,6 +132,16 @@ pub const SET: &[Case] = &[
     case("faster, mu 0.6", "tripod", 1.4, -0.1).with_friction(0.6),
     case("cliff edge, mu 0.6", "tripod", 1.5, 0.2).with_friction(0.6),
     case("fast stroke, mu 0.6", "tripod", 1.8, 0.6).with_friction(0.6),
+    corner("corner walk", 0.4, -0.4),
+    corner("corner 1.10/0.20", 1.1, 0.2),
+    corner("corner best", 1.098, 0.254),
+    corner("corner ridge 1.099/0.246", 1.099, 0.246),
+    corner("corner ridge 1.088/0.259", 1.088, 0.259),
+    corner("corner ridge 1.106/0.239", 1.106, 0.239),
+    corner("corner ridge 1.137/0.192", 1.137, 0.192),
+    corner("corner ridge 1.066/0.280", 1.066, 0.28),
+    corner("corner ridge 1.117/0.227", 1.117, 0.227),
+    corner("corner over the edge", 1.2, 0.3),
 ];
 
 /// The main job's final gaits (`configs/bench/learned-gaits.csv`: `run,phi_l,phi_t`, the
@@ -152,10 +182,21 @@ pub fn all_cases() -> anyhow::Result<Vec<Case>> {
 }
 
 impl Case {
+    /// The case's reference: RK4 at the set's step `dt_s` over the case's divisor.
+    pub fn reference(&self, dt_s: f64) -> Integrator {
+        Integrator::Rk4 {
+            dt_s: dt_s / f64::from(self.reference_step_divisor),
+        }
+    }
+
     /// The case's simulation settings with `integrator`.
     pub fn config(&self, integrator: Integrator) -> SimulateConfig {
         let mut c = SimulateConfig::default().with_integrator(integrator);
         c.scenario.gait.gait = self.gait.into();
+        if let Some([flight, double_stance]) = self.timing {
+            c.scenario.gait.flight_time_s = flight;
+            c.scenario.gait.double_stance_s = double_stance;
+        }
         c.policy.phi_l = self.phi_l;
         c.policy.phi_t = self.phi_t;
         c.scenario.episode.seed = self.seed;
@@ -172,11 +213,12 @@ impl Case {
     }
 
     /// The case as a tab-separated line for the benchmark scripts (`gaitlab bench --cases`):
-    /// name, gait, φ_l, φ_t, ground, seed, friction (`-` for none).
+    /// name, gait, φ_l, φ_t, ground, seed, friction, τ_f, τ_Δ (`-` for none).
     pub fn tsv(&self) -> String {
         let or_dash = |x: Option<String>| x.unwrap_or_else(|| "-".into());
+        let timing = |k: usize| or_dash(self.timing.map(|t| t[k].to_string()));
         format!(
-            "{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
             self.name,
             self.gait,
             self.phi_l,
@@ -186,7 +228,9 @@ impl Case {
                 Ground::Exp2 => "exp2",
             },
             or_dash(self.seed.map(|s| s.to_string())),
-            or_dash(self.friction.map(|m| m.to_string()))
+            or_dash(self.friction.map(|m| m.to_string())),
+            timing(0),
+            timing(1)
         )
     }
 }

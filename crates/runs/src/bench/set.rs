@@ -15,6 +15,9 @@ use super::walk::{rel_error, timed};
 /// Sample period of the body-contact verdicts (s): the thesis's 1.25 Hz (Table 5-4).
 const VERDICT_PERIOD_S: f64 = 0.8;
 
+/// The target on the mean velocity's relative error (docs/simulator.md).
+const VELOCITY_TARGET: f64 = 0.005;
+
 /// What the set compares of one episode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figures {
@@ -69,6 +72,8 @@ pub struct CaseResult {
     pub scheme: Figures,
     /// The reference's figures.
     pub reference: Figures,
+    /// The reference of this case (RK4 at the set's step over the case's divisor).
+    pub reference_integrator: Integrator,
     /// |v − v_ref| / v_ref.
     pub velocity_rel_error: f64,
     /// |P − P_ref| / P_ref.
@@ -78,8 +83,12 @@ pub struct CaseResult {
     /// The cost of transport's relative error.
     pub cost_of_transport_rel_error: Option<f64>,
     /// The reference at half its step, where the scheme's body-contact samples differ from
-    /// the reference's: is the reference itself converged there?
+    /// the reference's or its velocity misses the target: is the reference itself converged
+    /// there?
     pub reference_half_step: Option<Figures>,
+    /// |v_ref − v_ref/2| / v_ref/2: how far the reference's velocity moves when its step is
+    /// halved (where the half step ran).
+    pub reference_half_step_velocity_rel_error: Option<f64>,
     /// The body-contact verdicts agree: the same samples, or, where the reference at half
     /// its step touches in other samples than at its own (the trajectory there is decided by
     /// numerical noise, docs/simulator.md), both touch.
@@ -104,7 +113,7 @@ impl CaseResult {
 pub struct SetReport {
     /// The scheme under test.
     pub integrator: Integrator,
-    /// The reference integrator.
+    /// The reference integrator (a case judges with its step over the case's divisor).
     pub reference: Integrator,
     /// Every case's result.
     pub cases: Vec<CaseResult>,
@@ -118,36 +127,45 @@ pub struct SetReport {
     pub body_verdicts_equal: bool,
 }
 
-/// The reference at `dt_s` on every case, in parallel.
+/// Each case's reference at the set's step `dt_s`, in parallel.
 fn references(cases: &[Case], dt_s: f64) -> anyhow::Result<Vec<Measures>> {
-    let reference = Integrator::Rk4 { dt_s };
-    reference.validate()?;
     cases
         .par_iter()
-        .map(|c| Ok(simulate(&c.config(reference), false)?.0.measures))
+        .map(|c| {
+            let reference = c.reference(dt_s);
+            reference.validate()?;
+            Ok(simulate(&c.config(reference), false)?.0.measures)
+        })
         .collect()
 }
 
 /// The case's result from the scheme's measures `m` (median wall time `wall`) and the
-/// reference's `r`; `half` runs the reference at half its step, asked for only where the
-/// body-contact samples differ.
+/// reference's `r` (RK4 at `dt_s`); the reference at half its step runs only where the
+/// body-contact samples differ or the velocity misses its target.
 fn case_result(
     case: &Case,
     (m, wall): (&Measures, f64),
-    r: &Measures,
-    half: impl FnOnce() -> anyhow::Result<Measures>,
+    (r, dt_s): (&Measures, f64),
 ) -> anyhow::Result<CaseResult> {
     let both = |f: fn(&Measures) -> Option<f64>| f(m).zip(f(r)).map(|(x, y)| rel_error(x, y));
     let (scheme, reference) = (Figures::from(m), Figures::from(r));
     let same = scheme.body_contact_samples == reference.body_contact_samples;
-    let reference_half_step = if same {
+    let velocity_rel_error = rel_error(m.mean_velocity, r.mean_velocity);
+    let reference_half_step = if same && velocity_rel_error <= VELOCITY_TARGET {
         None
     } else {
-        Some(Figures::from(&half()?))
+        let half = case.reference(dt_s / 2.0);
+        Some(Figures::from(
+            &simulate(&case.config(half), false)?.0.measures,
+        ))
     };
     let mut result = CaseResult {
         case: case.clone(),
-        velocity_rel_error: rel_error(m.mean_velocity, r.mean_velocity),
+        reference_integrator: case.reference(dt_s),
+        reference_half_step_velocity_rel_error: reference_half_step
+            .as_ref()
+            .map(|h| rel_error(r.mean_velocity, h.mean_velocity)),
+        velocity_rel_error,
         power_rel_error: rel_error(m.mean_power, r.mean_power),
         steady_power_rel_error: both(|m| m.steady_power),
         cost_of_transport_rel_error: both(|m| m.cost_of_transport),
@@ -178,13 +196,7 @@ pub(super) fn run_set(
     let mut results = Vec::with_capacity(cases.len());
     for (c, r) in cases.iter().zip(&refs) {
         let (wall, _, m) = timed(&c.config(integrator), repeats)?;
-        let half = || {
-            let half = Integrator::Rk4 {
-                dt_s: reference_dt_s / 2.0,
-            };
-            Ok(simulate(&c.config(half), false)?.0.measures)
-        };
-        results.push(case_result(c, (&m, wall), r, half)?);
+        results.push(case_result(c, (&m, wall), (r, reference_dt_s))?);
     }
     let max = |f: fn(&CaseResult) -> f64| results.iter().map(f).fold(0.0, f64::max);
     let report = SetReport {
@@ -209,13 +221,22 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
     let mut out = String::new();
     writeln!(
         out,
-        "benchmark set: {:?} against {:?}, 16 s each",
+        "benchmark set: {:?} against {:?} (the timing corner's cases: at a quarter of its step), 16 s each",
         report.integrator, report.reference
     )?;
     writeln!(
         out,
-        "{:<24} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>11} {:>8}",
-        "case", "phi_l/phi_t", "v m/s", "dv %", "dP %", "dPss %", "dCoT %", "body", "x real"
+        "{:<24} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>11} {:>8} {:>8}",
+        "case",
+        "phi_l/phi_t",
+        "v m/s",
+        "dv %",
+        "dP %",
+        "dPss %",
+        "dCoT %",
+        "body",
+        "ref/2 dv",
+        "x real"
     )?;
     for c in &report.cases {
         let pct = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.2}", 100.0 * x));
@@ -230,7 +251,7 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
         };
         writeln!(
             out,
-            "{:<24} {:>5.2}/{:<5.3} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>11} {:>8.0}",
+            "{:<24} {:>5.2}/{:<5.3} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>11} {:>8} {:>8.0}",
             c.case.name,
             c.case.phi_l,
             c.case.phi_t,
@@ -240,13 +261,15 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
             pct(c.steady_power_rel_error),
             pct(c.cost_of_transport_rel_error),
             body,
+            pct(c.reference_half_step_velocity_rel_error),
             c.real_time_factor
         )?;
     }
     writeln!(
         out,
-        "largest errors: velocity {:.3}% (target < 0.5%), power {:.3}% (target < 2%), cost of transport {:.3}% (target < 2%); body-contact verdicts {} (\"noise\": both touch, in samples that the reference at half its step moves too)",
+        "largest errors: velocity {:.3}% (target < {}%), power {:.3}% (target < 2%), cost of transport {:.3}% (target < 2%); body-contact verdicts {} (\"noise\": both touch, in samples that the reference at half its step moves too; \"ref/2 dv\": how far the reference's velocity moves at half its step, where the verdicts differ or the velocity misses)",
         100.0 * report.max_velocity_rel_error,
+        100.0 * VELOCITY_TARGET,
         100.0 * report.max_power_rel_error,
         100.0 * report.max_cost_of_transport_rel_error,
         if report.body_verdicts_equal {

@@ -62,7 +62,7 @@ pub struct CaseVerdicts {
 pub struct VerdictReport {
     /// The scheme under test.
     pub integrator: Integrator,
-    /// The reference integrator.
+    /// The reference integrator (a case judges with its step over the case's divisor).
     pub reference: Integrator,
     /// Random starts per case.
     pub starts: u64,
@@ -138,8 +138,10 @@ pub(super) fn run_verdicts(
     let reference = Integrator::Rk4 {
         dt_s: reference_dt_s,
     };
-    reference.validate()?;
     let cases = all_cases()?;
+    for c in &cases {
+        c.reference(reference_dt_s).validate()?;
+    }
     let seeds: Vec<Option<u64>> = std::iter::once(None).chain((0..starts).map(Some)).collect();
     let jobs: Vec<(usize, Option<u64>)> = (0..cases.len())
         .flat_map(|c| seeds.iter().map(move |&s| (c, s)))
@@ -149,7 +151,7 @@ pub(super) fn run_verdicts(
         .map(|&(c, seed)| {
             Ok((
                 episode(&cases[c], scheme, seed)?,
-                episode(&cases[c], reference, seed)?,
+                episode(&cases[c], cases[c].reference(reference_dt_s), seed)?,
             ))
         })
         .collect::<anyhow::Result<_>>()?;
@@ -191,7 +193,7 @@ pub(super) fn table(report: &VerdictReport) -> anyhow::Result<String> {
     let mut out = String::new();
     writeln!(
         out,
-        "robust verdicts: {:?} against {:?}, the nominal start and {} random starts per case, 16 s each",
+        "robust verdicts: {:?} against {:?} (the timing corner's cases: at a quarter of its step), the nominal start and {} random starts per case, 16 s each",
         report.integrator, report.reference, report.starts
     )?;
     writeln!(

@@ -1,0 +1,52 @@
+//! The benchmark set's cases at the timing task's fast corner (docs/simulator.md, "The fast
+//! timing's reference"): they walk the corner's timing, are judged at a quarter of the set's
+//! reference step, and carry the timing task's reference best.
+
+use std::path::Path;
+
+use gaittask::experiment::ExperimentConfig;
+use gaittask::landscape::Landscape;
+use hexsim::Integrator;
+use runs::bench::{SET, all_cases};
+
+fn corner_config() -> ExperimentConfig {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/exp1-timing-corner.toml");
+    ExperimentConfig::load(&path).unwrap()
+}
+
+#[test]
+fn the_corner_cases_walk_the_corners_timing_with_a_finer_reference() {
+    let gait = corner_config().scenario.gait;
+    let corner: Vec<_> = SET.iter().filter(|c| c.timing.is_some()).collect();
+    assert_eq!(corner.len(), 10);
+    for case in corner {
+        let c = case.config(Integrator::default());
+        let timing = [
+            c.scenario.gait.flight_time_s,
+            c.scenario.gait.double_stance_s,
+        ];
+        assert_eq!(
+            timing,
+            [gait.flight_time_s, gait.double_stance_s],
+            "{}",
+            case.name
+        );
+        assert_eq!(case.reference(1e-5), Integrator::Rk4 { dt_s: 2.5e-6 });
+        assert_eq!(case.tsv().split('\t').nth(7), Some("0.4"), "τ_f listed");
+    }
+    // the thesis's timing elsewhere, at the set's own step, listed without one
+    let walk = &all_cases().unwrap()[0];
+    let thesis = walk.config(Integrator::default()).scenario.gait;
+    assert_eq!([thesis.flight_time_s, thesis.double_stance_s], [0.6, 0.2]);
+    assert_eq!(walk.reference(1e-5), Integrator::Rk4 { dt_s: 1e-5 });
+    assert!(walk.tsv().ends_with("\t-\t-"));
+}
+
+#[test]
+fn the_corner_best_is_the_corner_landscapes_best() {
+    let config = corner_config();
+    let landscape = Landscape::load(config.experiment.landscape.as_ref().unwrap()).unwrap();
+    let best = landscape.best.unwrap();
+    let case = SET.iter().find(|c| c.name == "corner best").unwrap();
+    assert_eq!([case.phi_l, case.phi_t], [best.phi_l, best.phi_t]);
+}
