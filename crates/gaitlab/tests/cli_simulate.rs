@@ -151,6 +151,28 @@ fn bench_reports_speed() {
 }
 
 #[test]
+fn bench_only_selects_cases_by_name() {
+    let out = gaitlab(&["bench", "--cases", "--only", "corner"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 10, "{text}");
+    for line in lines {
+        let fields: Vec<&str> = line.split('\t').collect();
+        assert!(fields[0].starts_with("corner"), "{line}");
+        assert_eq!(fields[7..], ["0.4", "0.1"], "the corner's timing: {line}");
+    }
+    let err = stderr_of_failure(&["bench", "--set", "--only", "no such case"]);
+    assert!(err.contains("--only \"no such case\": expected part of a case's name"));
+    let out = gaitlab(&["bench", "--only", "corner"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "--only needs --set, --verdicts or --cases"
+    );
+}
+
+#[test]
 fn bench_times_the_task_on_seeded_episodes() {
     let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/exp2-rough.toml");
     let run = || {

@@ -3,12 +3,13 @@
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{ArgGroup, Args};
 use hexsim::Integrator;
 use runs::bench::BenchRequest;
 
 /// Arguments of `gaitlab bench`.
 #[derive(Debug, Args)]
+#[command(group(ArgGroup::new("of_cases").args(["set", "verdicts", "cases"]).multiple(true)))]
 pub struct BenchArgs {
     /// Timed repetitions of each episode (the median and the best are reported), after three
     /// untimed warm-up runs; default 21, and 5 with `--set`.
@@ -34,6 +35,10 @@ pub struct BenchArgs {
     /// crates/gaitlab/bench/callgrind-set.sh runs.
     #[arg(long, conflicts_with_all = ["set", "task"])]
     pub cases: bool,
+    /// With `--set`, `--verdicts` or `--cases`: only the cases whose name contains this
+    /// (e.g. "corner", "cliff", "learned"; `--cases` lists the names).
+    #[arg(long, requires = "of_cases")]
+    pub only: Option<String>,
     /// Benchmark the adaptive scheme with this tolerance (with and without friction) instead
     /// of the default ones.
     #[arg(long, conflicts_with = "fixed_dt")]
@@ -85,18 +90,22 @@ impl BenchArgs {
                 episodes: self.episodes,
             }
         } else if self.cases {
-            BenchRequest::Cases
+            BenchRequest::Cases {
+                only: self.only.clone(),
+            }
         } else if self.set {
             BenchRequest::Set {
                 integrator,
                 repeats: self.repeats.unwrap_or(5),
                 reference_dt_s: self.reference_dt,
+                only: self.only.clone(),
             }
         } else if self.verdicts {
             BenchRequest::Verdicts {
                 integrator,
                 starts: self.starts,
                 reference_dt_s: self.reference_dt,
+                only: self.only.clone(),
             }
         } else {
             BenchRequest::Walk {

@@ -181,6 +181,21 @@ pub fn all_cases() -> anyhow::Result<Vec<Case>> {
     Ok(SET.iter().cloned().chain(learned_cases()?).collect())
 }
 
+/// The cases whose name contains `only` (`gaitlab bench --only`; none: every case); an
+/// error names the flag where none matches.
+pub fn cases_matching(only: Option<&str>) -> anyhow::Result<Vec<Case>> {
+    let cases: Vec<Case> = all_cases()?
+        .into_iter()
+        .filter(|c| only.is_none_or(|o| c.name.contains(o)))
+        .collect();
+    anyhow::ensure!(
+        !cases.is_empty(),
+        "--only {:?}: expected part of a case's name (gaitlab bench --cases lists them); no case matches",
+        only.unwrap_or_default()
+    );
+    Ok(cases)
+}
+
 impl Case {
     /// The case's reference: RK4 at the set's step `dt_s` over the case's divisor.
     pub fn reference(&self, dt_s: f64) -> Integrator {

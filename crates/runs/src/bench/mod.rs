@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use hexsim::Integrator;
 use serde::Serialize;
 
-pub use cases::{Case, Ground, LEARNED_GAITS, SET, all_cases, learned_cases};
+pub use cases::{Case, Ground, LEARNED_GAITS, SET, all_cases, cases_matching, learned_cases};
 pub use set::{CaseResult, Figures, SetReport};
 pub use task::TaskBench;
 pub use verdicts::{CaseVerdicts, Start, VerdictReport};
@@ -33,7 +33,8 @@ pub enum BenchRequest {
         /// The RK4 reference's step (s).
         reference_dt_s: Option<f64>,
     },
-    /// Every case of the benchmark set with `integrator` against RK4 at `reference_dt_s`.
+    /// Every case of the benchmark set (or those whose name contains `only`) with
+    /// `integrator` against RK4 at `reference_dt_s`.
     Set {
         /// The scheme under test.
         integrator: Integrator,
@@ -41,11 +42,18 @@ pub enum BenchRequest {
         repeats: usize,
         /// The RK4 reference's step (s).
         reference_dt_s: f64,
+        /// Only the cases whose name contains this.
+        only: Option<String>,
     },
-    /// The benchmark set's cases, one a line (tab-separated).
-    Cases,
-    /// The robust verdicts of `integrator` and of RK4 at `reference_dt_s` on every case,
-    /// from the nominal start and `starts` random ones (0..=100).
+    /// The benchmark set's cases (or those whose name contains `only`), one a line
+    /// (tab-separated).
+    Cases {
+        /// Only the cases whose name contains this.
+        only: Option<String>,
+    },
+    /// The robust verdicts of `integrator` and of RK4 at `reference_dt_s` on every case (or
+    /// those whose name contains `only`), from the nominal start and `starts` random ones
+    /// (0..=100).
     Verdicts {
         /// The scheme under test.
         integrator: Integrator,
@@ -53,6 +61,8 @@ pub enum BenchRequest {
         starts: u64,
         /// The RK4 reference's step (s).
         reference_dt_s: f64,
+        /// Only the cases whose name contains this.
+        only: Option<String>,
     },
     /// `episodes` episodes (1..=100000) of the learning task of the experiment
     /// configuration `config`.
@@ -92,18 +102,23 @@ pub fn run(request: &BenchRequest, json: bool) -> anyhow::Result<String> {
             integrator,
             repeats,
             reference_dt_s,
+            only,
         } => print(
-            set::run_set(*integrator, *repeats, *reference_dt_s)?,
+            set::run_set(*integrator, *repeats, *reference_dt_s, only.as_deref())?,
             json,
             set::table,
         ),
-        BenchRequest::Cases => Ok(all_cases()?.iter().map(|c| c.tsv() + "\n").collect()),
+        BenchRequest::Cases { only } => Ok(cases_matching(only.as_deref())?
+            .iter()
+            .map(|c| c.tsv() + "\n")
+            .collect()),
         BenchRequest::Verdicts {
             integrator,
             starts,
             reference_dt_s,
+            only,
         } => print(
-            verdicts::run_verdicts(*integrator, *starts, *reference_dt_s)?,
+            verdicts::run_verdicts(*integrator, *starts, *reference_dt_s, only.as_deref())?,
             json,
             verdicts::table,
         ),

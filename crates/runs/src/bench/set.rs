@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use gaittask::simulate;
 
-use super::cases::{Case, all_cases};
+use super::cases::{Case, cases_matching};
 use super::walk::{rel_error, timed};
 
 /// Sample period of the body-contact verdicts (s): the thesis's 1.25 Hz (Table 5-4).
@@ -182,15 +182,16 @@ fn case_result(
     Ok(result)
 }
 
-/// The benchmark set with `integrator` (`repeats` timed episodes a case) against RK4 at
-/// `reference_dt_s`.
+/// The benchmark set's cases whose name contains `only` (none: all) with `integrator`
+/// (`repeats` timed episodes a case) against RK4 at `reference_dt_s`.
 pub(super) fn run_set(
     integrator: Integrator,
     repeats: usize,
     reference_dt_s: f64,
+    only: Option<&str>,
 ) -> anyhow::Result<SetReport> {
     integrator.validate()?;
-    let cases = all_cases()?;
+    let cases = cases_matching(only)?;
     // the references in parallel first, then the timed runs one at a time
     let refs = references(&cases, reference_dt_s)?;
     let mut results = Vec::with_capacity(cases.len());

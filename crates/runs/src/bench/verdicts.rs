@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use gaittask::simulate;
 
-use super::cases::{Case, all_cases};
+use super::cases::{Case, cases_matching};
 
 /// One episode's verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -123,12 +123,13 @@ fn judge(case: &Case, scheme: Vec<Start>, reference: Vec<Start>) -> CaseVerdicts
     }
 }
 
-/// Runs `gaitlab bench --verdicts`: `scheme` against RK4 at `reference_dt_s`, from the
-/// nominal start and `starts` random ones.
+/// Runs `gaitlab bench --verdicts` on the cases whose name contains `only` (none: all):
+/// `scheme` against RK4 at `reference_dt_s`, from the nominal start and `starts` random ones.
 pub(super) fn run_verdicts(
     scheme: Integrator,
     starts: u64,
     reference_dt_s: f64,
+    only: Option<&str>,
 ) -> anyhow::Result<VerdictReport> {
     anyhow::ensure!(
         starts <= 100,
@@ -138,7 +139,7 @@ pub(super) fn run_verdicts(
     let reference = Integrator::Rk4 {
         dt_s: reference_dt_s,
     };
-    let cases = all_cases()?;
+    let cases = cases_matching(only)?;
     for c in &cases {
         c.reference(reference_dt_s).validate()?;
     }
