@@ -23,7 +23,7 @@ pub struct BenchArgs {
     /// Judge every case of the set from the nominal start and from `--starts` seeded random
     /// starts with RK4 at `--reference-dt` and with the adaptive scheme (at `--tolerance`,
     /// or the default): do the two give the same robust verdicts, the verdicts by which an
-    /// experiment's reference check judges a learned gait? Slow: about 10 minutes per random
+    /// experiment's reference check judges a learned gait? Slow: about 11 minutes per random
     /// start of the set on two cores.
     #[arg(long, conflicts_with_all = ["set", "task", "fixed_dt"])]
     pub verdicts: bool,
