@@ -18,7 +18,7 @@ fn corner_config() -> ExperimentConfig {
 fn the_corner_cases_walk_the_corners_timing_with_a_finer_reference() {
     let gait = corner_config().scenario.gait;
     let corner: Vec<_> = SET.iter().filter(|c| c.timing.is_some()).collect();
-    assert_eq!(corner.len(), 10);
+    assert_eq!(corner.len(), 14);
     for case in corner {
         let c = case.config(Integrator::default());
         let timing = [

@@ -15,8 +15,8 @@ pub struct BenchArgs {
     /// untimed warm-up runs; default 21, and 5 with `--set`.
     #[arg(long)]
     pub repeats: Option<usize>,
-    /// Run the benchmark set (docs/simulator.md: 42 gaits, the cliff where the body starts to
-    /// touch among them, ten at the timing task's fast corner, and the main job's final
+    /// Run the benchmark set (docs/simulator.md: 46 gaits, the cliff where the body starts to
+    /// touch among them, fourteen at the timing task's fast corner, and the main job's final
     /// gaits) instead of the thesis walk alone.
     #[arg(long)]
     pub set: bool,

@@ -97,7 +97,8 @@ impl Case {
 /// edge and one on it), the other named gaits, the Experiment 2 ground, a random start, and
 /// the walk and fast gaits again with Coulomb friction μ = 0.6, and gaits at the timing
 /// task's fast corner (τ_f 0.4 s, τ_Δ 0.1 s: a walk, the stable side, the ridge where its
-/// learned gaits end with the reference best among them, and over the edge).
+/// learned gaits end with the reference best among them, gaits 2–6 mm from the ground, and
+/// over the edge).
 /// [`LEARNED_GAITS`] adds the main job's final gaits.
 pub const SET: &[Case] = &[
     case("thesis walk", "tripod", 0.4, -0.4),
@@ -141,6 +142,10 @@ pub const SET: &[Case] = &[
     corner("corner ridge 1.137/0.192", 1.137, 0.192),
     corner("corner ridge 1.066/0.280", 1.066, 0.28),
     corner("corner ridge 1.117/0.227", 1.117, 0.227),
+    corner("corner edge 1.10/0.30", 1.1, 0.3),
+    corner("corner edge 1.10/0.32", 1.1, 0.32),
+    corner("corner edge 1.20/0.16", 1.2, 0.16),
+    corner("corner edge 1.20/0.20", 1.2, 0.2),
     corner("corner over the edge", 1.2, 0.3),
 ];
 
