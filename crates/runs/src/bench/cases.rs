@@ -1,6 +1,7 @@
 //! The benchmark set of `gaitlab bench --set` and `--verdicts` (docs/simulator.md): gaits
 //! spread over what a learner may try, the cliff where the body starts to touch among them,
-//! and the main job's final gaits.
+//! gaits at the timing task's fast corner (judged by a finer reference), and the main job's
+//! final gaits.
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -97,7 +98,7 @@ impl Case {
 /// edge and one on it), the other named gaits, the Experiment 2 ground, a random start, and
 /// the walk and fast gaits again with Coulomb friction μ = 0.6, and gaits at the timing
 /// task's fast corner (τ_f 0.4 s, τ_Δ 0.1 s: a walk, the stable side, the ridge where its
-/// learned gaits end with the reference best among them, gaits 2–6 mm from the ground, and
+/// learned gaits end with the reference best among them, gaits 1–10 mm above the ground, and
 /// over the edge).
 /// [`LEARNED_GAITS`] adds the main job's final gaits.
 pub const SET: &[Case] = &[
