@@ -64,6 +64,9 @@ const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) ->
 /// The timing task's fast corner (configs/exp1-timing.toml): τ_f and τ_Δ (s).
 const CORNER: [f64; 2] = [0.4, 0.1];
 
+/// What the tables say of the corner's finer reference.
+pub(super) const CORNER_REFERENCE: &str = "the timing corner's cases: at a quarter of its step";
+
 /// A case at the timing task's fast corner, judged by RK4 at a quarter of the set's step.
 const fn corner(name: &'static str, phi_l: f64, phi_t: f64) -> Case {
     let mut c = case(name, "tripod", phi_l, phi_t);

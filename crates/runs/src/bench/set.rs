@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use gaittask::simulate;
 
-use super::cases::{Case, cases_matching};
+use super::cases::{CORNER_REFERENCE, Case, cases_matching};
 use super::walk::{rel_error, timed};
 
 /// Sample period of the body-contact verdicts (s): the thesis's 1.25 Hz (Table 5-4).
@@ -222,7 +222,7 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
     let mut out = String::new();
     writeln!(
         out,
-        "benchmark set: {:?} against {:?} (the timing corner's cases: at a quarter of its step), 16 s each",
+        "benchmark set: {:?} against {:?} ({CORNER_REFERENCE}), 16 s each",
         report.integrator, report.reference
     )?;
     writeln!(

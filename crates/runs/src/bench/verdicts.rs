@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use gaittask::simulate;
 
-use super::cases::{Case, cases_matching};
+use super::cases::{CORNER_REFERENCE, Case, cases_matching};
 
 /// One episode's verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -194,7 +194,7 @@ pub(super) fn table(report: &VerdictReport) -> anyhow::Result<String> {
     let mut out = String::new();
     writeln!(
         out,
-        "robust verdicts: {:?} against {:?} (the timing corner's cases: at a quarter of its step), the nominal start and {} random starts per case, 16 s each",
+        "robust verdicts: {:?} against {:?} ({CORNER_REFERENCE}), the nominal start and {} random starts per case, 16 s each",
         report.integrator, report.reference, report.starts
     )?;
     writeln!(
