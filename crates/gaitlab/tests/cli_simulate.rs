@@ -156,7 +156,11 @@ fn bench_only_selects_cases_by_name() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines.len(), 14, "{text}");
+    assert_eq!(
+        lines.len(),
+        14 + 30,
+        "the set's corner cases and the corner's learned gaits: {text}"
+    );
     for line in lines {
         let fields: Vec<&str> = line.split('\t').collect();
         assert!(fields[0].starts_with("corner"), "{line}");

@@ -1,13 +1,14 @@
 //! The benchmark set's cases at the timing task's fast corner (docs/simulator.md, "The fast
 //! timing's reference"): they walk the corner's timing, are judged at a quarter of the set's
-//! reference step, and carry the timing task's reference best.
+//! reference step, and carry the timing task's reference best; so do the corner experiment's
+//! final gaits.
 
 use std::path::Path;
 
 use gaittask::experiment::ExperimentConfig;
 use gaittask::landscape::Landscape;
 use hexsim::Integrator;
-use runs::bench::{SET, all_cases};
+use runs::bench::{SET, all_cases, learned_cases};
 
 fn corner_config() -> ExperimentConfig {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/exp1-timing-corner.toml");
@@ -49,4 +50,29 @@ fn the_corner_best_is_the_corner_landscapes_best() {
     let best = landscape.best.unwrap();
     let case = SET.iter().find(|c| c.name == "corner best").unwrap();
     assert_eq!([case.phi_l, case.phi_t], [best.phi_l, best.phi_t]);
+}
+
+#[test]
+fn the_corners_learned_gaits_are_judged_at_the_corner() {
+    let timing = corner_config().scenario.gait;
+    let learned = learned_cases().unwrap();
+    let (corner, thesis): (Vec<_>, Vec<_>) = learned
+        .iter()
+        .partition(|c| c.name.starts_with("corner learned, run "));
+    assert_eq!((corner.len(), thesis.len()), (30, 30));
+    for case in corner {
+        let gait = case.config(Integrator::default()).scenario.gait;
+        assert_eq!(
+            [gait.flight_time_s, gait.double_stance_s],
+            [timing.flight_time_s, timing.double_stance_s],
+            "{}",
+            case.name
+        );
+        assert_eq!(case.reference(1e-5), Integrator::Rk4 { dt_s: 2.5e-6 });
+        assert!(case.phi_t < case.phi_l, "{}", case.name);
+    }
+    for case in thesis {
+        assert!(case.timing.is_none(), "{}", case.name);
+        assert_eq!(case.reference(1e-5), Integrator::Rk4 { dt_s: 1e-5 });
+    }
 }

@@ -16,8 +16,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub repeats: Option<usize>,
     /// Run the benchmark set (docs/simulator.md: 46 gaits, the cliff where the body starts to
-    /// touch among them, fourteen at the timing task's fast corner, and the main job's final
-    /// gaits) instead of the thesis walk alone.
+    /// touch among them, fourteen at the timing task's fast corner, the main job's final gaits
+    /// and the corner experiment's) instead of the thesis walk alone.
     #[arg(long)]
     pub set: bool,
     /// Judge every case of the set from the nominal start and from `--starts` seeded random

@@ -1,7 +1,7 @@
 //! The benchmark set of `gaitlab bench --set` and `--verdicts` (docs/simulator.md): gaits
 //! spread over what a learner may try, the cliff where the body starts to touch among them,
-//! gaits at the timing task's fast corner (judged by a finer reference), and the main job's
-//! final gaits.
+//! gaits at the timing task's fast corner (judged by a finer reference), and the final gaits
+//! of the main job and of the corner's experiment.
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -103,7 +103,7 @@ impl Case {
 /// task's fast corner (τ_f 0.4 s, τ_Δ 0.1 s: a walk, the stable side, the ridge where its
 /// learned gaits end with the reference best among them, gaits 1–10 mm above the ground, and
 /// over the edge).
-/// [`LEARNED_GAITS`] adds the main job's final gaits.
+/// [`learned_cases`] adds the main job's and the corner experiment's final gaits.
 pub const SET: &[Case] = &[
     case("thesis walk", "tripod", 0.4, -0.4),
     case("long stroke", "tripod", 1.0, -1.0),
@@ -161,9 +161,27 @@ pub const LEARNED_GAITS: &str = concat!(
     "/../../configs/bench/learned-gaits.csv"
 );
 
-/// The cases of [`LEARNED_GAITS`], named "learned, run N".
+/// The timing corner's final gaits (`configs/bench/corner-learned-gaits.csv`, the same
+/// columns, from `runs/exp1-timing-corner/results.json` at seed 1).
+pub const CORNER_LEARNED_GAITS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../configs/bench/corner-learned-gaits.csv"
+);
+
+/// The cases of [`LEARNED_GAITS`], named "learned, run N", then those of
+/// [`CORNER_LEARNED_GAITS`] at the corner, named "corner learned, run N".
 pub fn learned_cases() -> anyhow::Result<Vec<Case>> {
-    let path = Path::new(LEARNED_GAITS);
+    let thesis = gaits(LEARNED_GAITS, "learned", |l, t| case("", "tripod", l, t))?;
+    let fast = gaits(CORNER_LEARNED_GAITS, "corner learned", |l, t| {
+        corner("", l, t)
+    })?;
+    Ok(thesis.into_iter().chain(fast).collect())
+}
+
+/// The gaits of the `run,phi_l,phi_t` file at `path`, each `make(φ_l, φ_t)` named
+/// "`prefix`, run N".
+fn gaits(path: &str, prefix: &str, make: fn(f64, f64) -> Case) -> anyhow::Result<Vec<Case>> {
+    let path = Path::new(path);
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading the learned gaits {}", path.display()))?;
     text.lines()
@@ -178,8 +196,8 @@ pub fn learned_cases() -> anyhow::Result<Vec<Case>> {
             };
             let number = |s: &str| s.parse::<f64>().with_context(at);
             Ok(Case {
-                name: Cow::Owned(format!("learned, run {run}")),
-                ..case("", "tripod", number(phi_l)?, number(phi_t)?)
+                name: Cow::Owned(format!("{prefix}, run {run}")),
+                ..make(number(phi_l)?, number(phi_t)?)
             })
         })
         .collect()

@@ -14,7 +14,10 @@ use std::path::PathBuf;
 use hexsim::Integrator;
 use serde::Serialize;
 
-pub use cases::{Case, Ground, LEARNED_GAITS, SET, all_cases, cases_matching, learned_cases};
+pub use cases::{
+    CORNER_LEARNED_GAITS, Case, Ground, LEARNED_GAITS, SET, all_cases, cases_matching,
+    learned_cases,
+};
 pub use set::{CaseResult, Figures, SetReport};
 pub use task::TaskBench;
 pub use verdicts::{CaseVerdicts, Start, VerdictReport};
