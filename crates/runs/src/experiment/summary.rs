@@ -127,15 +127,21 @@ fn reference_lines(out: &mut String, s: &Summary, band_m: f64) -> std::fmt::Resu
         100.0 * s.max_reference_return_error.unwrap_or(0.0)
     )?;
     if s.reference_starts > 0 {
+        let starts = s.reference_starts * s.reference_checked;
+        let judged = match s.reference_judged_starts == starts {
+            true => format!("every start judged with {integrator}"),
+            false => format!(
+                "{} of the {starts} starts judged with {integrator}, the others by the experiment's integrator, the body {:.1} mm or more clear",
+                s.reference_judged_starts,
+                1e3 * band_m
+            ),
+        };
         writeln!(
             out,
-            "                   {} of {} hold from it and from each of {} random starts ({} of the {} starts judged with {integrator}, the others by the experiment's integrator, the body {:.1} mm or more clear); least body clearance {}, return spread over the starts up to {:.2}%",
+            "                   {} of {} hold from it and from each of {} random starts ({judged}); least body clearance {}, return spread over the starts up to {:.2}%",
             s.reference_robust,
             s.reference_checked,
             s.reference_starts,
-            s.reference_judged_starts,
-            s.reference_starts * s.reference_checked,
-            1e3 * band_m,
             s.min_reference_clearance_m
                 .map_or("n/a".into(), |c| format!("{:.1} mm", 1e3 * c)),
             100.0 * s.max_reference_return_spread.unwrap_or(0.0)
@@ -298,5 +304,36 @@ fn integrator_name(i: hexsim::Integrator) -> String {
         hexsim::Integrator::Adaptive { tolerance, .. } => {
             format!("the adaptive scheme at tolerance {tolerance:e}")
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_reference_lines_say_which_starts_the_reference_judged() {
+        let text = |judged: usize, band_m: f64| {
+            let s = Summary {
+                reference_checked: 2,
+                reference_starts: 10,
+                reference_judged_starts: judged,
+                ..Summary::default()
+            };
+            let mut out = String::new();
+            reference_lines(&mut out, &s, band_m).unwrap();
+            out
+        };
+        let banded = text(3, 0.008);
+        assert!(
+            banded.contains("3 of the 20 starts judged with the reference, the others by the experiment's integrator, the body 8.0 mm or more clear"),
+            "{banded}"
+        );
+        let every = text(20, f64::INFINITY);
+        assert!(
+            every.contains("(every start judged with the reference)"),
+            "{every}"
+        );
+        assert!(!every.contains("inf"), "{every}");
     }
 }
