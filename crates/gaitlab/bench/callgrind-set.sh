@@ -10,13 +10,20 @@ bin=${1:-target/release/gaitlab}
 root=$(cd "$(dirname "$0")/../../.." && pwd)
 friction=$(mktemp --suffix=.toml)
 trap 'rm -f "$friction"' EXIT
-while IFS=$'\t' read -r name gait phi_l phi_t ground seed mu flight double_stance; do
+while IFS=$'\t' read -r name gait phi_l phi_t ground seed mu flight double_stance robot; do
   args=(simulate --gait "$gait" --phi-l "$phi_l" "--phi-t=$phi_t")
   [[ ${flight:--} != - ]] && args+=(--flight-time "$flight" --double-stance "$double_stance")
   [[ $ground == exp2 ]] && args+=(--terrain "$root/configs/terrain/exp2-profile.csv")
   [[ $seed != - ]] && args+=(--seed "$seed")
   if [[ $mu != - ]]; then
     printf '[robot.contact]\nfriction = %s\n' "$mu" >"$friction"
+    args+=(--config "$friction")
+  elif [[ ${robot:--} != - ]]; then
+    # the [robot] tables of the experiment configuration the case names (numbers only)
+    python3 -c 'import sys, tomllib
+for k, v in tomllib.load(open(sys.argv[1], "rb")).get("robot", {}).items():
+    print(f"[robot.{k}]"); [print(f"{n} = {x!r}") for n, x in v.items()]' \
+      "$root/configs/$robot" >"$friction"
     args+=(--config "$friction")
   fi
   out=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$bin" "${args[@]}" 2>&1)

@@ -164,7 +164,11 @@ fn bench_only_selects_cases_by_name() {
     for line in lines {
         let fields: Vec<&str> = line.split('\t').collect();
         assert!(fields[0].starts_with("corner"), "{line}");
-        assert_eq!(fields[7..], ["0.4", "0.1"], "the corner's timing: {line}");
+        assert_eq!(
+            fields[7..],
+            ["0.4", "0.1", "-"],
+            "the corner's timing, the thesis's robot: {line}"
+        );
     }
     let err = stderr_of_failure(&["bench", "--set", "--only", "no such case"]);
     assert!(err.contains("--only \"no such case\": expected part of a case's name"));

@@ -1,7 +1,9 @@
 //! The benchmark set of `gaitlab bench --set` and `--verdicts` (docs/simulator.md): gaits
 //! spread over what a learner may try, the cliff where the body starts to touch among them,
 //! gaits at the timing task's fast corner (judged by a finer reference), and the final gaits
-//! of the main job and of the corner's experiment.
+//! of the experiments whose reference checks leave random starts to the experiment's own
+//! integrator (the main job, Experiment 2, the changed robots) and of the corner's
+//! experiment.
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -11,6 +13,7 @@ use hexsim::Integrator;
 use serde::Serialize;
 
 use gaittask::config::{SimulateConfig, TerrainConfig};
+use gaittask::experiment::ExperimentConfig;
 
 /// The ground of a benchmark case.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -45,6 +48,9 @@ pub struct Case {
     /// The reference's step is the set's divided by this (1: the set's; 4 at the timing
     /// task's fast corner, where RK4 at 10 µs is not converged: docs/simulator.md).
     pub reference_step_divisor: u32,
+    /// The experiment configuration (a file under configs/) whose `[robot]` the case's robot
+    /// is; `None`: the thesis's (Tables 4-2..4-6).
+    pub robot: Option<&'static str>,
 }
 
 const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) -> Case {
@@ -58,6 +64,7 @@ const fn case(name: &'static str, gait: &'static str, phi_l: f64, phi_t: f64) ->
         friction: None,
         timing: None,
         reference_step_divisor: 1,
+        robot: None,
     }
 }
 
@@ -93,6 +100,12 @@ impl Case {
         self.friction = Some(mu);
         self
     }
+
+    /// The case on the robot of the experiment configuration `file` (under configs/).
+    const fn with_robot_of(mut self, file: &'static str) -> Self {
+        self.robot = Some(file);
+        self
+    }
 }
 
 /// The benchmark set (docs/simulator.md): the thesis walk, strokes up to the fast and
@@ -103,7 +116,7 @@ impl Case {
 /// task's fast corner (τ_f 0.4 s, τ_Δ 0.1 s: a walk, the stable side, the ridge where its
 /// learned gaits end with the reference best among them, gaits 1–10 mm above the ground, and
 /// over the edge).
-/// [`learned_cases`] adds the main job's and the corner experiment's final gaits.
+/// [`learned_cases`] adds the experiments' final gaits ([`LEARNED`]).
 pub const SET: &[Case] = &[
     case("thesis walk", "tripod", 0.4, -0.4),
     case("long stroke", "tripod", 1.0, -1.0),
@@ -153,29 +166,59 @@ pub const SET: &[Case] = &[
     corner("corner over the edge", 1.2, 0.3),
 ];
 
-/// The main job's final gaits (`configs/bench/learned-gaits.csv`: `run,phi_l,phi_t`, the
-/// constant policies of `runs/exp1-flat/results.json` at seed 1; its header says how to
-/// make it again).
-pub const LEARNED_GAITS: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../configs/bench/learned-gaits.csv"
-);
+/// The folder of the learned gaits' files (`run,phi_l,phi_t`: the constant policies of an
+/// experiment's `results.json`; each file's header says which and how to make it again).
+pub const LEARNED_GAITS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/bench");
 
-/// The timing corner's final gaits (`configs/bench/corner-learned-gaits.csv`, the same
-/// columns, from `runs/exp1-timing-corner/results.json` at seed 1).
-pub const CORNER_LEARNED_GAITS: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../configs/bench/corner-learned-gaits.csv"
-);
+/// A file of learned gaits in [`LEARNED_GAITS_DIR`] and how its gaits become cases.
+pub struct LearnedGaits {
+    /// The file's name.
+    pub file: &'static str,
+    /// Its cases are named "`prefix`, run N".
+    pub prefix: &'static str,
+    /// The case of a gait (φ_l, φ_t) in the experiment's scenario.
+    pub make: fn(f64, f64) -> Case,
+}
 
-/// The cases of [`LEARNED_GAITS`], named "learned, run N", then those of
-/// [`CORNER_LEARNED_GAITS`] at the corner, named "corner learned, run N".
+/// The learned gaits of the set: the main job's (configs/exp1-flat.toml), the timing corner
+/// experiment's at the corner, Experiment 2's on its ground, and the warm-started changed
+/// robots' on their robots.
+pub const LEARNED: &[LearnedGaits] = &[
+    LearnedGaits {
+        file: "learned-gaits.csv",
+        prefix: "learned",
+        make: |l, t| case("", "tripod", l, t),
+    },
+    LearnedGaits {
+        file: "corner-learned-gaits.csv",
+        prefix: "corner learned",
+        make: |l, t| corner("", l, t),
+    },
+    LearnedGaits {
+        file: "exp2-learned-gaits.csv",
+        prefix: "Exp. 2 learned",
+        make: |l, t| case("", "tripod", l, t).on(Ground::Exp2),
+    },
+    LearnedGaits {
+        file: "payload-learned-gaits.csv",
+        prefix: "payload learned",
+        make: |l, t| case("", "tripod", l, t).with_robot_of("exp1-payload.toml"),
+    },
+    LearnedGaits {
+        file: "weak-motor-learned-gaits.csv",
+        prefix: "weak motor learned",
+        make: |l, t| case("", "tripod", l, t).with_robot_of("exp1-weak-motor.toml"),
+    },
+];
+
+/// The cases of every file of [`LEARNED`], in its order, named "`prefix`, run N".
 pub fn learned_cases() -> anyhow::Result<Vec<Case>> {
-    let thesis = gaits(LEARNED_GAITS, "learned", |l, t| case("", "tripod", l, t))?;
-    let fast = gaits(CORNER_LEARNED_GAITS, "corner learned", |l, t| {
-        corner("", l, t)
-    })?;
-    Ok(thesis.into_iter().chain(fast).collect())
+    let mut cases = Vec::new();
+    for l in LEARNED {
+        let path = format!("{LEARNED_GAITS_DIR}/{}", l.file);
+        cases.extend(gaits(&path, l.prefix, l.make)?);
+    }
+    Ok(cases)
 }
 
 /// The gaits of the `run,phi_l,phi_t` file at `path`, each `make(φ_l, φ_t)` named
@@ -231,8 +274,9 @@ impl Case {
         }
     }
 
-    /// The case's simulation settings with `integrator`.
-    pub fn config(&self, integrator: Integrator) -> SimulateConfig {
+    /// The case's simulation settings with `integrator`; an error where its robot's
+    /// configuration does not load.
+    pub fn config(&self, integrator: Integrator) -> anyhow::Result<SimulateConfig> {
         let mut c = SimulateConfig::default().with_integrator(integrator);
         c.scenario.gait.gait = self.gait.into();
         if let Some([flight, double_stance]) = self.timing {
@@ -251,16 +295,24 @@ impl Case {
                 )),
             };
         }
-        c
+        if let Some(file) = self.robot {
+            let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs")).join(file);
+            c.scenario.robot = ExperimentConfig::load(&path)
+                .with_context(|| format!("case {:?}: its robot", self.name))?
+                .scenario
+                .robot;
+        }
+        Ok(c)
     }
 
     /// The case as a tab-separated line for the benchmark scripts (`gaitlab bench --cases`):
-    /// name, gait, φ_l, φ_t, ground, seed, friction, τ_f, τ_Δ (`-` for none).
+    /// name, gait, φ_l, φ_t, ground, seed, friction, τ_f, τ_Δ, the robot's configuration
+    /// (`-` for none).
     pub fn tsv(&self) -> String {
         let or_dash = |x: Option<String>| x.unwrap_or_else(|| "-".into());
         let timing = |k: usize| or_dash(self.timing.map(|t| t[k].to_string()));
         format!(
-            "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
             self.name,
             self.gait,
             self.phi_l,
@@ -272,7 +324,8 @@ impl Case {
             or_dash(self.seed.map(|s| s.to_string())),
             or_dash(self.friction.map(|m| m.to_string())),
             timing(0),
-            timing(1)
+            timing(1),
+            self.robot.unwrap_or("-")
         )
     }
 }

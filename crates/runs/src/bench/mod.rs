@@ -15,7 +15,7 @@ use hexsim::Integrator;
 use serde::Serialize;
 
 pub use cases::{
-    CORNER_LEARNED_GAITS, Case, Ground, LEARNED_GAITS, SET, all_cases, cases_matching,
+    Case, Ground, LEARNED, LEARNED_GAITS_DIR, LearnedGaits, SET, all_cases, cases_matching,
     learned_cases,
 };
 pub use set::{CaseResult, Figures, SetReport};

@@ -134,7 +134,7 @@ fn references(cases: &[Case], dt_s: f64) -> anyhow::Result<Vec<Measures>> {
         .map(|c| {
             let reference = c.reference(dt_s);
             reference.validate()?;
-            Ok(simulate(&c.config(reference), false)?.0.measures)
+            Ok(simulate(&c.config(reference)?, false)?.0.measures)
         })
         .collect()
 }
@@ -156,7 +156,7 @@ fn case_result(
     } else {
         let half = case.reference(dt_s / 2.0);
         Some(Figures::from(
-            &simulate(&case.config(half), false)?.0.measures,
+            &simulate(&case.config(half)?, false)?.0.measures,
         ))
     };
     let mut result = CaseResult {
@@ -196,7 +196,7 @@ pub(super) fn run_set(
     let refs = references(&cases, reference_dt_s)?;
     let mut results = Vec::with_capacity(cases.len());
     for (c, r) in cases.iter().zip(&refs) {
-        let (wall, _, m) = timed(&c.config(integrator), repeats)?;
+        let (wall, _, m) = timed(&c.config(integrator)?, repeats)?;
         results.push(case_result(c, (&m, wall), (r, reference_dt_s))?);
     }
     let max = |f: fn(&CaseResult) -> f64| results.iter().map(f).fold(0.0, f64::max);

@@ -88,7 +88,7 @@ pub struct VerdictReport {
 
 /// The case from the nominal start (`None`) or the random start `seed`, with `integrator`.
 fn episode(case: &Case, integrator: Integrator, seed: Option<u64>) -> anyhow::Result<Start> {
-    let mut config = case.config(integrator);
+    let mut config = case.config(integrator)?;
     config.scenario.episode.seed = seed;
     Ok(Start::from((seed, &simulate(&config, false)?.0.measures)))
 }
