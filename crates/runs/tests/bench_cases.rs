@@ -113,6 +113,8 @@ fn each_experiments_learned_gaits_are_judged_in_its_scenario() {
     for (prefix, file) in [
         ("payload learned", "exp1-payload.toml"),
         ("weak motor learned", "exp1-weak-motor.toml"),
+        ("payload cold learned", "exp1-payload.toml"),
+        ("weak motor cold learned", "exp1-weak-motor.toml"),
     ] {
         let robot = ExperimentConfig::load(&configs.join(file))
             .unwrap()

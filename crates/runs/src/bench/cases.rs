@@ -181,8 +181,8 @@ pub struct LearnedGaits {
 }
 
 /// The learned gaits of the set: the main job's (configs/exp1-flat.toml), the timing corner
-/// experiment's at the corner, Experiment 2's on its ground, and the warm-started changed
-/// robots' on their robots.
+/// experiment's at the corner, Experiment 2's on its ground, and the changed robots' (learned
+/// warm, then cold) on their robots.
 pub const LEARNED: &[LearnedGaits] = &[
     LearnedGaits {
         file: "learned-gaits.csv",
@@ -207,6 +207,16 @@ pub const LEARNED: &[LearnedGaits] = &[
     LearnedGaits {
         file: "weak-motor-learned-gaits.csv",
         prefix: "weak motor learned",
+        make: |l, t| case("", "tripod", l, t).with_robot_of("exp1-weak-motor.toml"),
+    },
+    LearnedGaits {
+        file: "payload-cold-learned-gaits.csv",
+        prefix: "payload cold learned",
+        make: |l, t| case("", "tripod", l, t).with_robot_of("exp1-payload.toml"),
+    },
+    LearnedGaits {
+        file: "weak-motor-cold-learned-gaits.csv",
+        prefix: "weak motor cold learned",
         make: |l, t| case("", "tripod", l, t).with_robot_of("exp1-weak-motor.toml"),
     },
 ];
