@@ -6,7 +6,7 @@
 //! experiment.
 
 use std::borrow::Cow;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Context;
 use hexsim::Integrator;
@@ -166,11 +166,13 @@ pub const SET: &[Case] = &[
     corner("corner over the edge", 1.2, 0.3),
 ];
 
-/// The folder of the learned gaits' files (`run,phi_l,phi_t`: the constant policies of an
-/// experiment's `results.json`; each file's header says which and how to make it again).
-pub const LEARNED_GAITS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/bench");
+/// The repository's configs/ folder: the Experiment 2 profile, the experiment configurations
+/// whose robots cases use, and in `bench/` the learned gaits' files (`run,phi_l,phi_t`: the
+/// constant policies of an experiment's `results.json`; each file's header says which and
+/// how to make it again).
+pub const CONFIGS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs");
 
-/// A file of learned gaits in [`LEARNED_GAITS_DIR`] and how its gaits become cases.
+/// A file of learned gaits in [`CONFIGS_DIR`]`/bench` and how its gaits become cases.
 pub struct LearnedGaits {
     /// The file's name.
     pub file: &'static str,
@@ -225,7 +227,7 @@ pub const LEARNED: &[LearnedGaits] = &[
 pub fn learned_cases() -> anyhow::Result<Vec<Case>> {
     let mut cases = Vec::new();
     for l in LEARNED {
-        let path = format!("{LEARNED_GAITS_DIR}/{}", l.file);
+        let path = Path::new(CONFIGS_DIR).join("bench").join(l.file);
         cases.extend(gaits(&path, l.prefix, l.make)?);
     }
     Ok(cases)
@@ -233,8 +235,7 @@ pub fn learned_cases() -> anyhow::Result<Vec<Case>> {
 
 /// The gaits of the `run,phi_l,phi_t` file at `path`, each `make(φ_l, φ_t)` named
 /// "`prefix`, run N".
-fn gaits(path: &str, prefix: &str, make: fn(f64, f64) -> Case) -> anyhow::Result<Vec<Case>> {
-    let path = Path::new(path);
+fn gaits(path: &Path, prefix: &str, make: fn(f64, f64) -> Case) -> anyhow::Result<Vec<Case>> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading the learned gaits {}", path.display()))?;
     text.lines()
@@ -299,15 +300,11 @@ impl Case {
         c.scenario.robot.contact.friction = self.friction;
         if self.ground == Ground::Exp2 {
             c.scenario.terrain = TerrainConfig::Profile {
-                file: PathBuf::from(concat!(
-                    env!("CARGO_MANIFEST_DIR"),
-                    "/../../configs/terrain/exp2-profile.csv"
-                )),
+                file: Path::new(CONFIGS_DIR).join("terrain/exp2-profile.csv"),
             };
         }
         if let Some(file) = self.robot {
-            let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs")).join(file);
-            c.scenario.robot = ExperimentConfig::load(&path)
+            c.scenario.robot = ExperimentConfig::load(&Path::new(CONFIGS_DIR).join(file))
                 .with_context(|| format!("case {:?}: its robot", self.name))?
                 .scenario
                 .robot;

@@ -15,8 +15,7 @@ use hexsim::Integrator;
 use serde::Serialize;
 
 pub use cases::{
-    Case, Ground, LEARNED, LEARNED_GAITS_DIR, LearnedGaits, SET, all_cases, cases_matching,
-    learned_cases,
+    CONFIGS_DIR, Case, Ground, LEARNED, LearnedGaits, SET, all_cases, cases_matching, learned_cases,
 };
 pub use set::{CaseResult, Figures, SetReport};
 pub use task::TaskBench;
