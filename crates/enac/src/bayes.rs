@@ -112,6 +112,15 @@ pub struct BayesConfig {
     /// its variance), so that a point the process knows to within the noise of an episode is
     /// not proposed again and again (false: the expected improvement itself).
     pub augmented_improvement: bool,
+    /// The return's process models every evaluation, each by its return without the
+    /// constraint's penalty (the environment's
+    /// [`crate::Environment::unpenalized_average_reward`]), instead of the feasible
+    /// evaluations' returns alone: the return is smooth across the learned constraint's
+    /// edge, where the optimum lies, so the process knows both sides of it (Gardner et al.
+    /// 2014 model the objective at every evaluation). An evaluation without that value (a
+    /// warm start's prior) is modelled only where feasible. Only with `setting =
+    /// average_reward` (false: the feasible evaluations' returns).
+    pub unpenalized_returns: bool,
     /// Evaluations of a related task whose processes are the prior mean of the run's (a warm
     /// start); empty: none. Set by the caller (gaittask's `[experiment.warm_start]`), not a
     /// configuration key. At most 1000.
@@ -138,6 +147,7 @@ impl Default for BayesConfig {
             exploit_from: None,
             exploit_sigmas: None,
             augmented_improvement: false,
+            unpenalized_returns: false,
             prior: Vec::new(),
         }
     }
@@ -152,11 +162,24 @@ pub struct Sample {
     pub value: f64,
     /// The environment's constraint value (≥ 0: kept); none for an environment without one.
     pub constraint: Option<f64>,
+    /// The episode's return without the constraint's penalty; none where the environment
+    /// has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unpenalized_value: Option<f64>,
 }
 
 impl Sample {
     fn feasible(&self) -> bool {
         self.constraint.is_none_or(|g| g >= 0.0)
+    }
+
+    /// The value the return's process models: with `unpenalized` the return without the
+    /// penalty where known; the return of a feasible sample otherwise; none: not modelled.
+    fn modelled_value(&self, unpenalized: bool) -> Option<f64> {
+        match (unpenalized, self.unpenalized_value) {
+            (true, Some(v)) => Some(v),
+            _ => self.feasible().then_some(self.value),
+        }
     }
 }
 
@@ -291,6 +314,13 @@ impl Bayes {
                 "exploit_from",
                 c.exploit_from,
                 "1..=100000 evaluations",
+            ));
+        }
+        if c.unpenalized_returns && c.setting != Setting::AverageReward {
+            return Err(bad(
+                "unpenalized_returns",
+                c.unpenalized_returns,
+                "false, or setting = average_reward (the environment's unpenalized return is an average reward)",
             ));
         }
         if let Some(k) = c
@@ -449,8 +479,8 @@ impl Process<'_> {
     }
 }
 
-/// The processes on the return (of the feasible samples) and on the clipped constraint (of
-/// all) of `samples`, each on the differences from `prior`'s means where given, with the
+/// The processes on the return (of the feasible samples, or of all by their unpenalized
+/// returns: `unpenalized_returns`) and on the clipped constraint (of all) of `samples`, each on the differences from `prior`'s means where given, with the
 /// hyperparameters `thetas` kept where given.
 fn fit_pair(
     learner: &Bayes,
@@ -466,14 +496,20 @@ fn fit_pair(
             |p| p.predict(x).iter().map(|m| m.0).collect(),
         )
     };
-    let feasible: Vec<&Sample> = samples.iter().filter(|s| s.feasible()).collect();
-    let x: Vec<Vec<f64>> = feasible.iter().map(|s| learner.unit(&s.weights)).collect();
-    let value = (feasible.len() >= 3)
+    let modelled: Vec<(&Sample, f64)> = samples
+        .iter()
+        .filter_map(|s| Some((s, s.modelled_value(c.unpenalized_returns)?)))
+        .collect();
+    let x: Vec<Vec<f64>> = modelled
+        .iter()
+        .map(|(s, _)| learner.unit(&s.weights))
+        .collect();
+    let value = (modelled.len() >= 3)
         .then(|| {
-            let y: Vec<f64> = feasible
+            let y: Vec<f64> = modelled
                 .iter()
                 .zip(offset(prior.0, &x))
-                .map(|(s, m)| s.value - m)
+                .map(|((_, v), m)| v - m)
                 .collect();
             Gp::fit(&x, &y, c.value_nugget, keep(thetas.0).as_deref())
         })
@@ -649,10 +685,18 @@ impl Learner for Bayes {
             self.config.setting,
             observer,
         )?;
+        // read after the episode, as its constraint is; kept only where modelled, so that
+        // the records without the option are as they were
+        let unpenalized_value = self
+            .config
+            .unpenalized_returns
+            .then(|| env.unpenalized_average_reward())
+            .flatten();
         samples.push(Sample {
             weights,
             value,
             constraint: out.record.constraint,
+            unpenalized_value,
         });
         let models = Models::fit(self, &samples, (&[], &[]), &priors);
         let (handed_over, prediction) = self.hand_over(&models, &samples);
@@ -745,6 +789,58 @@ mod tests {
             .unwrap_err();
             assert_eq!(e.field, "exploit_sigmas");
         }
+    }
+
+    /// Six samples on a line, the return rising along it, the last beyond the learned
+    /// constraint: its return penalised to −1, 1.2 without the penalty.
+    fn line_of_samples() -> Vec<Sample> {
+        (0..6)
+            .map(|i| {
+                let x = 0.2 + 0.3 * f64::from(i);
+                let broken = i == 5;
+                Sample {
+                    weights: vec![x, -1.0],
+                    value: if broken { -1.0 } else { 0.5 * x },
+                    constraint: Some(if broken { -0.01 } else { 0.02 }),
+                    unpenalized_value: Some(if broken { 1.2 } else { 0.5 * x }),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn unpenalized_returns_model_the_samples_beyond_the_constraint() {
+        let samples = line_of_samples();
+        let predicted = |unpenalized_returns: bool| {
+            let b = Bayes::new(BayesConfig {
+                unpenalized_returns,
+                ..learner().config
+            })
+            .unwrap();
+            let (value, _) = fit_pair(&b, &samples, (&[], &[]), (None, None));
+            value.unwrap().predict(&[b.unit(&samples[5].weights)])[0].0
+        };
+        // modelled by its return without the penalty, the broken sample's point is predicted
+        // at it; the feasible samples alone know nothing of it
+        assert!((predicted(true) - 1.2).abs() < 0.05, "{}", predicted(true));
+        assert!((predicted(false) - 1.2).abs() > 0.2, "{}", predicted(false));
+        // a sample without the value (a warm start's prior) is modelled only where feasible
+        let prior: Vec<Sample> = samples
+            .iter()
+            .map(|s| Sample {
+                unpenalized_value: None,
+                ..s.clone()
+            })
+            .collect();
+        assert_eq!(prior[5].modelled_value(true), None);
+        assert_eq!(prior[4].modelled_value(true), Some(prior[4].value));
+        let e = Bayes::new(BayesConfig {
+            unpenalized_returns: true,
+            setting: Setting::Discounted { gamma: 0.9 },
+            ..learner().config
+        })
+        .unwrap_err();
+        assert_eq!(e.field, "unpenalized_returns");
     }
 
     #[test]

@@ -40,4 +40,11 @@ pub trait Environment {
     fn constraint(&self) -> Option<f64> {
         None
     }
+    /// The episode's average reward so far as if it had kept the environment's constraint
+    /// (for the hexapod: each interval's reward without the body-contact penalty), for
+    /// learners that model the return beyond the constraint ([`crate::Bayes`] with
+    /// `unpenalized_returns`); none for an environment without one.
+    fn unpenalized_average_reward(&self) -> Option<f64> {
+        None
+    }
 }

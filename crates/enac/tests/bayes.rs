@@ -53,11 +53,14 @@ fn changed_optimum() -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// One action per episode, of the task or of the changed one.
+/// One action per episode, of the task or of the changed one; `penalized`: the reward is
+/// −1 where the constraint is broken (as the hexapod's body-contact penalty), the return
+/// without it reported apart.
 struct Disk {
     rng: ChaCha8Rng,
-    last: Option<f64>,
+    last: Option<(f64, f64)>,
     changed: bool,
+    penalized: bool,
 }
 
 fn disk() -> Disk {
@@ -65,6 +68,7 @@ fn disk() -> Disk {
         rng: ChaCha8Rng::seed_from_u64(0),
         last: None,
         changed: false,
+        penalized: false,
     }
 }
 
@@ -88,17 +92,24 @@ impl Environment for Disk {
             false => (value(a.as_slice()), margin(a.as_slice())),
             true => (changed_value(a.as_slice()), changed_margin(a.as_slice())),
         };
-        self.last = Some(m);
+        let unpenalized = v + NOISE * noise;
+        self.last = Some((m, unpenalized));
         Ok(Transition {
             observation: DVector::zeros(1),
-            reward: v + NOISE * noise,
+            reward: match self.penalized && m < 0.0 {
+                true => -1.0,
+                false => unpenalized,
+            },
             terminated: true,
             truncated: false,
             info: (),
         })
     }
     fn constraint(&self) -> Option<f64> {
-        self.last
+        self.last.map(|(m, _)| m)
+    }
+    fn unpenalized_average_reward(&self) -> Option<f64> {
+        self.last.map(|(_, v)| v)
     }
 }
 
@@ -177,6 +188,7 @@ fn nominal_prior() -> Vec<enac::Sample> {
             weights: a.to_vec(),
             value: value(&a),
             constraint: Some(margin(&a)),
+            unpenalized_value: None,
         })
         .collect()
 }
@@ -324,9 +336,9 @@ fn a_run_split_in_two_gives_the_same_bits() {
     assert_eq!(history, saved);
 }
 
-/// `options` over the test's settings find the edge optimum in 30 episodes, keep both
-/// constraints, and resume bit for bit within a final phase of exploitation from 20.
-fn finds_the_edge_and_resumes(options: impl FnOnce(BayesConfig) -> BayesConfig) {
+/// `options` over the test's settings find the edge optimum in 30 episodes on `env`, keep
+/// both constraints, and resume bit for bit within a final phase of exploitation from 20.
+fn finds_the_edge_and_resumes(env: fn() -> Disk, options: impl FnOnce(BayesConfig) -> BayesConfig) {
     let tuned = match config() {
         LearnerConfig::Bayes(b) => LearnerConfig::Bayes(options(BayesConfig {
             exploit_from: Some(20),
@@ -335,18 +347,18 @@ fn finds_the_edge_and_resumes(options: impl FnOnce(BayesConfig) -> BayesConfig) 
         _ => unreachable!(),
     };
     let (mut p, mut history) = (policy(), Vec::new());
-    learn_with(tuned.clone(), disk(), &mut p, &mut history, 30);
+    learn_with(tuned.clone(), env(), &mut p, &mut history, 30);
     let w = p.weights();
     assert!(w[1] <= w[0] - 0.02, "{w:?} breaks the known constraint");
     assert_near_the_optimum(w);
-    assert_eq!((p, history), resumed(tuned, disk, 24, 30));
+    assert_eq!((p, history), resumed(tuned, env, 24, 30));
 }
 
 /// The options of the 4-D timing task (configs/exp1-timing.toml): a refined acquisition and
 /// the final exploitation.
 #[test]
 fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_bit() {
-    finds_the_edge_and_resumes(|b| BayesConfig {
+    finds_the_edge_and_resumes(disk, |b| BayesConfig {
         refinement_rounds: 3,
         ..b
     });
@@ -356,9 +368,44 @@ fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_
 /// and the final exploitation by four standard deviations.
 #[test]
 fn an_augmented_search_and_a_surer_exploitation_find_the_edge_optimum_and_resume_bit_for_bit() {
-    finds_the_edge_and_resumes(|b| BayesConfig {
+    finds_the_edge_and_resumes(disk, |b| BayesConfig {
         augmented_improvement: true,
         exploit_sigmas: Some(4.0),
         ..b
     });
+}
+
+/// The options of the 4-D timing task (configs/exp1-timing.toml) on a task whose reward is
+/// penalised beyond the learned constraint: the return's process models every evaluation by
+/// its unpenalized return, and the run still hands over the edge optimum, which it keeps.
+#[test]
+fn unpenalized_returns_find_the_edge_optimum_of_a_penalised_task_and_resume_bit_for_bit() {
+    let penalized = || Disk {
+        penalized: true,
+        ..disk()
+    };
+    finds_the_edge_and_resumes(penalized, |b| BayesConfig {
+        refinement_rounds: 3,
+        unpenalized_returns: true,
+        ..b
+    });
+    let tuned = match config() {
+        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(BayesConfig {
+            unpenalized_returns: true,
+            ..b
+        }),
+        _ => unreachable!(),
+    };
+    let (mut p, mut history) = (policy(), Vec::new());
+    learn_with(tuned, penalized(), &mut p, &mut history, 12);
+    let samples = &records(&history).last().unwrap().samples;
+    let broken = samples
+        .iter()
+        .find(|s| s.constraint.unwrap() < 0.0)
+        .unwrap();
+    assert_eq!(broken.value, -1.0, "the episode's return is penalised");
+    let v = broken
+        .unpenalized_value
+        .expect("the return without the penalty");
+    assert!((v - value(&broken.weights)).abs() < 5.0 * NOISE, "{v}");
 }

@@ -30,7 +30,7 @@ use thiserror::Error;
 use crate::config::{ConstantPolicy, EpisodeConfig};
 use crate::controller::{Controller, GaitPlan, ImpactWindow};
 use crate::episode::{Trajectory, drive, initial_state};
-use crate::reward::Reward;
+use crate::reward::{Reward, RewardTerms};
 
 /// Names of the observed states, in order (Eq. 4-9).
 pub const STATE_NAMES: [&str; 8] = [
@@ -182,6 +182,8 @@ pub struct HexapodEnv {
     /// The sample times of this episode: action k is held over `[times[k], times[k+1])`.
     times: Vec<f64>,
     k: usize,
+    /// The sum of the episode's rewards so far without the body-contact penalty.
+    unpenalized_sum: f64,
     starts: Starts,
     /// Interval of trajectory rows when recording (s).
     record_interval_s: Option<f64>,
@@ -219,6 +221,7 @@ impl HexapodEnv {
             samples,
             times: Vec::new(),
             k: 0,
+            unpenalized_sum: 0.0,
             starts,
             record_interval_s: None,
             trajectory: None,
@@ -323,6 +326,33 @@ impl HexapodEnv {
             phase,
         ])
     }
+
+    /// A sample interval's reward terms, which judge the body against the margin, and its
+    /// reward as if the body had kept clear (for a learner that models the return beyond
+    /// the cliff: `Environment::unpenalized_average_reward`).
+    fn rewards(&self, interval: &Interval, clearance: f64, t_end: f64) -> (RewardTerms, f64) {
+        let judged = Interval {
+            body_touched: interval.body_touched || clearance < self.settings.body_margin_m,
+            ..*interval
+        };
+        let clear = Interval {
+            body_touched: false,
+            ..*interval
+        };
+        let reward = &self.settings.reward;
+        let ground_time_s = self.settings.gait.initial.ground_time_s();
+        let (terms, unpenalized) = (
+            reward.evaluate(&judged, ground_time_s),
+            reward.evaluate(&clear, ground_time_s),
+        );
+        match t_end <= self.settings.episode.warm_up_s {
+            true => (
+                terms.in_warm_up(judged.body_touched),
+                unpenalized.in_warm_up(false).reward,
+            ),
+            false => (terms, unpenalized.reward),
+        }
+    }
 }
 
 impl Environment for HexapodEnv {
@@ -362,6 +392,7 @@ impl Environment for HexapodEnv {
             seed,
         );
         self.k = 0;
+        self.unpenalized_sum = 0.0;
         Ok(self.observe())
     }
 
@@ -407,18 +438,7 @@ impl Environment for HexapodEnv {
                 Ok(())
             },
         )?;
-        // the reward judges the body against the margin; the info reports the touch itself
-        let judged = Interval {
-            body_touched: interval.body_touched || clearance < self.settings.body_margin_m,
-            ..interval
-        };
-        let mut terms = self
-            .settings
-            .reward
-            .evaluate(&judged, self.settings.gait.initial.ground_time_s());
-        if t_end <= self.settings.episode.warm_up_s {
-            terms = terms.in_warm_up(judged.body_touched);
-        }
+        let (terms, unpenalized) = self.rewards(&interval, clearance, t_end);
         if !terms.reward.is_finite() {
             return Err(TaskError::NonFiniteReward {
                 t_s: self.state.t,
@@ -426,6 +446,7 @@ impl Environment for HexapodEnv {
             });
         }
         self.k += 1;
+        self.unpenalized_sum += unpenalized;
         let info = StepInfo {
             t_s: self.state.t,
             reward: terms.reward,
@@ -449,6 +470,13 @@ impl Environment for HexapodEnv {
     /// closer to the ground than `body_margin_m` (the reward's penalty applied).
     fn constraint(&self) -> Option<f64> {
         Some(self.measures.min_body_clearance() - self.settings.body_margin_m)
+    }
+
+    /// The average of the episode's rewards so far without the body-contact penalty (the
+    /// velocity and power terms of every interval, the body's contacts and the margin
+    /// ignored).
+    fn unpenalized_average_reward(&self) -> Option<f64> {
+        Some(self.unpenalized_sum / self.k.max(1) as f64)
     }
 }
 

@@ -202,6 +202,7 @@ mod tests {
                 Sample {
                     value: w[0] + w[1],
                     constraint: Some(1.6 - w[0]),
+                    unpenalized_value: None,
                     weights: w,
                 }
             })
@@ -300,6 +301,7 @@ mod tests {
         let sample = |weights: Vec<f64>, noise: f64| Sample {
             value: noise - (weights[0] - 0.5).powi(2) - (weights[1] - 0.5).powi(2),
             constraint: None,
+            unpenalized_value: None,
             weights,
         };
         let grid =

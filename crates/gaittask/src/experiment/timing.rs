@@ -99,6 +99,9 @@ impl<E: Environment> Environment for Timed<'_, E> {
     fn constraint(&self) -> Option<f64> {
         self.env.constraint()
     }
+    fn unpenalized_average_reward(&self) -> Option<f64> {
+        self.env.unpenalized_average_reward()
+    }
 }
 
 #[cfg(test)]

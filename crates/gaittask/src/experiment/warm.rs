@@ -33,6 +33,7 @@ pub fn prior_samples(landscape: &Landscape, margin_m: f64) -> Vec<enac::Sample> 
                 weights: vec![p.phi_l, p.phi_t],
                 value: p.average_return?,
                 constraint: Some(p.min_body_clearance_m? - margin_m),
+                unpenalized_value: None,
             })
         })
         .collect()
