@@ -438,6 +438,7 @@ impl Environment for HexapodEnv {
                 Ok(())
             },
         )?;
+        // the reward judges the body against the margin; the info reports the touch itself
         let (terms, unpenalized) = self.rewards(&interval, clearance, t_end);
         if !terms.reward.is_finite() {
             return Err(TaskError::NonFiniteReward {
