@@ -480,8 +480,9 @@ impl Process<'_> {
 }
 
 /// The processes on the return (of the feasible samples, or of all by their unpenalized
-/// returns: `unpenalized_returns`) and on the clipped constraint (of all) of `samples`, each on the differences from `prior`'s means where given, with the
-/// hyperparameters `thetas` kept where given.
+/// returns: `unpenalized_returns`) and on the clipped constraint (of all) of `samples`, each
+/// on the differences from `prior`'s means where given, with the hyperparameters `thetas`
+/// kept where given.
 fn fit_pair(
     learner: &Bayes,
     samples: &[Sample],

@@ -127,9 +127,9 @@ fn policy() -> GaussianPolicy {
     GaussianPolicy::new(features, &[-0.5, -0.7], &[0.1, 0.1], false, 1e-3).unwrap()
 }
 
-/// The learner: the box [−1.5, 1.5]², the known constraint a₁ ≤ a₀ − 0.02.
-fn config() -> LearnerConfig {
-    LearnerConfig::Bayes(BayesConfig {
+/// The learner's settings: the box [−1.5, 1.5]², the known constraint a₁ ≤ a₀ − 0.02.
+fn settings() -> BayesConfig {
+    BayesConfig {
         bounds: vec![[-1.5, 1.5], [-1.5, 1.5]],
         constraints: vec![LinearConstraint {
             coefficients: vec![-1.0, 1.0],
@@ -138,7 +138,12 @@ fn config() -> LearnerConfig {
         constraint_nugget: 1e-6,
         constraint_clip: 2.0,
         ..BayesConfig::default()
-    })
+    }
+}
+
+/// The learner.
+fn config() -> LearnerConfig {
+    LearnerConfig::Bayes(settings())
 }
 
 /// Judges nothing the learner asks (it asks for nothing): the deterministic return.
@@ -198,13 +203,10 @@ fn nominal_prior() -> Vec<enac::Sample> {
 /// from it then; and the warm run resumes bit for bit.
 #[test]
 fn a_warm_start_finds_the_changed_optimum_in_a_few_episodes() {
-    let warm = match config() {
-        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(BayesConfig {
-            prior: nominal_prior(),
-            ..b
-        }),
-        _ => unreachable!(),
-    };
+    let warm = LearnerConfig::Bayes(BayesConfig {
+        prior: nominal_prior(),
+        ..settings()
+    });
     let changed = || Disk {
         changed: true,
         ..disk()
@@ -339,13 +341,10 @@ fn a_run_split_in_two_gives_the_same_bits() {
 /// `options` over the test's settings find the edge optimum in 30 episodes on `env`, keep
 /// both constraints, and resume bit for bit within a final phase of exploitation from 20.
 fn finds_the_edge_and_resumes(env: fn() -> Disk, options: impl FnOnce(BayesConfig) -> BayesConfig) {
-    let tuned = match config() {
-        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(options(BayesConfig {
-            exploit_from: Some(20),
-            ..b
-        })),
-        _ => unreachable!(),
-    };
+    let tuned = LearnerConfig::Bayes(options(BayesConfig {
+        exploit_from: Some(20),
+        ..settings()
+    }));
     let (mut p, mut history) = (policy(), Vec::new());
     learn_with(tuned.clone(), env(), &mut p, &mut history, 30);
     let w = p.weights();
@@ -389,13 +388,10 @@ fn unpenalized_returns_find_the_edge_optimum_of_a_penalised_task_and_resume_bit_
         unpenalized_returns: true,
         ..b
     });
-    let tuned = match config() {
-        LearnerConfig::Bayes(b) => LearnerConfig::Bayes(BayesConfig {
-            unpenalized_returns: true,
-            ..b
-        }),
-        _ => unreachable!(),
-    };
+    let tuned = LearnerConfig::Bayes(BayesConfig {
+        unpenalized_returns: true,
+        ..settings()
+    });
     let (mut p, mut history) = (policy(), Vec::new());
     learn_with(tuned, penalized(), &mut p, &mut history, 12);
     let samples = &records(&history).last().unwrap().samples;
