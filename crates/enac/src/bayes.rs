@@ -18,6 +18,8 @@
 //!   posterior mean among those the constraint's model predicts feasible by
 //!   `hand_over_sigmas` standard deviations (`μ_g ≥ k σ_g`; `exploit_sigmas` from
 //!   `exploit_from` on where given): it never hands over a point it predicts infeasible.
+//!   With `hand_over_replicates`, once exploiting, only a gait evaluated feasible that many
+//!   times and never infeasible (the final phase evaluates its choice again until it is).
 //! - **Proposal** (bayes/propose.rs): the acquisition over candidates, optionally refined around
 //!   its best (`refinement_rounds`); from `exploit_from` evaluations on, the hand-over's
 //!   rule over the candidates instead (a final phase of exploitation).
@@ -107,6 +109,13 @@ pub struct BayesConfig {
     /// final phase surer of the constraint than the search before it). None: `hand_over_sigmas`
     /// throughout. Range [0, 5]; only with `exploit_from`.
     pub exploit_sigmas: Option<f64>,
+    /// From `exploit_from` evaluations on, a gait is handed over only once it has been
+    /// evaluated this many times (from as many random starts), every time feasible: the
+    /// final phase evaluates its choice again until it is, and never chooses a gait one of
+    /// whose evaluations broke the constraint (where none qualifies, the gaits evaluated
+    /// feasible every time qualify). None: the hand-over's rule alone. Range 1..=10; only
+    /// with `exploit_from`.
+    pub hand_over_replicates: Option<usize>,
     /// The augmented expected improvement (Huang et al. 2006): the expected improvement
     /// times `1 − σ_n / √(σ² + σ_n²)`, σ_n the return's noise (its process's nugget share of
     /// its variance), so that a point the process knows to within the noise of an episode is
@@ -146,6 +155,7 @@ impl Default for BayesConfig {
             refinement_rounds: 0,
             exploit_from: None,
             exploit_sigmas: None,
+            hand_over_replicates: None,
             augmented_improvement: false,
             unpenalized_returns: false,
             prior: Vec::new(),
@@ -333,6 +343,12 @@ impl Bayes {
                 "[0, 5] standard deviations, with exploit_from",
             ));
         }
+        if let Some(n) = c
+            .hand_over_replicates
+            .filter(|n| !(1..=10).contains(n) || c.exploit_from.is_none())
+        {
+            return Err(bad("hand_over_replicates", n, "1..=10, with exploit_from"));
+        }
         Ok(Self { config })
     }
 
@@ -340,6 +356,14 @@ impl Bayes {
     /// evaluated.
     fn exploiting(&self, evaluations: usize) -> bool {
         self.config.exploit_from.is_some_and(|k| evaluations >= k)
+    }
+
+    /// The evaluations a gait needs to be handed over once `evaluations` points are
+    /// evaluated (none: no such rule).
+    fn replicates(&self, evaluations: usize) -> Option<usize> {
+        self.config
+            .hand_over_replicates
+            .filter(|_| self.exploiting(evaluations))
     }
 
     /// The standard deviations by which a point must be predicted feasible to be handed over
@@ -600,27 +624,64 @@ impl<'a> Models<'a> {
 impl Bayes {
     /// The sample to hand over: the best posterior mean (else the best value) among the
     /// samples predicted feasible by `hand_over_sigmas` (`exploit_sigmas` once exploiting;
-    /// else observed feasible); the first sample if none is.
+    /// else observed feasible) and evaluated feasible `hand_over_replicates` times where
+    /// asked (else every time); the first sample if none is.
     fn hand_over(&self, models: &Models, samples: &[Sample]) -> (usize, Option<Prediction>) {
         let u: Vec<Vec<f64>> = samples.iter().map(|s| self.unit(&s.weights)).collect();
         let values = models.value.as_ref().map(|gp| gp.predict(&u));
         let feasibility = models.feasibility(&u);
-        let k = self.sigmas(samples.len());
-        let best = (0..samples.len())
-            .filter(|&i| match feasibility[i].1 {
-                Some((m, s)) => m >= k * s,
-                None => samples[i].feasible(),
-            })
-            .max_by(|&i, &j| {
-                let v = |i: usize| values.as_ref().map_or(samples[i].value, |p| p[i].0);
-                v(i).total_cmp(&v(j)).then(j.cmp(&i))
-            })
-            .unwrap_or(0);
+        let best = match self.replicates(samples.len()) {
+            Some(n) => self
+                .best_sure(samples, &values, &feasibility, n)
+                .or_else(|| self.best_sure(samples, &values, &feasibility, 1)),
+            None => self.best_sure(samples, &values, &feasibility, 0),
+        }
+        .unwrap_or(0);
         let prediction = values.map(|p| Prediction {
             value: p[best],
             constraint: feasibility[best].1,
         });
         (best, prediction)
+    }
+
+    /// The sample of the best posterior mean (else the best value) among those predicted
+    /// feasible by the hand-over's standard deviations (else observed feasible) whose gait
+    /// was evaluated feasible at least `replicates` times and never infeasible (0: any).
+    fn best_sure(
+        &self,
+        samples: &[Sample],
+        values: &Option<Vec<(f64, f64)>>,
+        feasibility: &[(f64, Option<(f64, f64)>)],
+        replicates: usize,
+    ) -> Option<usize> {
+        let k = self.sigmas(samples.len());
+        (0..samples.len())
+            .filter(|&i| match feasibility[i].1 {
+                Some((m, s)) => m >= k * s,
+                None => samples[i].feasible(),
+            })
+            .filter(|&i| replicates == 0 || replicated(samples, i) >= replicates)
+            .max_by(|&i, &j| {
+                let v = |i: usize| values.as_ref().map_or(samples[i].value, |p| p[i].0);
+                v(i).total_cmp(&v(j)).then(j.cmp(&i))
+            })
+    }
+}
+
+/// How often the gait of sample `i` was evaluated, where every evaluation was feasible (0
+/// where one was not). A gait evaluated again has its weights through the unit cube and
+/// back, which may move their last bits: weights within 1e-9 are the same gait.
+fn replicated(samples: &[Sample], i: usize) -> usize {
+    let same_gait = |s: &Sample| {
+        s.weights
+            .iter()
+            .zip(&samples[i].weights)
+            .all(|(a, b)| (a - b).abs() <= 1e-9)
+    };
+    let same: Vec<&Sample> = samples.iter().filter(|s| same_gait(s)).collect();
+    match same.iter().all(|s| s.feasible()) {
+        true => same.len(),
+        false => 0,
     }
 }
 

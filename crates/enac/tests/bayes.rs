@@ -363,13 +363,16 @@ fn refinement_and_a_final_exploitation_find_the_edge_optimum_and_resume_bit_for_
     });
 }
 
-/// The options of Experiment 2 (configs/exp2-rough.toml): the augmented expected improvement
-/// and the final exploitation by four standard deviations.
+/// The options of Experiment 2 (configs/exp2-rough.toml): the augmented expected improvement,
+/// a design of 12 points, and the final exploitation by four standard deviations, whose
+/// hand-over needs three feasible evaluations.
 #[test]
 fn an_augmented_search_and_a_surer_exploitation_find_the_edge_optimum_and_resume_bit_for_bit() {
     finds_the_edge_and_resumes(disk, |b| BayesConfig {
         augmented_improvement: true,
+        initial_points: 12,
         exploit_sigmas: Some(4.0),
+        hand_over_replicates: Some(3),
         ..b
     });
 }

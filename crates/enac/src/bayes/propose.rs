@@ -9,7 +9,7 @@
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::{Bayes, Models, Sample, normal_pdf_cdf};
+use super::{Bayes, Models, Sample, normal_pdf_cdf, replicated};
 
 /// The first refinement round's step, a share of the box (halved every round after).
 const REFINEMENT_SCALE: f64 = 0.02;
@@ -55,7 +55,16 @@ impl Bayes {
         let mut exploiting = self.exploiting(samples.len());
         let mut scores = Vec::new();
         if exploiting {
-            pool.extend(u.iter().cloned());
+            if let Some(again) = self.again(models, samples, &u) {
+                let score = self.exploitation(models, std::slice::from_ref(&again), samples.len());
+                return (again, score[0]);
+            }
+            let replicates = self.replicates(samples.len());
+            pool.extend(
+                (0..u.len())
+                    .filter(|&i| replicates.is_none() || replicated(samples, i) > 0)
+                    .map(|i| u[i].clone()),
+            );
             scores = self.exploitation(models, &pool, samples.len());
             exploiting = scores.iter().any(|s| *s > f64::NEG_INFINITY);
         }
@@ -121,6 +130,16 @@ impl Bayes {
             pool.extend(extra);
             scale /= 2.0;
         }
+    }
+
+    /// With `hand_over_replicates`, the gait that the hand-over would choose if one feasible
+    /// evaluation sufficed, where it has fewer than asked: it is evaluated again (none
+    /// otherwise).
+    fn again(&self, models: &Models, samples: &[Sample], u: &[Vec<f64>]) -> Option<Vec<f64>> {
+        let n = self.replicates(samples.len())?;
+        let values = models.value.as_ref().map(|gp| gp.predict(u));
+        let c = self.best_sure(samples, &values, &models.feasibility(u), 1)?;
+        (replicated(samples, c) < n).then(|| u[c].clone())
     }
 
     /// The hand-over's rule as a score, `evaluations` points evaluated: the return's posterior
@@ -283,6 +302,58 @@ mod tests {
         let (u1, _) = b1.propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
         let (g1, _) = models.feasibility(std::slice::from_ref(&u1))[0].1.unwrap();
         assert!(g1 < g3, "{g1} against {g3}");
+    }
+
+    #[test]
+    fn a_replicated_hand_over_evaluates_its_choice_again_and_never_a_gait_that_broke_it() {
+        let config = |hand_over_replicates| BayesConfig {
+            exploit_from: Some(samples_len()),
+            hand_over_replicates,
+            ..BayesConfig::default()
+        };
+        let (b, mut samples) = evaluated(config(Some(2)));
+        let (plain, _) = evaluated(config(None));
+        let models = Models::fit(&b, &samples, (&[], &[]), &NO_PRIOR);
+        // every gait evaluated once: the plain rule's choice is handed over and evaluated again
+        let (choice, _) = plain.hand_over(&models, &samples);
+        assert_eq!(b.hand_over(&models, &samples).0, choice);
+        let (u, _) = b.propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
+        let again = b.weights(&u);
+        assert!(
+            distance(&again, &samples[choice].weights) < 1e-9,
+            "{again:?}"
+        );
+        let gait = |i: usize, samples: &[Sample]| samples[i].weights.clone();
+        // evaluated feasible twice, it is handed over and the search goes on elsewhere
+        let twice = Sample {
+            weights: again.clone(),
+            ..samples[choice].clone()
+        };
+        let mut feasible = samples.clone();
+        feasible.push(twice.clone());
+        let models = Models::fit(&b, &feasible, (&[], &[]), &NO_PRIOR);
+        let (handed, _) = b.hand_over(&models, &feasible);
+        assert!(distance(&gait(handed, &feasible), &again) < 1e-9);
+        assert_eq!(replicated(&feasible, handed), 2);
+        let (next, _) = b.propose(&models, &feasible, &mut ChaCha8Rng::seed_from_u64(7));
+        assert!(distance(&b.weights(&next), &again) > 1e-9);
+        // evaluated infeasible the second time, it is neither handed over nor proposed again
+        samples.push(Sample {
+            constraint: Some(-0.01),
+            ..twice
+        });
+        let models = Models::fit(&b, &samples, (&[], &[]), &NO_PRIOR);
+        let (handed, _) = b.hand_over(&models, &samples);
+        assert!(distance(&gait(handed, &samples), &again) > 1e-9);
+        assert_eq!(replicated(&samples, handed), 1);
+        let (next, _) = b.propose(&models, &samples, &mut ChaCha8Rng::seed_from_u64(7));
+        assert!(distance(&b.weights(&next), &again) > 1e-9);
+        let e = Bayes::new(BayesConfig {
+            exploit_from: None,
+            ..b.config.clone()
+        })
+        .unwrap_err();
+        assert_eq!(e.field, "hand_over_replicates");
     }
 
     #[test]
