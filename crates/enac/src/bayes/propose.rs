@@ -55,7 +55,7 @@ impl Bayes {
         let mut exploiting = self.exploiting(samples.len());
         let mut scores = Vec::new();
         if exploiting {
-            if let Some(again) = self.again(models, samples, &u) {
+            if let Some(again) = self.again(models, samples, &u, &values) {
                 let score = self.exploitation(models, std::slice::from_ref(&again), samples.len());
                 return (again, score[0]);
             }
@@ -134,11 +134,17 @@ impl Bayes {
 
     /// With `hand_over_replicates`, the gait that the hand-over would choose if one feasible
     /// evaluation sufficed, where it has fewer than asked: it is evaluated again (none
-    /// otherwise).
-    fn again(&self, models: &Models, samples: &[Sample], u: &[Vec<f64>]) -> Option<Vec<f64>> {
+    /// otherwise). `u` and `values`: the samples in the unit cube and the return's posterior
+    /// there.
+    fn again(
+        &self,
+        models: &Models,
+        samples: &[Sample],
+        u: &[Vec<f64>],
+        values: &Option<Vec<(f64, f64)>>,
+    ) -> Option<Vec<f64>> {
         let n = self.replicates(samples.len())?;
-        let values = models.value.as_ref().map(|gp| gp.predict(u));
-        let c = self.best_sure(samples, &values, &models.feasibility(u), 1)?;
+        let c = self.best_sure(samples, values, &models.feasibility(u), 1)?;
         (replicated(samples, c) < n).then(|| u[c].clone())
     }
 
