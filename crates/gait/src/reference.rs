@@ -50,6 +50,16 @@ pub enum ReferenceError {
         /// Touchdown angle φ_t (rad).
         phi_t: f64,
     },
+    #[error(
+        "lift-off angle phi_l = {phi_l} rad must be less than a turn (2 pi rad) above touchdown angle phi_t = {phi_t} rad: the flight from phi_l to phi_t + 2 pi would turn the leg backwards (Section 2-2-2)"
+    )]
+    /// φ_l − φ_t ≥ 2π: the flight would run backwards.
+    FlightNotForward {
+        /// Lift-off angle φ_l (rad).
+        phi_l: f64,
+        /// Touchdown angle φ_t (rad).
+        phi_t: f64,
+    },
     #[error("{field} = {value:?} is not a finite angle in radians")]
     /// An angle is not finite.
     NotFinite {
@@ -69,11 +79,15 @@ pub struct EventAngles {
 }
 
 impl EventAngles {
-    /// Lift-off angle `phi_l` (rad) and touchdown angle `phi_t` (rad), `phi_t < phi_l`.
+    /// Lift-off angle `phi_l` (rad) and touchdown angle `phi_t` (rad),
+    /// `phi_t < phi_l < phi_t + 2π`: both the stance and the flight turn the leg forwards.
     pub fn new(phi_l: f64, phi_t: f64) -> Result<Self, ReferenceError> {
         let angles = Self::unchecked(phi_l, phi_t)?;
         if phi_t >= phi_l {
             return Err(ReferenceError::TouchdownNotBeforeLiftoff { phi_l, phi_t });
+        }
+        if phi_l - phi_t >= TAU {
+            return Err(ReferenceError::FlightNotForward { phi_l, phi_t });
         }
         Ok(angles)
     }
@@ -497,6 +511,19 @@ mod tests {
             EventAngles::new(f64::NAN, 0.4),
             Err(ReferenceError::NotFinite { field: "phi_l", .. })
         ));
+    }
+
+    #[test]
+    fn the_flight_must_turn_forwards() {
+        // the flight turns from phi_l to phi_t + 2 pi: a stance of a turn or more leaves it none
+        assert!(EventAngles::new(3.0, 3.0 - TAU + 1e-9).is_ok());
+        for phi_t in [3.0 - TAU, -3.5] {
+            assert!(matches!(
+                EventAngles::new(3.0, phi_t),
+                Err(ReferenceError::FlightNotForward { .. })
+            ));
+        }
+        assert!(EventAngles::unchecked(3.0, -3.5).is_ok());
     }
 
     #[test]

@@ -39,9 +39,7 @@ pub enum Command {
     /// Run a learning experiment of the thesis (Chapter 5): independent runs of the
     /// configuration's learner in parallel (the main job: Bayesian optimisation), results,
     /// tables, checkpoints and report.html in a run folder; `--resume` continues.
-    #[command(
-        after_help = "Example:\n  gaitlab experiment configs/exp1-flat.toml --runs 4 --updates 20"
-    )]
+    #[command(after_help = "Example:\n  gaitlab experiment configs/exp1-flat.toml --runs 4")]
     Experiment(experiment::ExperimentArgs),
     /// Run the same experiment with several learners (the same runs, seeds and episode
     /// budget): a table of their final returns, episodes to 50% and 90% of the landscape's

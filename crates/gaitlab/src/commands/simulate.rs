@@ -49,10 +49,10 @@ pub struct SimulateArgs {
     /// Configuration file (TOML); defaults are the thesis's values.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Lift-off angle phi_l (rad), -pi..pi; default 0.4 [policy.phi_l].
+    /// Lift-off angle phi_l (rad), finite, above phi_t and less than 2 pi above it; default 0.4 [policy.phi_l].
     #[arg(long, allow_negative_numbers = true)]
     pub phi_l: Option<f64>,
-    /// Touchdown angle phi_t (rad), -pi..pi, below phi_l; default -0.4 [policy.phi_t].
+    /// Touchdown angle phi_t (rad), finite, below phi_l; default -0.4 [policy.phi_t].
     #[arg(long, allow_negative_numbers = true)]
     pub phi_t: Option<f64>,
     /// Gait name (tripod, tetrapod, wave) or leg sets, e.g. "0,3,4;1,2,5"; default tripod

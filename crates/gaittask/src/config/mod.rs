@@ -123,6 +123,10 @@ mod tests {
                 "[policy]\nphi_l = -0.4\nphi_t = 0.4\n",
                 "policy.phi_l / policy.phi_t",
             ),
+            (
+                "[policy]\nphi_l = 3.0\nphi_t = -3.5\n",
+                "policy.phi_l / policy.phi_t",
+            ),
         ] {
             let e = simulate_error("range.toml", text);
             assert!(e.contains(field), "{text:?}: {e}");

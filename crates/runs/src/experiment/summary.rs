@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 
+use enac::LearnerConfig;
 use gaittask::experiment::{
     ExperimentConfig, REFERENCE_RETURN_TOLERANCE, Results, RunStatus, Summary,
 };
@@ -52,12 +53,31 @@ pub fn summary_text(
     time_lines(&mut out, elapsed)?;
     gait_lines(&mut out, s)?;
     thesis_lines(&mut out, s, &config.thesis)?;
+    if let Some(note) = exploration_note(config, s) {
+        writeln!(out, "note               {note}")?;
+    }
     writeln!(
         out,
         "report             {}",
         folder.path().join(Layout::REPORT).display()
     )?;
     Ok(out)
+}
+
+/// Where Bayesian optimisation's final exploitation (`learner.exploit_from`) never began
+/// (e.g. `--updates` below it), the runs' last episodes explored: the mean return is theirs,
+/// not the handed-over policy's, which a reader would otherwise take it for.
+fn exploration_note(config: &ExperimentConfig, s: &Summary) -> Option<String> {
+    let LearnerConfig::Bayes(b) = &config.learner else {
+        return None;
+    };
+    let from = b.exploit_from?;
+    (from as f64 >= s.episodes_per_run).then(|| {
+        format!(
+            "the learner's final exploitation (learner.exploit_from = {from}) begins after the {:.0} episodes a run ran: their last episodes explore, so the mean return is the exploring episodes'; the policy handed over is `deterministic`'s",
+            s.episodes_per_run
+        )
+    })
 }
 
 /// The policy handed over and how close the runs came to the best feasible return (a
@@ -335,5 +355,28 @@ mod tests {
             "{every}"
         );
         assert!(!every.contains("inf"), "{every}");
+    }
+
+    #[test]
+    fn a_run_cut_before_the_final_exploitation_says_its_mean_return_explores() {
+        let mut config = ExperimentConfig::default();
+        let mut bayes = enac::BayesConfig {
+            exploit_from: Some(50),
+            ..Default::default()
+        };
+        config.learner = LearnerConfig::Bayes(bayes.clone());
+        let ran = |episodes: f64| Summary {
+            episodes_per_run: episodes,
+            ..Summary::default()
+        };
+        let note = exploration_note(&config, &ran(20.0)).expect("cut before episode 50");
+        assert!(note.contains("learner.exploit_from = 50"), "{note}");
+        assert!(note.contains("after the 20 episodes"), "{note}");
+        assert_eq!(exploration_note(&config, &ran(60.0)), None);
+        bayes.exploit_from = None;
+        config.learner = LearnerConfig::Bayes(bayes);
+        assert_eq!(exploration_note(&config, &ran(20.0)), None);
+        config.learner = LearnerConfig::default_of("cmaes").unwrap();
+        assert_eq!(exploration_note(&config, &ran(20.0)), None);
     }
 }
