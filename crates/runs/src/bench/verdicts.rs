@@ -55,6 +55,10 @@ pub struct CaseVerdicts {
     pub max_velocity_rel_error: f64,
     /// The largest |clearance − clearance_ref| over the starts where neither touches (m).
     pub max_clearance_difference_m: f64,
+    /// The largest clearance − clearance_ref over the same starts, at least 0 (m): how much
+    /// higher the scheme keeps the body than the reference does, the direction in which a
+    /// start the scheme judges clear of a band can touch with the reference.
+    pub max_clearance_excess_m: f64,
 }
 
 /// What `gaitlab bench --verdicts --json` prints.
@@ -74,6 +78,9 @@ pub struct VerdictReport {
     pub disagreeing_starts: usize,
     /// The largest |clearance − clearance_ref| of a start where neither touches (m).
     pub max_clearance_difference_m: f64,
+    /// The largest clearance − clearance_ref of such a start, at least 0 (m): a band of
+    /// `experiment.reference_band_m` above it leaves no measured start to a wrong verdict.
+    pub max_clearance_excess_m: f64,
     /// The band of `experiment.reference_band_m` that this report judges (m), and the
     /// starts on which the scheme keeps the body that clear: the experiment's reference
     /// check leaves them to the scheme, so none may touch with the reference.
@@ -118,6 +125,7 @@ fn judge(case: &Case, scheme: Vec<Start>, reference: Vec<Start>) -> CaseVerdicts
         max_clearance_difference_m: fold(&|a, b| {
             (a.min_body_clearance_m - b.min_body_clearance_m).abs()
         }),
+        max_clearance_excess_m: fold(&|a, b| a.min_body_clearance_m - b.min_body_clearance_m),
         scheme,
         reference,
     }
@@ -168,14 +176,13 @@ pub(super) fn run_verdicts(
     let band = gaittask::experiment::DEFAULT_REFERENCE_BAND_M;
     let pairs = || cases.iter().flat_map(|c| c.scheme.iter().zip(&c.reference));
     let in_band = || pairs().filter(|(s, _)| s.min_body_clearance_m >= band);
+    let largest = |f: fn(&CaseVerdicts) -> f64| cases.iter().map(f).fold(0.0, f64::max);
     let report = VerdictReport {
         integrator: scheme,
         reference,
         starts,
-        max_clearance_difference_m: cases
-            .iter()
-            .map(|c| c.max_clearance_difference_m)
-            .fold(0.0, f64::max),
+        max_clearance_difference_m: largest(|c| c.max_clearance_difference_m),
+        max_clearance_excess_m: largest(|c| c.max_clearance_excess_m),
         band_m: band,
         starts_clear_of_band: in_band().count(),
         band_misses: in_band().filter(|(_, r)| r.body_touched).count(),
@@ -228,8 +235,9 @@ pub(super) fn table(report: &VerdictReport) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "clearances differ by up to {:.2} mm where neither touches; of the {} starts on which the scheme keeps the body {:.0} mm clear (experiment.reference_band_m), the body touches with the reference on {} (its least clearance there {})",
+        "clearances differ by up to {:.2} mm where neither touches, the scheme's above the reference's by up to {:.2} mm; of the {} starts on which the scheme keeps the body {:.0} mm clear (experiment.reference_band_m), the body touches with the reference on {} (its least clearance there {})",
         1e3 * report.max_clearance_difference_m,
+        1e3 * report.max_clearance_excess_m,
         report.starts_clear_of_band,
         1e3 * report.band_m,
         report.band_misses,
@@ -238,4 +246,33 @@ pub(super) fn table(report: &VerdictReport) -> anyhow::Result<String> {
             .map_or("n/a".into(), |c| format!("{:.2} mm", 1e3 * c))
     )?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn start(seed: u64, clearance_m: f64) -> Start {
+        Start {
+            seed: Some(seed),
+            mean_velocity: 0.4,
+            body_touched: clearance_m < 0.0,
+            min_body_clearance_m: clearance_m,
+        }
+    }
+
+    #[test]
+    fn the_excess_is_how_much_higher_the_scheme_keeps_the_body() {
+        let case = cases_matching(Some("thesis walk")).unwrap().remove(0);
+        // the scheme 10 mm above, then 20 mm below the reference; a touch by one of them counts in neither
+        let scheme = vec![start(0, 0.030), start(1, 0.010), start(2, 0.050)];
+        let reference = vec![start(0, 0.020), start(1, 0.030), start(2, -0.001)];
+        let v = judge(&case, scheme, reference);
+        assert!((v.max_clearance_difference_m - 0.020).abs() < 1e-12);
+        assert!((v.max_clearance_excess_m - 0.010).abs() < 1e-12);
+        assert_eq!(v.disagreeing_starts, 1);
+        assert!(!v.robust_verdicts_equal);
+        let below = judge(&case, vec![start(0, 0.010)], vec![start(0, 0.030)]);
+        assert_eq!(below.max_clearance_excess_m, 0.0);
+    }
 }
