@@ -18,6 +18,9 @@ const VERDICT_PERIOD_S: f64 = 0.8;
 /// The target on the mean velocity's relative error (docs/simulator.md).
 const VELOCITY_TARGET: f64 = 0.005;
 
+/// The target on the mean and steady power's and the cost of transport's relative errors.
+const POWER_TARGET: f64 = 0.02;
+
 /// What the set compares of one episode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figures {
@@ -83,12 +86,14 @@ pub struct CaseResult {
     /// The cost of transport's relative error.
     pub cost_of_transport_rel_error: Option<f64>,
     /// The reference at half its step, where the scheme's body-contact samples differ from
-    /// the reference's or its velocity misses the target: is the reference itself converged
+    /// the reference's or a figure misses its target: is the reference itself converged
     /// there?
     pub reference_half_step: Option<Figures>,
     /// |v_ref − v_ref/2| / v_ref/2: how far the reference's velocity moves when its step is
     /// halved (where the half step ran).
     pub reference_half_step_velocity_rel_error: Option<f64>,
+    /// The same for the steady power (the mean power where an episode has no whole cycle).
+    pub reference_half_step_power_rel_error: Option<f64>,
     /// The body-contact verdicts agree: the same samples, or, where the reference at half
     /// its step touches in other samples than at its own (the trajectory there is decided by
     /// numerical noise, docs/simulator.md), both touch.
@@ -139,9 +144,19 @@ fn references(cases: &[Case], dt_s: f64) -> anyhow::Result<Vec<Measures>> {
         .collect()
 }
 
+/// Whether the velocity's error and the power's and cost of transport's (those an episode
+/// has) are within their targets.
+fn within_targets(velocity_rel_error: f64, power_rel_errors: [Option<f64>; 3]) -> bool {
+    velocity_rel_error <= VELOCITY_TARGET
+        && power_rel_errors
+            .into_iter()
+            .flatten()
+            .all(|e| e <= POWER_TARGET)
+}
+
 /// The case's result from the scheme's measures `m` (median wall time `wall`) and the
 /// reference's `r` (RK4 at `dt_s`); the reference at half its step runs only where the
-/// body-contact samples differ or the velocity misses its target.
+/// body-contact samples differ or a figure misses its target.
 fn case_result(
     case: &Case,
     (m, wall): (&Measures, f64),
@@ -151,7 +166,18 @@ fn case_result(
     let (scheme, reference) = (Figures::from(m), Figures::from(r));
     let same = scheme.body_contact_samples == reference.body_contact_samples;
     let velocity_rel_error = rel_error(m.mean_velocity, r.mean_velocity);
-    let reference_half_step = if same && velocity_rel_error <= VELOCITY_TARGET {
+    let power_rel_error = rel_error(m.mean_power, r.mean_power);
+    let steady_power_rel_error = both(|m| m.steady_power);
+    let cost_of_transport_rel_error = both(|m| m.cost_of_transport);
+    let within = within_targets(
+        velocity_rel_error,
+        [
+            Some(power_rel_error),
+            steady_power_rel_error,
+            cost_of_transport_rel_error,
+        ],
+    );
+    let reference_half_step = if same && within {
         None
     } else {
         let half = case.reference(dt_s / 2.0);
@@ -165,10 +191,16 @@ fn case_result(
         reference_half_step_velocity_rel_error: reference_half_step
             .as_ref()
             .map(|h| rel_error(r.mean_velocity, h.mean_velocity)),
+        reference_half_step_power_rel_error: reference_half_step.as_ref().map(|h| {
+            match (reference.steady_power, h.steady_power) {
+                (Some(p), Some(p2)) => rel_error(p, p2),
+                _ => rel_error(r.mean_power, h.mean_power),
+            }
+        }),
         velocity_rel_error,
-        power_rel_error: rel_error(m.mean_power, r.mean_power),
-        steady_power_rel_error: both(|m| m.steady_power),
-        cost_of_transport_rel_error: both(|m| m.cost_of_transport),
+        power_rel_error,
+        steady_power_rel_error,
+        cost_of_transport_rel_error,
         reference_half_step,
         body_verdicts_equal: same,
         scheme,
@@ -227,7 +259,7 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
     )?;
     writeln!(
         out,
-        "{:<24} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>11} {:>8} {:>8}",
+        "{:<24} {:>11} {:>9} {:>9} {:>9} {:>7} {:>7} {:>11} {:>8} {:>8} {:>8}",
         "case",
         "phi_l/phi_t",
         "v m/s",
@@ -237,6 +269,7 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
         "dCoT %",
         "body",
         "ref/2 dv",
+        "ref/2 dP",
         "x real"
     )?;
     for c in &report.cases {
@@ -252,7 +285,7 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
         };
         writeln!(
             out,
-            "{:<24} {:>5.2}/{:<5.3} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>11} {:>8} {:>8.0}",
+            "{:<24} {:>5.2}/{:<5.3} {:>9.4} {:>9.3} {:>9.3} {:>7} {:>7} {:>11} {:>8} {:>8} {:>8.0}",
             c.case.name,
             c.case.phi_l,
             c.case.phi_t,
@@ -263,16 +296,19 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
             pct(c.cost_of_transport_rel_error),
             body,
             pct(c.reference_half_step_velocity_rel_error),
+            pct(c.reference_half_step_power_rel_error),
             c.real_time_factor
         )?;
     }
     writeln!(
         out,
-        "largest errors: velocity {:.3}% (target < {}%), power {:.3}% (target < 2%), cost of transport {:.3}% (target < 2%); body-contact verdicts {} (\"noise\": both touch, in samples that the reference at half its step moves too; \"ref/2 dv\": how far the reference's velocity moves at half its step, where the verdicts differ or the velocity misses)",
+        "largest errors: velocity {:.3}% (target < {}%), power {:.3}% (target < {}%), cost of transport {:.3}% (target < {}%); body-contact verdicts {} (\"noise\": both touch, in samples that the reference at half its step moves too; \"ref/2 dv\", \"ref/2 dP\": how far the reference's velocity and steady power move at half its step, where the verdicts differ or a figure misses)",
         100.0 * report.max_velocity_rel_error,
         100.0 * VELOCITY_TARGET,
         100.0 * report.max_power_rel_error,
+        100.0 * POWER_TARGET,
         100.0 * report.max_cost_of_transport_rel_error,
+        100.0 * POWER_TARGET,
         if report.body_verdicts_equal {
             "agree"
         } else {
@@ -280,4 +316,18 @@ pub(super) fn table(report: &SetReport) -> anyhow::Result<String> {
         }
     )?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_power_miss_alone_is_a_miss() {
+        assert!(within_targets(0.004, [Some(0.01), Some(0.019), None]));
+        assert!(!within_targets(0.006, [Some(0.01), Some(0.019), None]));
+        assert!(!within_targets(0.004, [Some(0.01), Some(0.025), None]));
+        assert!(!within_targets(0.004, [Some(0.01), None, Some(0.021)]));
+        assert!(!within_targets(0.004, [Some(0.03), None, None]));
+    }
 }
