@@ -250,6 +250,10 @@ fn bad_learner_and_weight_lists_are_clear_errors() {
             "--budget 0: expected 1..=10000000",
         ),
         (
+            vec!["compare", c, "--runs", "0"],
+            "error: experiment.runs = 0: expected 1..=10000 runs",
+        ),
+        (
             vec!["pareto", c, "--alphas", "0.5,1.5"],
             "--alphas: 1.5 is not a weight",
         ),

@@ -281,6 +281,8 @@ pub fn run(args: &CompareRequest) -> anyhow::Result<Written> {
     if let Some(r) = args.runs {
         base.experiment.runs = r;
     }
+    // what every learner shares first, so that an error there names no one learner
+    base.validate()?;
     let budget = args
         .budget
         .or(base.experiment.episode_budget)
