@@ -42,6 +42,11 @@ const BUILTIN_FILES: [(&str, &str); 2] = [
     ),
 ];
 
+/// The names the configurations that come with the package are registered as.
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTINS.iter().map(|(name, _, _)| *name).collect()
+}
+
 /// The built-in configuration `name`'s file (`None`: no such name), its folder written
 /// (once per code version, each file by a rename, so that processes may race) under the
 /// temporary folder.

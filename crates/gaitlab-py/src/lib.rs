@@ -278,5 +278,6 @@ fn _gaitlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STATE_NAMES", gaittask::task::STATE_NAMES.to_vec())?;
     m.add("STATE_UNITS", gaittask::task::STATE_UNITS.to_vec())?;
     m.add("CODE_VERSION", runs::code_version())?;
+    m.add("BUILTIN_NAMES", env::builtin_names())?;
     Ok(())
 }

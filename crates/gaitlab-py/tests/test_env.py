@@ -235,6 +235,9 @@ def test_bad_configuration_and_actions_are_clear_errors():
         gaitlab.ZebroEnv(**{"episode.duration_s": float("nan")})
     with pytest.raises(OSError, match="no-such.toml"):
         gaitlab.ZebroEnv("no-such.toml")
+    unregistered = r"Zebro-v1: no such configuration file, nor a registered name \(Zebro-v0, ZebroRough-v0\)"
+    with pytest.raises(OSError, match=unregistered):
+        gaitlab.ZebroEnv("Zebro-v1")
     with pytest.raises(ValueError, match="policy.timing"):
         gaitlab.ZebroEnv(str(CONFIGS / "exp1-timing.toml"))
     env = gaitlab.ZebroEnv(**SHORT)

@@ -20,12 +20,13 @@ import gymnasium as _gym
 import numpy as _np
 
 from gaitlab import _config, _gaitlab, maxplus
-from gaitlab._gaitlab import CODE_VERSION, SimulationError
+from gaitlab._gaitlab import BUILTIN_NAMES, CODE_VERSION, SimulationError
 from gaitlab.env import ZebroEnv, ZebroVectorEnv
 
 __version__ = _metadata.version("gaitlab")
 
 __all__ = [
+    "BUILTIN_NAMES",
     "CODE_VERSION",
     "SimulationError",
     "ZebroEnv",

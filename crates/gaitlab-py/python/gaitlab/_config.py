@@ -65,5 +65,13 @@ def path(config: ConfigArg) -> Optional[str]:
         return None
     from gaitlab import _gaitlab
 
-    registered = _gaitlab.builtin_config(os.fspath(config))
-    return os.fspath(config) if registered is None else os.fspath(registered)
+    given = os.fspath(config)
+    registered = _gaitlab.builtin_config(given)
+    if registered is not None:
+        return os.fspath(registered)
+    if not os.path.exists(given):
+        names = ", ".join(_gaitlab.BUILTIN_NAMES)
+        raise FileNotFoundError(
+            f"{given}: no such configuration file, nor a registered name ({names})"
+        )
+    return given
