@@ -246,6 +246,8 @@ def test_bad_configuration_and_actions_are_clear_errors():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="not finite"):
         env.step([math.nan, -0.4])
+    with pytest.raises(ValueError, match="episode_seed = -5: expected a whole number"):
+        env.reset(options={"episode_seed": -5})
     with pytest.raises(ValueError, match="shape"):
         env.step([0.4, -0.4, 0.0])
     with pytest.raises(ValueError, match="num_envs = 0"):

@@ -37,6 +37,11 @@ def test_overrides_reach_the_experiment(small_config, tmp_path):
         gaitlab.run_experiment(small_config, out=tmp_path / "p", quiet=True,
                                **{"gait.flight_tim": 0.5})
     assert not (tmp_path / "p").exists(), "nothing written for a bad configuration"
+    for bad in ({"updates": -1}, {"seed": -1}, {"runs": 1.5}, {"jobs": True}):
+        (name, value), = bad.items()
+        with pytest.raises(ValueError, match=f"{name} = {value!r}: expected a whole number"):
+            gaitlab.run_experiment(small_config, out=tmp_path / "q", quiet=True, **bad)
+    assert not (tmp_path / "q").exists(), "nothing written for a bad count"
 
 
 @pytest.fixture(scope="module")

@@ -48,3 +48,5 @@ def test_errors_carry_the_cli_messages():
         gaitlab.gait("hopscotch")
     with pytest.raises(ValueError, match="unknown key polcy"):
         gaitlab.simulate(polcy={"phi_l": 0.5})
+    with pytest.raises(ValueError, match="cycles = -1: expected a whole number"):
+        gaitlab.gait("tripod", cycles=-1)

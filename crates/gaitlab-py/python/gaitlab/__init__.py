@@ -92,7 +92,13 @@ def gait(
     cycle time, the gait matrix (``None`` for epsilon), its eigenvector and the next cycles
     of touchdowns and lift-offs."""
     return _json.loads(
-        _gaitlab.gait_schedule(str(gait), int(legs), float(flight_time), float(double_stance), int(cycles))
+        _gaitlab.gait_schedule(
+            str(gait),
+            _config.whole("legs", legs),
+            float(flight_time),
+            float(double_stance),
+            _config.whole("cycles", cycles),
+        )
     )
 
 
@@ -122,8 +128,9 @@ def run_experiment(
     command's summary (unless ``quiet``); returns ``load_results`` of the folder."""
     path, folder = _request(config, out)
     text, folder = _gaitlab.experiment(_gaitlab.ExperimentRequest(
-        path, _config.overrides_json(overrides), runs=runs, updates=updates, jobs=jobs,
-        seed=seed, out=folder, learner=learner, resume=resume,
+        path, _config.overrides_json(overrides), runs=_config.whole("runs", runs),
+        updates=_config.whole("updates", updates), jobs=_config.whole("jobs", jobs),
+        seed=_config.whole("seed", seed), out=folder, learner=learner, resume=resume,
     ))
     if not quiet:
         print(text, end="")

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 import os
 from typing import Any, Mapping, Optional, Union
 
@@ -27,6 +28,22 @@ def nested(overrides: Mapping[str, Any]) -> dict:
         else:
             table[last] = nested(value) if isinstance(value, Mapping) else _plain(key, value)
     return out
+
+
+def whole(name: str, value: Any) -> Optional[int]:
+    """A count or seed argument as the extension takes it (``None`` stays ``None``): a whole
+    number of 0 or more, else a ``ValueError`` naming `name` (the extension's unsigned
+    integers would raise a bare ``OverflowError`` or ``TypeError``). Ranges beyond that are
+    the command line's to check."""
+    if value is None:
+        return None
+    try:
+        number = operator.index(value)
+    except TypeError:
+        number = None
+    if isinstance(value, bool) or number is None or number < 0:
+        raise ValueError(f"{name} = {value!r}: expected a whole number, 0 or more")
+    return number
 
 
 def merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict:

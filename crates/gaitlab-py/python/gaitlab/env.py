@@ -146,7 +146,7 @@ class ZebroEnv(gym.Env):
         super().reset(seed=seed)
         episode_seed = _episode_seed(self.np_random)
         if options and "episode_seed" in options:
-            episode_seed = int(options["episode_seed"])
+            episode_seed = _config.whole("episode_seed", options["episode_seed"])
         observation = np.array(self._task.reset(episode_seed))
         return observation, {"episode_seed": episode_seed}
 
@@ -218,7 +218,7 @@ class ZebroVectorEnv(gym.vector.VectorEnv):
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
         episode_seeds = [_episode_seed(rng) for rng in self._rngs]
         if options and "episode_seeds" in options:
-            episode_seeds = [int(k) for k in options["episode_seeds"]]
+            episode_seeds = [_config.whole("episode_seeds", k) for k in options["episode_seeds"]]
             if len(episode_seeds) != self.num_envs:
                 raise ValueError(f"{len(episode_seeds)} episode_seeds for {self.num_envs} environments")
         outcomes = self._task.step([[0.0, 0.0]] * self.num_envs, episode_seeds)

@@ -69,7 +69,8 @@ def run_experiment(
 
     path, folder = _request(config, out)
     prepared = _gaitlab.PreparedExperiment(_gaitlab.ExperimentRequest(
-        path, _config.overrides_json(overrides), runs=runs, updates=updates, seed=seed, out=folder,
+        path, _config.overrides_json(overrides), runs=_config.whole("runs", runs),
+        updates=_config.whole("updates", updates), seed=_config.whole("seed", seed), out=folder,
         learner=learner))
     started = _init(address, num_cpus)
     try:
