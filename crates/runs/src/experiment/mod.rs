@@ -92,6 +92,24 @@ pub fn run(request: &ExperimentRequest) -> anyhow::Result<Written> {
     })
 }
 
+/// The experiment's size as the terminal and the summary say it: the runs, their updates
+/// and the episode budget that may end a run before its updates (no update starts once it
+/// is spent: `enac::Executor::max_episodes`).
+fn size(config: &ExperimentConfig) -> String {
+    let e = &config.experiment;
+    let runs = match e.runs {
+        1 => "1 run".to_string(),
+        n => format!("{n} runs"),
+    };
+    match e.episode_budget {
+        Some(budget) => format!(
+            "{runs} x {} updates, a budget of {budget} learner episodes each",
+            e.updates
+        ),
+        None => format!("{runs} x {} updates", e.updates),
+    }
+}
+
 /// Runs the experiment `config` in the folder set up for it (or continues it from its
 /// checkpoints), with a progress bar; writes results, tables, meta.json and the chosen runs'
 /// episodes. Returns the results and how long the runs took.
@@ -116,10 +134,9 @@ pub fn execute(
     );
     let (episodes, simulated_s) = config.work();
     eprintln!(
-        "experiment {}: {} runs x {} updates, at most {episodes:.0} episodes with the evaluations ({:.1} simulated hours){}",
+        "experiment {}: {}, at most {episodes:.0} episodes with the evaluations ({:.1} simulated hours){}",
         config.experiment.name,
-        config.experiment.runs,
-        config.experiment.updates,
+        size(config),
         simulated_s / 3600.0,
         match config.experiment.reference_check {
             true => ", then each run's reference check",

@@ -35,11 +35,10 @@ pub fn summary_text(
     let s = &results.summary;
     writeln!(
         out,
-        "experiment {} in {}: {} runs x {} updates, {:.0} s",
+        "experiment {} in {}: {}, {:.0} s",
         config.experiment.name,
         folder.path().display(),
-        s.runs,
-        config.experiment.updates,
+        super::size(config),
         elapsed.wall_s
     )?;
     writeln!(
@@ -378,5 +377,20 @@ mod tests {
         assert_eq!(exploration_note(&config, &ran(20.0)), None);
         config.learner = LearnerConfig::default_of("cmaes").unwrap();
         assert_eq!(exploration_note(&config, &ran(20.0)), None);
+    }
+
+    #[test]
+    fn the_size_names_the_episode_budget_that_may_end_a_run_early() {
+        let mut config = ExperimentConfig::default();
+        config.experiment.runs = 2;
+        config.experiment.updates = 60;
+        assert_eq!(super::super::size(&config), "2 runs x 60 updates");
+        config.experiment.episode_budget = Some(60);
+        assert_eq!(
+            super::super::size(&config),
+            "2 runs x 60 updates, a budget of 60 learner episodes each"
+        );
+        config.experiment.runs = 1;
+        assert!(super::super::size(&config).starts_with("1 run x 60 updates"));
     }
 }
