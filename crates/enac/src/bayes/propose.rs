@@ -9,7 +9,9 @@
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::{Bayes, Models, Sample, normal_pdf_cdf, replicated};
+use super::hand_over::replicated;
+use super::models::{Models, normal_pdf_cdf};
+use super::{Bayes, Sample};
 
 /// The first refinement round's step, a share of the box (halved every round after).
 const REFINEMENT_SCALE: f64 = 0.02;
@@ -203,7 +205,8 @@ fn scored(
 mod tests {
     use rand::SeedableRng;
 
-    use super::super::{BayesConfig, LinearConstraint, Priors, distance};
+    use super::super::models::Priors;
+    use super::super::{BayesConfig, LinearConstraint, distance};
     use super::*;
 
     /// A learner over φ_l ∈ [0, 2], φ_t ∈ [−1.5, 0.8] with φ_t ≤ φ_l − 0.01, and its start
