@@ -3,252 +3,28 @@
 //! hand-over of references to the PD trackers that live inside the simulator; with the
 //! scheduler's gait switching and, as options, the feedback of actual touchdowns and
 //! lift-offs (Figure 2-5) and impact-aware tracking (the thesis's Chapter 6;
-//! docs/future-work.md).
+//! docs/future-work.md). The episode's gait plan is in controller/plan.rs, the feedback's
+//! late touchdowns in controller/late.rs, the touchdowns and the impact window in
+//! controller/impact.rs.
 
 use gait::{
-    AnyReference, EventAngles, EventKind, GaitModel, LegPhase, PhaseKind, Reference,
-    ReferenceGenerator, Scheduler,
+    AnyReference, EventAngles, EventKind, LegPhase, PhaseKind, Reference, ReferenceGenerator,
+    Scheduler,
 };
 use hexsim::{LegRef, N_LEGS};
-use std::f64::consts::TAU;
 
 use crate::landing::Landing;
 pub use crate::terrain_rule::TerrainRule;
 use crate::terrain_rule::TerrainSwitcher;
 use crate::transition::CommonStance;
 
-/// The gaits of an episode: the first, the switches `(from time, gait)` in time order, and
-/// whether actual touchdowns are fed back.
-#[derive(Debug, Clone)]
-pub struct GaitPlan {
-    /// The gait at the start.
-    pub initial: GaitModel,
-    /// Each applies from the first cycle whose first lift-off is at or after its time (s).
-    pub switches: Vec<(f64, GaitModel)>,
-    /// Feed actual touchdowns and lift-offs back ([`Controller::observe_contacts`]).
-    pub feedback: bool,
-    /// With feedback, the longest an event is waited for (s): a leg that has not landed by
-    /// then counts as landed, a lift-off is no longer held, so that a leg that cannot reach
-    /// the ground (over a dip, or the body held too high) or leave it does not stop the gait.
-    pub max_delay_s: f64,
-    /// With feedback, the rate (rad/s) at which a leg still in the air after its scheduled
-    /// touchdown seeks the ground ([`Late::seeking`]); None: its stance's rate ([`Late::lead`]).
-    pub seek_rate_rad_s: Option<f64>,
-    /// Through each switch's transition the legs on the ground turn at one common rate
-    /// ([`CommonStance`]); false: each stance is the generator's (Eq. 2-72).
-    pub common_stance_rate: bool,
-    /// Each leg's event angles shift by where its tip last met the ground ([`Landing`]), so
-    /// that it lands on schedule; false: the generator's angles.
-    pub land_on_schedule: bool,
-    /// Switching decided by the ground ahead ([`TerrainRule`]); None: only `switches`.
-    pub terrain_rule: Option<TerrainRule>,
-}
+mod impact;
+mod late;
+mod plan;
 
-impl GaitPlan {
-    /// The plan's schedule before any feedback: the first gait's steady state, each switch
-    /// from the first cycle whose first lift-off is at or after its time.
-    pub fn open_loop(&self) -> Scheduler {
-        let mut scheduler = Scheduler::new(self.initial.clone());
-        for (at_s, gait) in &self.switches {
-            // the plan's times are finite and its gaits valid and of the same legs
-            scheduler.extend_until(*at_s).expect("a finite switch time");
-            let mut k = scheduler.first_cycle() + 1;
-            while scheduler
-                .cycle(k)
-                .map_or(true, |c| c.first_liftoff() < *at_s)
-            {
-                if k >= scheduler.last_cycle() {
-                    scheduler
-                        .extend_to_cycle(k + 1)
-                        .expect("a valid gait model");
-                }
-                k += 1;
-            }
-            scheduler
-                .switch(gait.clone(), k)
-                .expect("the plan's gaits have the robot's legs");
-            // the stances a switch's transition can overlap end by the cycle after it
-            scheduler
-                .extend_to_cycle(k + 1)
-                .expect("a valid gait model");
-        }
-        scheduler
-    }
-
-    /// One gait throughout, open loop (the thesis).
-    pub fn fixed(gait: GaitModel) -> Self {
-        Self {
-            initial: gait,
-            switches: Vec::new(),
-            feedback: false,
-            max_delay_s: 0.5,
-            seek_rate_rad_s: None,
-            common_stance_rate: false,
-            land_on_schedule: false,
-            terrain_rule: None,
-        }
-    }
-}
-
-/// Impact-aware tracking (the thesis's Chapter 6: "applying e.g. zero-torque control can
-/// prevent large spikes"): from the moment a leg's tip touches the ground its drive's
-/// torque is held within `limit_nm` for `hold_s`, or until the tip's normal force first
-/// reaches `end_force_n` if that is sooner (the leg then carries the body), then the limit
-/// rises linearly to `full_nm` over `ramp_s`, after which the PD acts alone again.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImpactWindow {
-    /// How long the limit holds after touchdown (s).
-    pub hold_s: f64,
-    /// The torque limit while it holds (N m); 0: the leg coasts.
-    pub limit_nm: f64,
-    /// How long the limit takes to rise back (s).
-    pub ramp_s: f64,
-    /// Where the rise ends (N m): the drive's stall torque at its voltage limit.
-    pub full_nm: f64,
-    /// The normal force that ends the hold (N); ∞: the hold lasts `hold_s`.
-    pub end_force_n: f64,
-}
-
-impl ImpactWindow {
-    /// The torque limit `since_s` after a touchdown whose tip was first loaded to
-    /// `end_force_n` `loaded_s` after it (∞: not yet).
-    fn limit(&self, since_s: f64, loaded_s: f64) -> f64 {
-        let rising = since_s - self.hold_s.min(loaded_s);
-        if rising < 0.0 {
-            self.limit_nm
-        } else if rising < self.ramp_s {
-            self.limit_nm + (self.full_nm - self.limit_nm) * rising / self.ramp_s
-        } else {
-            f64::INFINITY
-        }
-    }
-}
-
-/// The shortest time out of contact before a contact counts as a touchdown (s): shorter
-/// ones are bounces (a loaded leg skips along the ground as it lifts off, a landing leg
-/// rebounds).
-pub const MIN_FLIGHT_S: f64 = 0.1;
-
-/// Each leg's last touchdown as contact shows it: a contact that begins after at least
-/// [`MIN_FLIGHT_S`] in the air. At the start every leg stands and none has touched down.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Touchdowns {
-    in_contact: [bool; N_LEGS],
-    lifted_s: [f64; N_LEGS],
-    last_s: [f64; N_LEGS],
-    latest_s: f64,
-}
-
-impl Default for Touchdowns {
-    fn default() -> Self {
-        Self {
-            in_contact: [true; N_LEGS],
-            lifted_s: [f64::NEG_INFINITY; N_LEGS],
-            last_s: [f64::NEG_INFINITY; N_LEGS],
-            latest_s: f64::NEG_INFINITY,
-        }
-    }
-}
-
-impl Touchdowns {
-    /// The contacts at `t_s`.
-    pub fn observe(&mut self, t_s: f64, in_contact: [bool; N_LEGS]) {
-        for (leg, &contact) in in_contact.iter().enumerate() {
-            match (self.in_contact[leg], contact) {
-                (true, false) => self.lifted_s[leg] = t_s,
-                (false, true) if t_s - self.lifted_s[leg] >= MIN_FLIGHT_S => {
-                    self.last_s[leg] = t_s;
-                    self.latest_s = t_s;
-                }
-                _ => {}
-            }
-        }
-        self.in_contact = in_contact;
-    }
-
-    /// When `leg` last touched down (s; −∞: not yet).
-    pub fn last_s(&self, leg: usize) -> f64 {
-        self.last_s[leg]
-    }
-
-    /// The latest touchdown of any leg (s; −∞: none yet).
-    pub fn latest_s(&self) -> f64 {
-        self.latest_s
-    }
-}
-
-/// A touchdown that feedback is waiting for: the flight of cycle `flight_cycle` was due to
-/// end at `due_s`; until the leg lands its reference keeps turning at `rate_rad_s` (its
-/// stance's rate) past the flight's end angle, so that a leg held above the ground reaches
-/// it, and the stance after gives that lead back evenly by its lift-off.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Late {
-    flight_cycle: i64,
-    due_s: f64,
-    rate_rad_s: f64,
-    /// Seeking the ground ([`Late::seeking`]): when the tip touched in the stance, and the
-    /// lead then; None: not yet (or not seeking).
-    touched: Option<(f64, f64)>,
-}
-
-impl Late {
-    /// The lead (rad) over the generator's reference of a leg in `phase` at `t_s`.
-    fn lead(&self, phase: &LegPhase, t_s: f64) -> f64 {
-        match phase.kind {
-            PhaseKind::Flight if phase.cycle == self.flight_cycle => {
-                self.rate_rad_s * (t_s - self.due_s).max(0.0)
-            }
-            PhaseKind::Stance if phase.cycle == self.flight_cycle + 1 => {
-                let landed = self.rate_rad_s * (phase.start_s - self.due_s).max(0.0);
-                landed * (1.0 - phase.progress(t_s))
-            }
-            _ => 0.0,
-        }
-    }
-
-    /// The lead (rad) and its rate (rad/s) of a leg that seeks the ground at `rate_rad_s`,
-    /// in `phase` at `t_s`, `generated` the generator's reference there: it grows from the
-    /// due touchdown on until the tip touches, but never takes the reference past pointing
-    /// straight down (`2π k` in the stance that ends with lift-off `k`, where the tip is
-    /// lowest: turning on would lift it), and after the touch it is given back linearly by
-    /// the stance's lift-off.
-    fn seeking(&self, phase: &LegPhase, t_s: f64, generated: &Reference) -> (f64, f64) {
-        let grown = |t: f64| self.rate_rad_s * (t - self.due_s).max(0.0);
-        match phase.kind {
-            PhaseKind::Flight if phase.cycle == self.flight_cycle => (
-                grown(t_s),
-                if t_s > self.due_s {
-                    self.rate_rad_s
-                } else {
-                    0.0
-                },
-            ),
-            PhaseKind::Stance if phase.cycle == self.flight_cycle + 1 => match self.touched {
-                Some((touched_s, lead)) => {
-                    let left = phase.end_s - touched_s;
-                    (lead * ((phase.end_s - t_s) / left).max(0.0), -lead / left)
-                }
-                None => {
-                    let down = (TAU * phase.cycle as f64 - generated.angle_rad).max(0.0);
-                    if grown(t_s) <= down {
-                        (grown(t_s), self.rate_rad_s)
-                    } else {
-                        // held pointing down while the stance's reference comes up to it
-                        (
-                            down,
-                            if down > 0.0 {
-                                -generated.rate_rad_s
-                            } else {
-                                0.0
-                            },
-                        )
-                    }
-                }
-            },
-            _ => (0.0, 0.0),
-        }
-    }
-}
+pub use impact::{ImpactWindow, MIN_FLIGHT_S, Touchdowns};
+use late::Late;
+pub use plan::GaitPlan;
 
 /// A reference before the generator fills it in.
 const UNSET: Reference = Reference {

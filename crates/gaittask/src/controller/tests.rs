@@ -2,7 +2,8 @@
 //! schedule); `gait` and `reference` serve the transition's tests too.
 
 use super::*;
-use gait::{Gait, LinearReference, Timing};
+use gait::{Gait, GaitModel, LinearReference, Timing};
+use std::f64::consts::TAU;
 
 /// The named gait at the thesis's timing (τ_f = 0.6 s, τ_Δ = 0.2 s).
 pub(crate) fn gait(name: &str) -> GaitModel {
