@@ -241,6 +241,45 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
+impl Bayes {
+    /// The point (unit cube) the update evaluates, and its acquisition (none in the design):
+    /// the first sample's (the policy's own weights, or a warm start's prior best), the
+    /// design's next, or the proposal of the processes fitted to the samples so far (their
+    /// hyperparameters kept from the previous record).
+    fn next_point(
+        &self,
+        policy: &GaussianPolicy,
+        id: UpdateId,
+        previous: Option<&BayesRecord>,
+        priors: &Priors,
+    ) -> (Vec<f64>, Option<f64>) {
+        let first = previous.map_or_else(
+            || {
+                self.prior_best()
+                    .unwrap_or_else(|| policy.weights().to_vec())
+            },
+            |r| r.samples[0].weights.clone(),
+        );
+        let start = self.unit(&first);
+        let design = match self.config.prior.is_empty() {
+            true => self.design(id.run_seed, &start),
+            false => Vec::new(),
+        };
+        let Some(r) = previous else {
+            return (start, None);
+        };
+        match r.samples.len() {
+            k if k <= design.len() => (design[k - 1].clone(), None),
+            _ => {
+                let thetas = (&r.value_theta[..], &r.constraint_theta[..]);
+                let models = Models::fit(self, &r.samples, thetas, priors);
+                let (u, a) = self.propose(&models, &r.samples, &mut noise(id));
+                (u, Some(a))
+            }
+        }
+    }
+}
+
 impl Learner for Bayes {
     type Record = BayesRecord;
 
@@ -263,37 +302,13 @@ impl Learner for Bayes {
             });
         }
         let mut samples = previous.map_or_else(Vec::new, |r| r.samples.clone());
-        let thetas = previous.map_or((&[][..], &[][..]), |r| {
-            (&r.value_theta[..], &r.constraint_theta[..])
-        });
         let priors = Priors::fit(
             self,
             previous.map_or((&[][..], &[][..]), |r| {
                 (&r.prior_value_theta[..], &r.prior_constraint_theta[..])
             }),
         );
-        let first = previous.map_or_else(
-            || {
-                self.prior_best()
-                    .unwrap_or_else(|| policy.weights().to_vec())
-            },
-            |r| r.samples[0].weights.clone(),
-        );
-        let start = self.unit(&first);
-        let design = match self.config.prior.is_empty() {
-            true => self.design(id.run_seed, &start),
-            false => Vec::new(),
-        };
-        let mut rng = noise(id);
-        let (u, acquisition) = match samples.len() {
-            0 => (start, None),
-            k if k <= design.len() => (design[k - 1].clone(), None),
-            _ => {
-                let models = Models::fit(self, &samples, thetas, &priors);
-                let (u, a) = self.propose(&models, &samples, &mut rng);
-                (u, Some(a))
-            }
-        };
+        let (u, acquisition) = self.next_point(policy, id, previous, &priors);
         let weights = self.weights(&u);
         let (value, out) = candidate(
             env,
