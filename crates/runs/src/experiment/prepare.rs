@@ -91,71 +91,18 @@ pub fn prepare(args: &ExperimentRequest) -> anyhow::Result<(ExperimentConfig, Ru
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(&config.experiment.name));
-    let saved = dir.join(Layout::CONFIG);
     let (folder, lock) = if args.resume {
-        if !saved.exists() {
-            bail!(
-                "--resume: {} has no config.toml; nothing to resume",
-                dir.display()
-            );
-        }
-        let folder = RunFolder::open(&dir, Layout::CONFIG)?;
-        let lock = folder.lock()?;
-        let previous = ExperimentConfig::load(&saved)?;
-        if let Some(seed) = args.seed
-            && seed != previous.experiment.seed
-        {
-            bail!(
-                "--seed {seed} differs from the resumed experiment's seed {}",
-                previous.experiment.seed
-            );
-        }
-        if let Some(runs) = args.runs
-            && runs != previous.experiment.runs
-        {
-            bail!(
-                "--runs {runs} differs from the resumed experiment's {} runs",
-                previous.experiment.runs
-            );
-        }
-        let differ = differing_sections(&config, &previous)
-            .context("--resume: comparing the configuration with the folder's")?;
-        if !differ.is_empty() {
-            bail!(
-                "--resume: {} differs from the experiment in {} (in [{}]); resume with its own configuration, {}, or start a new --out",
-                args.config.display(),
-                dir.display(),
-                differ.join("], ["),
-                saved.display()
-            );
-        }
-        if let Some(v) = args.updates
-            && v < previous.experiment.updates
-        {
-            bail!(
-                "--updates {v} is fewer than the {} the experiment in {} runs to: a resume can only extend it",
-                previous.experiment.updates,
-                dir.display()
-            );
-        }
+        let (previous, folder, lock) = open_to_resume(args, &config, &dir)?;
         config = previous;
         (folder, lock)
     } else {
-        if saved.exists() {
+        if dir.join(Layout::CONFIG).exists() {
             bail!(
                 "{} already holds an experiment: use --resume to continue it, or another --out",
                 dir.display()
             );
         }
-        if let Some(v) = args.runs {
-            config.experiment.runs = v;
-        }
-        if let Some(v) = args.seed {
-            config.experiment.seed = v;
-        }
-        if let Some(v) = args.updates {
-            config.experiment.updates = v;
-        }
+        with_counts(args, &mut config);
         config.validate()?;
         let folder = RunFolder::create_new(&dir)?;
         let lock = folder.lock()?;
@@ -167,6 +114,76 @@ pub fn prepare(args: &ExperimentRequest) -> anyhow::Result<(ExperimentConfig, Ru
     config.validate()?;
     set_up(&config, &folder, !args.resume)?;
     Ok((config, folder, lock))
+}
+
+/// A new experiment's runs, seed and updates as the request gives them (none: the file's).
+fn with_counts(args: &ExperimentRequest, config: &mut ExperimentConfig) {
+    if let Some(v) = args.runs {
+        config.experiment.runs = v;
+    }
+    if let Some(v) = args.seed {
+        config.experiment.seed = v;
+    }
+    if let Some(v) = args.updates {
+        config.experiment.updates = v;
+    }
+}
+
+/// The experiment in `dir` to resume, its folder and the folder's lock: its saved
+/// configuration, which `config` (the file's, as given) and the request's seed and runs must
+/// match, and whose updates the request may only extend.
+fn open_to_resume(
+    args: &ExperimentRequest,
+    config: &ExperimentConfig,
+    dir: &Path,
+) -> anyhow::Result<(ExperimentConfig, RunFolder, File)> {
+    let saved = dir.join(Layout::CONFIG);
+    if !saved.exists() {
+        bail!(
+            "--resume: {} has no config.toml; nothing to resume",
+            dir.display()
+        );
+    }
+    let folder = RunFolder::open(dir, Layout::CONFIG)?;
+    let lock = folder.lock()?;
+    let previous = ExperimentConfig::load(&saved)?;
+    if let Some(seed) = args.seed
+        && seed != previous.experiment.seed
+    {
+        bail!(
+            "--seed {seed} differs from the resumed experiment's seed {}",
+            previous.experiment.seed
+        );
+    }
+    if let Some(runs) = args.runs
+        && runs != previous.experiment.runs
+    {
+        bail!(
+            "--runs {runs} differs from the resumed experiment's {} runs",
+            previous.experiment.runs
+        );
+    }
+    let differ = differing_sections(config, &previous)
+        .context("--resume: comparing the configuration with the folder's")?;
+    if !differ.is_empty() {
+        bail!(
+            "--resume: {} differs from the experiment in {} (in [{}]); resume with its own configuration, {}, or start a new --out",
+            args.config.display(),
+            dir.display(),
+            differ.join("], ["),
+            saved.display()
+        );
+    }
+    if let Some(v) = args.updates
+        && v < previous.experiment.updates
+    {
+        bail!(
+            "--updates {v} is fewer than the {} the experiment in {} runs to: a resume can only extend it",
+            previous.experiment.updates,
+            dir.display()
+        );
+    }
+    Ok((previous, folder, lock))
 }
 
 /// Makes `folder` stand alone for `config`: the checkpoints' folder, (with `copy_landscape`)

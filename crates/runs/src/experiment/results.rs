@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 
 use gaittask::experiment::{
-    ExperimentConfig, Results, RunRecord, Targets, chosen_runs, record_episode, summarize,
+    ExperimentConfig, Results, RunRecord, Summary, Targets, chosen_runs, record_episode, summarize,
 };
 use gaittask::landscape::Landscape;
 
@@ -45,9 +45,27 @@ pub fn write_results(
         runs: records,
     };
     folder.write_json(Layout::RESULTS, &results)?;
-    // the tables count updates from 1, as the printed summary does (results.json's `update`
-    // is the index, from 0)
     let (summary, records) = (&results.summary, &results.runs);
+    folder.write(Layout::RETURNS, returns_table(records)?.as_bytes())?;
+    folder.write(Layout::SUMMARY_CSV, summary_table(summary)?.as_bytes())?;
+    folder.write_json(
+        Layout::META,
+        &Meta {
+            command: RunKind::Experiment,
+            seed: Some(config.experiment.seed),
+            code_version: code_version(),
+            wall_time_s: Some(elapsed.wall_s),
+            jobs: Some(elapsed.jobs),
+            time_split: elapsed.split,
+        },
+    )?;
+    write_chosen_episodes(config, folder, records, summary)?;
+    Ok(results)
+}
+
+/// returns.csv: every update of every run; updates count from 1, as the printed summary does
+/// (results.json's `update` is the index, from 0).
+fn returns_table(records: &[RunRecord]) -> anyhow::Result<String> {
     let mut returns = String::from(
         "run,status,update,mean_return,deterministic_return,deterministic_velocity,episodes,angle_deg,converged\n",
     );
@@ -68,7 +86,12 @@ pub fn write_results(
             )?;
         }
     }
-    folder.write(Layout::RETURNS, returns.as_bytes())?;
+    Ok(returns)
+}
+
+/// summary.csv: the runs' mean return (and its spread) and mean deterministic return after
+/// each update, counted from 1.
+fn summary_table(summary: &Summary) -> anyhow::Result<String> {
     let mut table = String::from("update,mean_return,std_return,mean_deterministic_return\n");
     for (u, ((m, s), d)) in summary
         .mean_return
@@ -79,18 +102,17 @@ pub fn write_results(
     {
         writeln!(table, "{},{m:.6},{s:.6},{d:.6}", u + 1)?;
     }
-    folder.write(Layout::SUMMARY_CSV, table.as_bytes())?;
-    folder.write_json(
-        Layout::META,
-        &Meta {
-            command: RunKind::Experiment,
-            seed: Some(config.experiment.seed),
-            code_version: code_version(),
-            wall_time_s: Some(elapsed.wall_s),
-            jobs: Some(elapsed.jobs),
-            time_split: elapsed.split,
-        },
-    )?;
+    Ok(table)
+}
+
+/// The chosen runs' episodes (`chosen_runs`), recorded before and after learning, for the
+/// report's figures.
+fn write_chosen_episodes(
+    config: &ExperimentConfig,
+    folder: &RunFolder,
+    records: &[RunRecord],
+    summary: &Summary,
+) -> anyhow::Result<()> {
     std::fs::create_dir_all(folder.path().join(Layout::EPISODES))?;
     for r in chosen_runs(records, summary) {
         let record = &records[r];
@@ -112,5 +134,5 @@ pub fn write_results(
             )?;
         }
     }
-    Ok(results)
+    Ok(())
 }
