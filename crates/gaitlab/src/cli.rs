@@ -65,8 +65,9 @@ pub enum Command {
         after_help = "Example:\n  gaitlab landscape configs/exp1-flat.toml --phi-l 0:2:21 --phi-t -1.5:0.8:24"
     )]
     Landscape(landscape::LandscapeArgs),
-    /// Every configuration field: default, unit, range and the thesis's table it comes from.
-    #[command(after_help = "Example:\n  gaitlab config --defaults")]
+    /// Every configuration field: default, unit, range and the thesis's table it comes from;
+    /// with a configuration file, that configuration checked and printed resolved.
+    #[command(after_help = "Example:\n  gaitlab config configs/exp1-flat.toml")]
     Config(config::ConfigArgs),
 }
 

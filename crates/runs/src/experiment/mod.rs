@@ -16,7 +16,7 @@ use gaittask::experiment::{ExperimentConfig, Results, RunStatus, TimeSplit};
 use indicatif::{ProgressBar, ProgressStyle};
 
 pub use pool::run_pool;
-pub use prepare::{prepare, set_up};
+pub use prepare::{prepare, resolve, set_up};
 pub use results::write_results;
 pub use summary::summary_text;
 
@@ -95,7 +95,7 @@ pub fn run(request: &ExperimentRequest) -> anyhow::Result<Written> {
 /// The experiment's size as the terminal and the summary say it: the runs, their updates
 /// and the episode budget that may end a run before its updates (no update starts once it
 /// is spent: `enac::Executor::max_episodes`).
-fn size(config: &ExperimentConfig) -> String {
+pub fn size(config: &ExperimentConfig) -> String {
     let e = &config.experiment;
     let runs = match e.runs {
         1 => "1 run".to_string(),

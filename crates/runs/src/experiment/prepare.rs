@@ -186,6 +186,23 @@ fn open_to_resume(
     Ok((previous, folder, lock))
 }
 
+/// The experiment configuration in `path` as `gaitlab experiment` would run it, checked as it
+/// is before the runs start: every field's range and their combinations, and the landscapes
+/// it reads (the optimum's and a warm start's prior). Nothing is written.
+pub fn resolve(path: &Path) -> anyhow::Result<ExperimentConfig> {
+    let config = ExperimentConfig::load(path)?;
+    config.validate()?;
+    for landscape in config
+        .experiment
+        .landscape
+        .iter()
+        .chain(config.experiment.warm_start.iter().map(|w| &w.landscape))
+    {
+        Landscape::load(landscape)?;
+    }
+    Ok(config)
+}
+
 /// Makes `folder` stand alone for `config`: the checkpoints' folder, (with `copy_landscape`)
 /// the landscape and a warm start's prior landscape copied into it, and its config.toml
 /// naming the copies (a profile ground is inline in it, as loaded).
