@@ -10,7 +10,8 @@ use crate::commands::simulate::ControlArgs;
 /// Arguments of `gaitlab experiment`; flags override the configuration's fields.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// Experiment configuration (TOML), e.g. configs/exp1-flat.toml.
+    /// Experiment configuration (TOML), e.g. configs/exp1-flat.toml (`gaitlab config CONFIG`
+    /// checks it and prints it with every default filled in).
     pub config: PathBuf,
     /// Independent runs [experiment.runs].
     #[arg(long)]
