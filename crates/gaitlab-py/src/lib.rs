@@ -253,6 +253,16 @@ fn bayes_episode_seeds(seed: u64, run: usize, updates: usize) -> Vec<u64> {
     gaittask::experiment::bayes_episode_seeds(seed, run, updates)
 }
 
+/// The experiment configuration at `path` (`None`: the defaults) with `overrides_json`, as
+/// `gaitlab experiment` would run it, checked as it is before the runs start: TOML text,
+/// every default filled in (`gaitlab config CONFIG`).
+#[pyfunction]
+#[pyo3(signature = (path, overrides_json))]
+fn resolved_config(path: Option<PathBuf>, overrides_json: &str) -> PyResult<String> {
+    let config = runs::experiment::resolve(&source(path, overrides_json)?).map_err(to_py_err)?;
+    toml::to_string_pretty(&config).map_err(|e| to_py_err(e.into()))
+}
+
 /// The file of the configuration registered as `name` (`Zebro-v0`, `ZebroRough-v0`), or
 /// `None`.
 #[pyfunction]
@@ -271,6 +281,7 @@ fn _gaitlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_portable, m)?)?;
     m.add_function(wrap_pyfunction!(bayes_episode_seeds, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_config, m)?)?;
+    m.add_function(wrap_pyfunction!(resolved_config, m)?)?;
     m.add_class::<PyExperimentRequest>()?;
     m.add_class::<PreparedExperiment>()?;
     m.add_class::<env::Task>()?;

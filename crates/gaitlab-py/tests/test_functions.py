@@ -1,9 +1,11 @@
 """The command line's functions: each equals the command's output."""
 
 import json
+import tomllib
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 import gaitlab
 
@@ -50,3 +52,16 @@ def test_errors_carry_the_cli_messages():
         gaitlab.simulate(polcy={"phi_l": 0.5})
     with pytest.raises(ValueError, match="cycles = -1: expected a whole number"):
         gaitlab.gait("tripod", cycles=-1)
+
+
+def test_resolve_config_equals_the_cli_and_takes_overrides(cli):
+    ours = gaitlab.resolve_config(ROOT / "configs" / "exp1-flat.toml")
+    printed = cli("config", str(ROOT / "configs" / "exp1-flat.toml"))
+    assert ours == tomllib.loads(printed)
+    assert ours["experiment"]["runs"] == 30 and ours["learner"]["kind"] == "bayes"
+    assert ours["experiment"]["landscape"].endswith("configs/landscape/exp1-flat.json")
+    changed = gaitlab.resolve_config(ROOT / "configs" / "exp1-flat.toml", experiment={"runs": 3})
+    assert changed["experiment"]["runs"] == 3
+    assert gaitlab.resolve_config("Zebro-v0")["episode"]["duration_s"] == 16.0
+    with pytest.raises(ValueError, match="experiment.runs = 0"):
+        gaitlab.resolve_config(ROOT / "configs" / "exp1-flat.toml", experiment={"runs": 0})

@@ -35,6 +35,7 @@ __all__ = [
     "gait",
     "load_results",
     "maxplus",
+    "resolve_config",
     "run_experiment",
     "simulate",
 ]
@@ -135,6 +136,19 @@ def run_experiment(
     if not quiet:
         print(text, end="")
     return load_results(folder)
+
+
+def resolve_config(config: _config.ConfigArg = None, **overrides: Any) -> dict:
+    """The experiment configuration ``run_experiment(config, **overrides)`` would run, every
+    default filled in and checked as the experiment checks it before its runs start (a
+    ``ValueError`` names the field and its range; nothing is written): ``gaitlab config
+    CONFIG``. ``config``: a TOML path, a registered name or ``None`` (the defaults); its paths
+    come back absolute."""
+    path = _config.path(config)
+    text = _gaitlab.resolved_config(
+        None if path is None else _os.path.abspath(path), _config.overrides_json(overrides)
+    )
+    return _tomllib.loads(text)
 
 
 def load_results(folder: _os.PathLike | str) -> dict:

@@ -61,7 +61,8 @@ pub fn run(args: &ConfigArgs) -> anyhow::Result<String> {
 /// where the file names no experiment or learner, a hint that it may be `simulate`'s.
 fn as_experiment(path: &Path) -> anyhow::Result<String> {
     // absolute, so that the printed paths hold wherever the copy is loaded from
-    let config = runs::experiment::resolve(&std::path::absolute(path)?)?;
+    let source = gaittask::config::ConfigSource::file(&std::path::absolute(path)?)?;
+    let config = runs::experiment::resolve(&source)?;
     let text = std::fs::read_to_string(path)?;
     let table: toml::Table = toml::from_str(&text)?;
     let hint = match ["experiment", "learner", "learners"]

@@ -186,11 +186,11 @@ fn open_to_resume(
     Ok((previous, folder, lock))
 }
 
-/// The experiment configuration in `path` as `gaitlab experiment` would run it, checked as it
-/// is before the runs start: every field's range and their combinations, and the landscapes
-/// it reads (the optimum's and a warm start's prior). Nothing is written.
-pub fn resolve(path: &Path) -> anyhow::Result<ExperimentConfig> {
-    let config = ExperimentConfig::load(path)?;
+/// The experiment configuration of `source` as `gaitlab experiment` would run it, checked as
+/// it is before the runs start: every field's range and their combinations, and the
+/// landscapes it reads (the optimum's and a warm start's prior). Nothing is written.
+pub fn resolve(source: &ConfigSource) -> anyhow::Result<ExperimentConfig> {
+    let config = ExperimentConfig::from_source(source)?;
     config.validate()?;
     for landscape in config
         .experiment
