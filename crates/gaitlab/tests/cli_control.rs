@@ -61,6 +61,47 @@ fn impact_aware_tracking_lowers_the_touchdown_peak() {
 }
 
 #[test]
+fn impact_aware_tracking_keeps_a_fast_gait_up() {
+    // (1.2, -0.3): the landing legs strike far out in front, so the hold's limit grows with
+    // the angle they strike at; a fixed 2 N m limit speeds the gait up by 6% instead
+    let at = |impact: &[&str]| {
+        let mut args = vec!["--phi-l", "1.2", "--phi-t", "-0.3", "--duration", "8"];
+        args.extend(impact);
+        summary(&args)
+    };
+    let dir = temp_dir("impact-fixed");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fixed = dir.join("fixed.toml");
+    std::fs::write(&fixed, "[impact]\nenabled = true\nstrike_gain_nm = 0.0\n").unwrap();
+    let (pd, aware) = (at(&[]), at(&["--impact"]));
+    let flat = at(&["--config", fixed.to_str().unwrap()]);
+    let peak = |v: &Value| v["touchdown_peak_power_w"].as_f64().unwrap();
+    let v = |v: &Value| v["mean_velocity"].as_f64().unwrap();
+    let contacts = |v: &Value| v["body_contacts"].as_u64().unwrap();
+    assert!(
+        peak(&aware) < 0.5 * peak(&pd),
+        "{} against {}",
+        peak(&aware),
+        peak(&pd)
+    );
+    assert!(
+        (v(&aware) / v(&pd) - 1.0).abs() < 0.05,
+        "{} against {}",
+        v(&aware),
+        v(&pd)
+    );
+    assert_eq!((contacts(&pd), contacts(&aware)), (0, 0));
+    assert!(peak(&flat) < peak(&aware), "the fixed limit brakes more");
+    assert!(
+        v(&flat) / v(&pd) - 1.0 > 0.05,
+        "{} against {}",
+        v(&flat),
+        v(&pd)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn simulate_writes_the_events_and_the_gait_diagram() {
     let dir = temp_dir("events");
     let walk = configs().join("references/walk-changes.toml");

@@ -11,7 +11,7 @@ use gait::{
     AnyReference, EventAngles, EventKind, LegPhase, PhaseKind, Reference, ReferenceGenerator,
     Scheduler,
 };
-use hexsim::{LegRef, N_LEGS};
+use hexsim::{BETA, LegRef, N_LEGS, Vec9, phi};
 
 use crate::landing::Landing;
 pub use crate::terrain_rule::TerrainRule;
@@ -62,6 +62,8 @@ pub struct Controller<R: ReferenceGenerator = AnyReference> {
     /// With impact-aware tracking: how long after its last touchdown each leg's normal force
     /// first reached the window's `end_force_n` (∞: not yet).
     loaded_s: [f64; N_LEGS],
+    /// With impact-aware tracking: each leg's hold limit since its last touchdown (N m).
+    hold_nm: [f64; N_LEGS],
     /// The common stance rate through switches, when on and the plan switches.
     common_stance: Option<CommonStance>,
     /// The legs' shifts that land them on schedule, when on.
@@ -99,6 +101,7 @@ impl<R: ReferenceGenerator> Controller<R> {
             impact: None,
             touchdowns: Touchdowns::default(),
             loaded_s: [f64::INFINITY; N_LEGS],
+            hold_nm: [f64::INFINITY; N_LEGS],
             common_stance,
             landing: plan.land_on_schedule.then(Landing::default),
             terrain: plan
@@ -121,14 +124,16 @@ impl<R: ReferenceGenerator> Controller<R> {
         self.reference.retarget(angles, t_s, &phases);
     }
 
-    /// Tells the controller which legs touch the ground at `t_s` (after each step) and the
-    /// tips' normal forces (N): with impact-aware tracking it notes each touchdown and when
-    /// the tip is loaded, with feedback on it tells the schedule.
+    /// Tells the controller which legs touch the ground at `t_s` (after each step), the tips'
+    /// normal forces (N) and the coordinates `q`: with impact-aware tracking it notes each
+    /// touchdown, its hold's limit (by the leg's absolute angle `θ = β − φ_i`) and when the
+    /// tip is loaded, with feedback on it tells the schedule.
     pub fn observe_contacts(
         &mut self,
         t_s: f64,
         in_contact: [bool; N_LEGS],
         normal_n: [f64; N_LEGS],
+        q: &Vec9,
     ) {
         if self.impact.is_none() && self.landing.is_none() {
             self.feed_back(t_s, in_contact);
@@ -142,6 +147,7 @@ impl<R: ReferenceGenerator> Controller<R> {
             for (leg, loaded) in self.loaded_s.iter_mut().enumerate() {
                 if landed[leg] {
                     *loaded = f64::INFINITY;
+                    self.hold_nm[leg] = w.hold_limit(q[BETA] - q[phi(leg)]);
                 }
                 if loaded.is_infinite() && in_contact[leg] && normal_n[leg] >= w.end_force_n {
                     *loaded = t_s - self.touchdowns.last_s(leg);
@@ -403,7 +409,7 @@ impl<R: ReferenceGenerator> Controller<R> {
         if let Some(w) = self.impact {
             for (leg, r) in refs.iter_mut().enumerate() {
                 let since_s = t_s - self.touchdowns.last_s(leg);
-                r.torque_limit_nm = w.limit(since_s, self.loaded_s[leg]);
+                r.torque_limit_nm = w.limit(since_s, self.loaded_s[leg], self.hold_nm[leg]);
             }
         }
     }

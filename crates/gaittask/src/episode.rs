@@ -89,7 +89,12 @@ pub fn drive<R: ReferenceGenerator>(
         let report = sim.step(state, t_end, |t, out| controller.references_into(t, out))?;
         observe(&before, &report, state)?;
         let normal_n = report.contact_forces.map(|f| f.y);
-        controller.observe_contacts(state.t, state.anchors.map(|a| a.is_some()), normal_n);
+        controller.observe_contacts(
+            state.t,
+            state.anchors.map(|a| a.is_some()),
+            normal_n,
+            &state.q,
+        );
         controller.observe_position(state.t, state.q[0]);
     }
     Ok(())

@@ -22,8 +22,8 @@ pub struct ReferenceConfig {
 /// Impact-aware tracking (`[impact]`, the thesis's Chapter 6): the drive of a leg whose tip
 /// has just touched the ground (after at least `controller::MIN_FLIGHT_S` in the air) gets a
 /// torque limit, which then rises back to the drive's stall torque. Off by default, as the
-/// thesis; the defaults of its settings are the ones docs/simulator.md ("Power spikes and
-/// impact-aware tracking") measured best on the walk and the fast gaits.
+/// thesis; the defaults of its settings are the ones docs/future-work.md ("Impact-aware
+/// tracking") measured best over the benchmark set's gaits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImpactConfig {
@@ -31,8 +31,15 @@ pub struct ImpactConfig {
     pub enabled: bool,
     /// How long after touchdown the limit holds (s); range [0, 1].
     pub hold_s: f64,
-    /// The torque limit while it holds (N m); 0 lets the leg coast; range [0, 100].
+    /// The torque limit while it holds (N m); 0 lets the leg coast; range [0, 100]. With
+    /// `strike_gain_nm`, the least limit.
     pub torque_limit_nm: f64,
+    /// The hold's limit grows with the angle θ from the vertical at which the leg touches
+    /// down: `max(torque_limit_nm, strike_gain_nm · |tan θ|)`, and a leg that would need the
+    /// stall torque is not held (N m per unit of tan θ; a leg that lands far out in front,
+    /// under a body riding low, must carry it at once); 0: `torque_limit_nm` at every
+    /// touchdown. Range [0, 100].
+    pub strike_gain_nm: f64,
     /// How long the limit then takes to rise linearly to the stall torque at the voltage
     /// limit (s); range [0, 1].
     pub ramp_s: f64,
@@ -48,6 +55,7 @@ impl Default for ImpactConfig {
             enabled: false,
             hold_s: 0.06,
             torque_limit_nm: 2.0,
+            strike_gain_nm: 6.0,
             ramp_s: 0.05,
             end_force_n: 0.0,
         }
@@ -64,6 +72,12 @@ impl ImpactConfig {
             0.0..=100.0,
             "a torque (N m)",
         )?;
+        check_range(
+            "impact.strike_gain_nm",
+            self.strike_gain_nm,
+            0.0..=100.0,
+            "a torque per unit of tan(theta) (N m)",
+        )?;
         check_range("impact.ramp_s", self.ramp_s, 0.0..=1.0, "a time (s)")?;
         check_range(
             "impact.end_force_n",
@@ -78,6 +92,7 @@ impl ImpactConfig {
         self.enabled.then(|| ImpactWindow {
             hold_s: self.hold_s,
             limit_nm: self.torque_limit_nm,
+            strike_gain_nm: self.strike_gain_nm,
             ramp_s: self.ramp_s,
             full_nm: model.drive_torque(model.params().motor.voltage_limit_v, 0.0),
             end_force_n: if self.end_force_n > 0.0 {

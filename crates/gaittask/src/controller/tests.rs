@@ -3,7 +3,8 @@
 
 use super::*;
 use gait::{Gait, GaitModel, LinearReference, Timing};
-use std::f64::consts::TAU;
+use hexsim::{Vec9, phi};
+use std::f64::consts::{PI, TAU};
 
 /// The named gait at the thesis's timing (τ_f = 0.6 s, τ_Δ = 0.2 s).
 pub(crate) fn gait(name: &str) -> GaitModel {
@@ -41,28 +42,33 @@ fn a_touchdown_is_a_contact_after_a_flight_and_opens_the_torque_window() {
     assert_eq!(t.last_s(3), 0.2);
     let w = window(f64::INFINITY);
     let unloaded = f64::INFINITY;
-    assert_eq!(w.limit(0.0, unloaded), 2.0);
-    assert_eq!(w.limit(0.05, unloaded), 2.0);
-    assert!((w.limit(0.085, unloaded) - 10.0).abs() < 1e-9);
-    assert_eq!(w.limit(0.2, unloaded), f64::INFINITY);
-    assert_eq!(w.limit(f64::INFINITY, unloaded), f64::INFINITY);
+    let hold = w.hold_limit(0.3);
+    assert_eq!(hold, 2.0, "without the strike's gain the hold is the limit");
+    assert_eq!(w.limit(0.0, unloaded, hold), 2.0);
+    assert_eq!(w.limit(0.05, unloaded, hold), 2.0);
+    assert!((w.limit(0.085, unloaded, hold) - 10.0).abs() < 1e-9);
+    assert_eq!(w.limit(0.2, unloaded, hold), f64::INFINITY);
+    assert_eq!(w.limit(f64::INFINITY, unloaded, hold), f64::INFINITY);
 }
 
 fn window(end_force_n: f64) -> ImpactWindow {
     ImpactWindow {
         hold_s: 0.06,
         limit_nm: 2.0,
+        strike_gain_nm: 0.0,
         ramp_s: 0.05,
         full_nm: 18.0,
         end_force_n,
     }
 }
 
-/// Leg 1's torque limit at `t_s`, its tip in the air from 0.1 s and back on the ground
-/// from 0.7 s with a normal force rising 3 N per ms; the other legs stand throughout.
-fn limit_after_landing(end_force_n: f64, t_s: f64) -> f64 {
-    let mut c = Controller::new(GaitPlan::fixed(gait("tripod")), reference())
-        .with_impact(Some(window(end_force_n)));
+/// Leg 1's torque limit at `t_s` in `w`'s window, its tip in the air from 0.1 s and back on
+/// the ground from 0.7 s, at the absolute angle `theta_rad` (β = 0), with a normal force
+/// rising 3 N per ms; the other legs stand throughout.
+fn limit_landing_at(w: ImpactWindow, theta_rad: f64, t_s: f64) -> f64 {
+    let mut c = Controller::new(GaitPlan::fixed(gait("tripod")), reference()).with_impact(Some(w));
+    let mut q = Vec9::zeros();
+    q[phi(0)] = -theta_rad;
     let mut k = 0;
     while 0.001 * k as f64 <= t_s {
         let t = 0.001 * k as f64;
@@ -71,10 +77,47 @@ fn limit_after_landing(end_force_n: f64, t_s: f64) -> f64 {
         contact[0] = t < 0.1 || landed;
         let mut force = [100.0; N_LEGS];
         force[0] = if landed { 3000.0 * (t - 0.7) } else { 0.0 };
-        c.observe_contacts(t, contact, force);
+        c.observe_contacts(t, contact, force, &q);
         k += 1;
     }
     c.references(t_s)[0].torque_limit_nm
+}
+
+/// [`limit_landing_at`] a leg landing straight down in [`window`]`(end_force_n)`.
+fn limit_after_landing(end_force_n: f64, t_s: f64) -> f64 {
+    limit_landing_at(window(end_force_n), 0.0, t_s)
+}
+
+#[test]
+fn the_hold_limit_grows_with_the_angle_the_leg_strikes_at() {
+    let w = ImpactWindow {
+        strike_gain_nm: 5.0,
+        ..window(f64::INFINITY)
+    };
+    // near the vertical the least limit holds; far out in front, the gain times tan θ
+    assert_eq!(w.hold_limit(-0.3), 2.0);
+    assert!((w.hold_limit(-1.0) - 5.0 * 1.0_f64.tan()).abs() < 1e-12);
+    assert!(
+        (w.hold_limit(1.0) - w.hold_limit(-1.0)).abs() < 1e-12,
+        "either side"
+    );
+    assert!(
+        (w.hold_limit(-1.0 + 4.0 * PI) - w.hold_limit(-1.0)).abs() < 1e-9,
+        "any turn"
+    );
+    // a leg that would need the stall torque, or is at or past the horizontal, is not held
+    assert_eq!(w.hold_limit(-1.5), f64::INFINITY);
+    assert_eq!(w.hold_limit(2.0), f64::INFINITY);
+    assert!(w.hold_limit(-1.29) < 18.0);
+    // the controller holds each landing leg at its own limit, from its angle at touchdown
+    assert!((limit_landing_at(w, -1.0, 0.705) - 5.0 * 1.0_f64.tan()).abs() < 1e-12);
+    assert_eq!(limit_landing_at(w, -0.3, 0.705), 2.0);
+    assert_eq!(limit_landing_at(w, -1.5, 0.705), f64::INFINITY);
+    assert_eq!(
+        limit_landing_at(w, -1.0, 0.9),
+        f64::INFINITY,
+        "the ramp ends"
+    );
 }
 
 #[test]
@@ -143,7 +186,7 @@ fn with_leg_1_in(plan: GaitPlan, leg_1: impl Fn(f64, bool) -> bool) -> Controlle
             let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
             if leg == 0 { leg_1(t, stance) } else { stance }
         });
-        c.observe_contacts(t, contact, [0.0; N_LEGS]);
+        c.observe_contacts(t, contact, [0.0; N_LEGS], &Vec9::zeros());
     }
     c
 }
@@ -177,7 +220,7 @@ fn a_late_landing_shifts_the_next_touchdown_angle_by_the_reference_s_lead() {
                 let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
                 stance && (leg != 0 || !(0.1..0.7).contains(&t))
             });
-            c.observe_contacts(t, contact, [0.0; N_LEGS]);
+            c.observe_contacts(t, contact, [0.0; N_LEGS], &Vec9::zeros());
         }
         [flight_end.unwrap(), c.references(2.5)[0]]
     };
@@ -270,7 +313,7 @@ fn a_late_leg_seeks_the_ground_as_far_as_pointing_down_and_gives_the_lead_back()
             let stance = c.scheduler().leg_phase(leg, t).unwrap().kind == PhaseKind::Stance;
             stance && (leg != 0 || t >= 0.9)
         });
-        c.observe_contacts(t, contact, [0.0; N_LEGS]);
+        c.observe_contacts(t, contact, [0.0; N_LEGS], &Vec9::zeros());
     }
     let stance = c.scheduler().leg_phase(0, 1.0).unwrap();
     assert!((stance.start_s - 0.62).abs() < 2e-3, "{stance:?}");
