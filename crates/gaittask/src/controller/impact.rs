@@ -60,7 +60,10 @@ impl ImpactWindow {
     /// tip was first loaded to `end_force_n` `loaded_s` after it (∞: not yet).
     pub(super) fn limit(&self, since_s: f64, loaded_s: f64, hold_nm: f64) -> f64 {
         let rising = since_s - self.hold_s.min(loaded_s);
-        if rising < 0.0 {
+        if hold_nm == f64::INFINITY {
+            // not held: nothing to ramp back from
+            f64::INFINITY
+        } else if rising < 0.0 {
             hold_nm
         } else if rising < self.ramp_s {
             hold_nm + (self.full_nm - hold_nm) * rising / self.ramp_s

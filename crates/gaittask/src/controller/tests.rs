@@ -112,7 +112,10 @@ fn the_hold_limit_grows_with_the_angle_the_leg_strikes_at() {
     // the controller holds each landing leg at its own limit, from its angle at touchdown
     assert!((limit_landing_at(w, -1.0, 0.705) - 5.0 * 1.0_f64.tan()).abs() < 1e-12);
     assert_eq!(limit_landing_at(w, -0.3, 0.705), 2.0);
-    assert_eq!(limit_landing_at(w, -1.5, 0.705), f64::INFINITY);
+    for t_s in [0.705, 0.735, 0.765, 0.785] {
+        // not held, in the hold nor in the ramp after it
+        assert_eq!(limit_landing_at(w, -1.5, t_s), f64::INFINITY, "{t_s}");
+    }
     assert_eq!(
         limit_landing_at(w, -1.0, 0.9),
         f64::INFINITY,
