@@ -39,65 +39,63 @@ fn generators_differ_only_where_the_policy_changes() {
     assert_eq!(constant("linear"), constant("monotone"));
 }
 
+fn peak(v: &Value) -> f64 {
+    v["touchdown_peak_power_w"].as_f64().unwrap()
+}
+
+fn velocity(v: &Value) -> f64 {
+    v["mean_velocity"].as_f64().unwrap()
+}
+
+/// Issue 26's target for impact-aware tracking, `aware` against the same gait without it
+/// (`pd`): the touchdown peak halved or better, the velocity within 5%, no new body contact.
+fn meets_the_impact_target(pd: &Value, aware: &Value) {
+    assert!(
+        peak(aware) < 0.5 * peak(pd),
+        "{} against {}",
+        peak(aware),
+        peak(pd)
+    );
+    let change = velocity(aware) / velocity(pd) - 1.0;
+    assert!(change.abs() < 0.05, "velocity {change:+.3}");
+    let contacts = |v: &Value| v["body_contacts"].as_u64().unwrap();
+    assert!(
+        contacts(aware) <= contacts(pd),
+        "{} against {}",
+        contacts(aware),
+        contacts(pd)
+    );
+}
+
 #[test]
 fn impact_aware_tracking_lowers_the_touchdown_peak() {
-    let at = |impact: bool| {
-        let mut args = vec!["--duration", "6.4"];
-        if impact {
-            args.push("--impact");
-        }
-        summary(&args)
-    };
-    let (pd, aware) = (at(false), at(true));
-    let peak = |v: &Value| v["touchdown_peak_power_w"].as_f64().unwrap();
-    assert!(
-        peak(&aware) < 0.5 * peak(&pd),
-        "{} against {}",
-        peak(&aware),
-        peak(&pd)
-    );
-    let v = |v: &Value| v["mean_velocity"].as_f64().unwrap();
-    assert!(v(&aware) > 0.95 * v(&pd));
+    let walk = |impact: &[&str]| summary(&[&["--duration", "6.4"], impact].concat());
+    meets_the_impact_target(&walk(&[]), &walk(&["--impact"]));
 }
 
 #[test]
 fn impact_aware_tracking_keeps_a_fast_gait_up() {
     // (1.2, -0.3): the landing legs strike far out in front, so the hold's limit grows with
     // the angle they strike at; a fixed 2 N m limit speeds the gait up by 6% instead
-    let at = |impact: &[&str]| {
-        let mut args = vec!["--phi-l", "1.2", "--phi-t", "-0.3", "--duration", "8"];
-        args.extend(impact);
-        summary(&args)
+    let fast = |impact: &[&str]| {
+        summary(
+            &[
+                &["--phi-l", "1.2", "--phi-t", "-0.3", "--duration", "8"],
+                impact,
+            ]
+            .concat(),
+        )
     };
     let dir = temp_dir("impact-fixed");
     std::fs::create_dir_all(&dir).unwrap();
     let fixed = dir.join("fixed.toml");
     std::fs::write(&fixed, "[impact]\nenabled = true\nstrike_gain_nm = 0.0\n").unwrap();
-    let (pd, aware) = (at(&[]), at(&["--impact"]));
-    let flat = at(&["--config", fixed.to_str().unwrap()]);
-    let peak = |v: &Value| v["touchdown_peak_power_w"].as_f64().unwrap();
-    let v = |v: &Value| v["mean_velocity"].as_f64().unwrap();
-    let contacts = |v: &Value| v["body_contacts"].as_u64().unwrap();
-    assert!(
-        peak(&aware) < 0.5 * peak(&pd),
-        "{} against {}",
-        peak(&aware),
-        peak(&pd)
-    );
-    assert!(
-        (v(&aware) / v(&pd) - 1.0).abs() < 0.05,
-        "{} against {}",
-        v(&aware),
-        v(&pd)
-    );
-    assert_eq!((contacts(&pd), contacts(&aware)), (0, 0));
+    let (pd, aware) = (fast(&[]), fast(&["--impact"]));
+    meets_the_impact_target(&pd, &aware);
+    let flat = fast(&["--config", fixed.to_str().unwrap()]);
     assert!(peak(&flat) < peak(&aware), "the fixed limit brakes more");
-    assert!(
-        v(&flat) / v(&pd) - 1.0 > 0.05,
-        "{} against {}",
-        v(&flat),
-        v(&pd)
-    );
+    let change = velocity(&flat) / velocity(&pd) - 1.0;
+    assert!(change > 0.05, "the fixed limit's velocity {change:+.3}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
