@@ -63,11 +63,9 @@ fn as_experiment(path: &Path) -> anyhow::Result<String> {
     // absolute, so that the printed paths hold wherever the copy is loaded from
     let source = gaittask::config::ConfigSource::file(&std::path::absolute(path)?)?;
     let config = runs::experiment::resolve(&source)?;
-    let text = std::fs::read_to_string(path)?;
-    let table: toml::Table = toml::from_str(&text)?;
     let hint = match ["experiment", "learner", "learners"]
         .iter()
-        .any(|k| table.contains_key(*k))
+        .any(|k| source.has(k))
     {
         true => "",
         false => {

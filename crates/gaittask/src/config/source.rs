@@ -58,6 +58,11 @@ impl ConfigSource {
         self
     }
 
+    /// Whether the configuration has the top-level key (section) `key`.
+    pub fn has(&self, key: &str) -> bool {
+        self.table.contains_key(key)
+    }
+
     /// The folder relative paths are taken from.
     pub fn base(&self) -> &Path {
         &self.base

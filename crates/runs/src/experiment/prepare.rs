@@ -94,6 +94,10 @@ pub fn prepare(args: &ExperimentRequest) -> anyhow::Result<(ExperimentConfig, Ru
     let (folder, lock) = if args.resume {
         let (previous, folder, lock) = open_to_resume(args, &config, &dir)?;
         config = previous;
+        if let Some(v) = args.updates {
+            config.experiment.updates = v;
+        }
+        config.validate()?;
         (folder, lock)
     } else {
         if dir.join(Layout::CONFIG).exists() {
@@ -108,10 +112,6 @@ pub fn prepare(args: &ExperimentRequest) -> anyhow::Result<(ExperimentConfig, Ru
         let lock = folder.lock()?;
         (folder, lock)
     };
-    if let Some(v) = args.updates {
-        config.experiment.updates = v;
-    }
-    config.validate()?;
     set_up(&config, &folder, !args.resume)?;
     Ok((config, folder, lock))
 }
